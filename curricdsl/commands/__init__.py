@@ -1,0 +1,1 @@
+"""One module per `curricc` subcommand; each has `add_parser(subparsers)` and sets `run` on its parser."""
