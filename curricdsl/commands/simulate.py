@@ -1,0 +1,68 @@
+"""`curricc simulate`: episodes of a hand-written controller (Strömbom's expert or a random walker)."""
+
+from __future__ import annotations
+
+import json
+
+from pydantic import ValidationError
+
+from curricdsl.errors import UsageError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="run a hand-written shepherd in the Strömbom world and report its success",
+        description="Run seeded episodes of a hand-written controller from sheep scattered in the upper-right "
+        "quarter of the field to the goal at the origin; report the success rate and completion steps.",
+    )
+    p.add_argument("--controller", choices=("strombom", "random"), default="strombom",
+                   help="strombom: the expert heuristic; random: a random walker (default: strombom)")
+    p.add_argument("--sheep", "-N", type=int, default=40, help="number of sheep N (default 40)")
+    p.add_argument("--neighbours", "-n", type=int, default=None,
+                   help="nearest neighbours n in a sheep's LCM (default: N // 2 + 1, i.e. > 0.53 N for N > 2)")
+    p.add_argument("--episodes", type=int, default=20, help="episodes to run (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode; episode k uses seed + k")
+    p.add_argument("--steps", type=int, default=3000, help="step limit per episode (default 3000)")
+    p.add_argument("--slowdown", action="store_true",
+                   help="near sheep the expert slows to 0.3 r_a per step instead of stopping")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.set_defaults(run=run)
+
+
+def _world(args):
+    from sim.settings import WorldSettings
+
+    n = args.neighbours if args.neighbours is not None else min(args.sheep - 1, args.sheep // 2 + 1)
+    try:
+        return WorldSettings(N=args.sheep, n=max(n, 0), expert_slowdown=args.slowdown)
+    except ValidationError as err:
+        first = err.errors()[0]
+        field = ".".join(str(x) for x in first["loc"]) or "settings"
+        raise UsageError(f"invalid world setting {field}: {first['msg']}") from None
+
+
+def run(args) -> int:
+    if args.episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.steps < 1:
+        raise UsageError(f"--steps must be >= 1, got {args.steps}")
+    world = _world(args)
+    from sim.episodes import run_controller
+
+    summary, _ = run_controller(args.controller, world, args.episodes, args.seed, args.steps)
+    out = summary.as_dict() | {"N": world.N, "n": world.n, "seed": args.seed}
+    if args.json:
+        print(json.dumps(out, sort_keys=True))
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"{args.controller} shepherd, N = {world.N}, n = {world.n}")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for key in ("episodes", "successes", "success_rate", "mean_steps", "median_steps", "steps_limit", "seed"):
+        value = out[key]
+        table.add_row(key, "-" if value is None else (f"{value:.3g}" if isinstance(value, float) else str(value)))
+    Console().print(table)
+    return 0

@@ -1,0 +1,169 @@
+"""Batch rollouts: every (policy row, episode) pair run to its end inside numba, in parallel over pairs.
+
+The rollout kernels are compiled once for the first-class function types of sim.kernel_types, so any
+observation, policy, reward and pass kernel with those signatures plugs in without a recompile, and numba's
+on-disk cache holds across processes. Python per step: none.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange, types
+
+from sim.kernel_types import ObserveFn, PassesFn, PolicyFn, RewardFn
+from sim.settings import WorldSettings
+from sim.starts import EpisodeBatch
+from sim.vocabulary import FRAME_SIZE
+from sim.world import sheep_step, shepherd_step, write_frame
+
+_f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
+_i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
+
+
+@njit(cache=True)
+def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_noise, shepherd_noise,
+                steps, stop_on_pass, n_obs, rec_sheep, rec_shepherd, rec_frames, record):
+    """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or -1).
+
+    sheep0: (N, 2); shepherd0: (2,); sheep_noise: (T, N, 2); shepherd_noise: (T,); rec_*: (T+1, ...) views
+    written only when `record`. Step t moves the sheep from the state at t-1 (the shepherd where it was),
+    then the shepherd by the action chosen from the frame at t-1, then writes the frame at t and scores it.
+    """
+    N = sheep0.shape[0]
+    A = sheep0.copy()
+    H = np.zeros((N, 2))
+    A2 = np.empty((N, 2))
+    H2 = np.empty((N, 2))
+    S = shepherd0.copy()
+    S2 = np.empty(2)
+    D2 = np.empty((N, N))
+    buf = np.empty(N)
+    frames = np.zeros((2, FRAME_SIZE))
+    obs = np.zeros(max(n_obs, 1))
+    action = np.zeros(2)
+    write_frame(A, S, 0.0, 0.0, 0, steps, w, frames[0])
+    if record:
+        rec_sheep[0] = A
+        rec_shepherd[0] = S
+        rec_frames[0] = frames[0]
+    total, bad = 0.0, -1
+    cur = 0
+    if stop_on_pass and passes(frames[0]):
+        return total, 0, True, bad
+    for t in range(1, steps + 1):
+        observe(frames[cur], obs)
+        policy(obs, params, action)
+        sheep_step(A, H, S, w, sheep_noise[t - 1], A2, H2, D2, buf)
+        shepherd_step(S, action[0], action[1], shepherd_noise[t - 1], w, S2)
+        A, A2 = A2, A
+        H, H2 = H2, H
+        S, S2 = S2, S
+        nxt = 1 - cur
+        write_frame(A, S, action[0], min(max(action[1], 0.0), 1.0), t, steps, w, frames[nxt])
+        r = reward(frames[cur], frames[nxt])
+        cur = nxt
+        if record:
+            rec_sheep[t] = A
+            rec_shepherd[t] = S
+            rec_frames[t] = frames[cur]
+        if not math.isfinite(r):
+            return total, t, False, t
+        total += r
+        if passes(frames[cur]):
+            if stop_on_pass:
+                return total, t, True, bad
+            if t == steps:
+                return total, t, True, bad
+    return total, steps, False, bad
+
+
+_ROLLOUT_SIG = types.void(
+    ObserveFn, PolicyFn, RewardFn, PassesFn, _f2, _f1, _f3, _f2, _f4, _f2, types.int64, types.boolean,
+    types.int64, types.boolean, _f4, _f3, _f3, _f2, _i2, _b2, _i2,
+)
+
+
+def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_noise,
+                  shepherd_noise, steps, stop_on_pass, n_obs, record, rec_sheep, rec_shepherd, rec_frames,
+                  fitness, steps_out, passed, nonfinite):
+    P, E = params.shape[0], sheep0.shape[0]
+    for kk in prange(P * E):
+        k = np.int64(kk)  # the parfor index may be unsigned; keep index arithmetic in int64
+        p = k // E
+        e = k - p * E
+        r = k if record else np.int64(0)
+        total, used, ok, bad = run_episode(
+            observe, policy, reward, passes, params[p], w, sheep0[e], shepherd0[e], sheep_noise[e],
+            shepherd_noise[e], steps, stop_on_pass, n_obs, rec_sheep[r], rec_shepherd[r], rec_frames[r], record,
+        )
+        fitness[p, e] = total
+        steps_out[p, e] = used
+        passed[p, e] = ok
+        nonfinite[p, e] = bad
+
+
+# The same loop, parallel over pairs and on one thread (the latter for single-episode timing).
+rollout_parallel = njit(_ROLLOUT_SIG, cache=True, parallel=True)(_rollout_body)
+rollout_serial = njit(_ROLLOUT_SIG, cache=True)(_rollout_body)
+
+
+@dataclass(frozen=True)
+class RolloutResult:
+    """Outcome of P x E episodes: fitness (P, E) summed reward, steps (P, E), passed (P, E), nonfinite (P, E)
+    (the step of the first non-finite reward, -1 if none), and when recorded sheep (P*E, T+1, N, 2),
+    shepherd (P*E, T+1, 2) and frames (P*E, T+1, FRAME_SIZE), row p*E + e, valid up to steps[p, e]."""
+
+    fitness: np.ndarray
+    steps: np.ndarray
+    passed: np.ndarray
+    nonfinite: np.ndarray
+    sheep: np.ndarray | None = None
+    shepherd: np.ndarray | None = None
+    frames: np.ndarray | None = None
+
+
+def rollout(
+    world: WorldSettings,
+    batch: EpisodeBatch,
+    observe,
+    policy,
+    params: np.ndarray,
+    reward,
+    passes,
+    *,
+    n_obs: int = FRAME_SIZE,
+    stop_on_pass: bool = True,
+    record: bool = False,
+    parallel: bool = True,
+) -> RolloutResult:
+    """Run every row of `params` (a policy's parameters) on every episode of `batch`.
+
+    observe, policy, reward, passes: jitted kernels with the signatures of sim.kernel_types.
+    """
+    params = np.ascontiguousarray(params, dtype=np.float64)
+    if params.ndim != 2:
+        raise ValueError(f"params must be (P, K), got shape {params.shape}")
+    if batch.sheep0.shape[1] != world.N:
+        raise ValueError(f"episodes hold {batch.sheep0.shape[1]} sheep, the world has N = {world.N}")
+    P, E, T, N = params.shape[0], batch.episodes, batch.steps, world.N
+    R = P * E if record else 1
+    Tr = T + 1 if record else 1
+    rec_sheep = np.zeros((R, Tr, N if record else 1, 2))
+    rec_shepherd = np.zeros((R, Tr, 2))
+    rec_frames = np.zeros((R, Tr, FRAME_SIZE if record else 1))
+    fitness = np.zeros((P, E))
+    steps_out = np.zeros((P, E), dtype=np.int64)
+    passed = np.zeros((P, E), dtype=np.bool_)
+    nonfinite = np.full((P, E), -1, dtype=np.int64)
+    kernel = rollout_parallel if parallel else rollout_serial
+    kernel(
+        observe, policy, reward, passes, params, world.packed(), batch.sheep0, batch.shepherd0,
+        batch.sheep_noise, batch.shepherd_noise, T, stop_on_pass, int(n_obs), record,
+        rec_sheep, rec_shepherd, rec_frames, fitness, steps_out, passed, nonfinite,
+    )
+    if not record:
+        return RolloutResult(fitness, steps_out, passed, nonfinite)
+    return RolloutResult(fitness, steps_out, passed, nonfinite, rec_sheep, rec_shepherd, rec_frames)

@@ -1,0 +1,157 @@
+"""Episode starts and their noise: where the sheep and the shepherd begin, and every random draw of an episode.
+
+Each episode has its own seed. From `numpy.random.default_rng(seed)` it draws, in this order, the sheep
+positions, the shepherd position, then the noise of every step (sheep direction angles, sheep grazing
+uniforms, shepherd direction angles). So an episode depends on its seed alone, never on which batch it is in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from sim.settings import WorldSettings
+
+Box = tuple[float, float, float, float]
+
+
+class _Start(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+def _check_box(box: Box) -> None:
+    x0, y0, x1, y1 = box
+    if not (x0 <= x1 and y0 <= y1):
+        raise ValueError(f"box(x0, y0, x1, y1) needs x0 <= x1 and y0 <= y1, got {box}")
+
+
+class Scattered(_Start):
+    """Sheep uniformly at random in an axis-aligned box."""
+
+    kind: Literal["scattered"] = "scattered"
+    box: Box = Field((75.0, 75.0, 150.0, 150.0), description="x0, y0, x1, y1 of the box")
+
+    @model_validator(mode="after")
+    def _valid(self):
+        _check_box(self.box)
+        return self
+
+    def draw(self, rng: np.random.Generator, N: int) -> np.ndarray:
+        x0, y0, x1, y1 = self.box
+        return np.column_stack([rng.uniform(x0, x1, N), rng.uniform(y0, y1, N)])
+
+
+class Clustered(_Start):
+    """Sheep uniformly at random in a disc (a flock already collected)."""
+
+    kind: Literal["clustered"] = "clustered"
+    centre: tuple[float, float] = Field((100.0, 100.0), description="centre of the disc")
+    radius: float = Field(10.0, ge=0, description="radius of the disc")
+
+    def draw(self, rng: np.random.Generator, N: int) -> np.ndarray:
+        r = self.radius * np.sqrt(rng.uniform(0.0, 1.0, N))
+        a = rng.uniform(0.0, 2.0 * np.pi, N)
+        return np.column_stack([self.centre[0] + r * np.cos(a), self.centre[1] + r * np.sin(a)])
+
+
+class Given(_Start):
+    """Sheep at given positions (the same in every episode)."""
+
+    kind: Literal["given"] = "given"
+    positions: tuple[tuple[float, float], ...] = Field(description="one (x, y) per sheep")
+
+    def draw(self, rng: np.random.Generator, N: int) -> np.ndarray:
+        if len(self.positions) != N:
+            raise ValueError(f"given positions hold {len(self.positions)} sheep, the world has N = {N}")
+        return np.array(self.positions, dtype=np.float64).reshape(N, 2)
+
+
+class ShepherdAt(_Start):
+    """The shepherd starts at a fixed point."""
+
+    kind: Literal["at"] = "at"
+    point: tuple[float, float] = Field((0.0, 0.0), description="start position")
+
+    def draw(self, rng: np.random.Generator) -> np.ndarray:
+        return np.array(self.point, dtype=np.float64)
+
+
+class ShepherdInBox(_Start):
+    """The shepherd starts uniformly at random in a box."""
+
+    kind: Literal["in_box"] = "in_box"
+    box: Box = Field(description="x0, y0, x1, y1 of the box")
+
+    @model_validator(mode="after")
+    def _valid(self):
+        _check_box(self.box)
+        return self
+
+    def draw(self, rng: np.random.Generator) -> np.ndarray:
+        x0, y0, x1, y1 = self.box
+        return np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+
+
+SheepStart = Union[Scattered, Clustered, Given]
+ShepherdStart = Union[ShepherdAt, ShepherdInBox]
+
+
+@dataclass(frozen=True)
+class EpisodeBatch:
+    """The starts and all random draws of E episodes of T steps with N sheep.
+
+    sheep0: (E, N, 2); shepherd0: (E, 2); sheep_noise: (E, T, N, 2) of [angle, grazing uniform];
+    shepherd_noise: (E, T) angles; seeds: (E,).
+    """
+
+    sheep0: np.ndarray
+    shepherd0: np.ndarray
+    sheep_noise: np.ndarray
+    shepherd_noise: np.ndarray
+    seeds: np.ndarray
+
+    @property
+    def episodes(self) -> int:
+        return self.sheep0.shape[0]
+
+    @property
+    def steps(self) -> int:
+        return self.sheep_noise.shape[1]
+
+
+def draw_episodes(
+    world: WorldSettings,
+    sheep: SheepStart,
+    shepherd: ShepherdStart,
+    seeds,
+    steps: int,
+) -> EpisodeBatch:
+    """Draw the starts and noise of one episode per seed (see the module docstring for the order)."""
+    seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
+    E, N, T = seeds.size, world.N, int(steps)
+    if T < 1:
+        raise ValueError(f"steps must be >= 1, got {T}")
+    sheep0 = np.empty((E, N, 2))
+    shepherd0 = np.empty((E, 2))
+    sheep_noise = np.empty((E, T, N, 2))
+    shepherd_noise = np.empty((E, T))
+    for k, seed in enumerate(seeds):
+        rng = np.random.default_rng(int(seed))
+        sheep0[k] = sheep.draw(rng, N)
+        shepherd0[k] = shepherd.draw(rng)
+        sheep_noise[k, :, :, 0] = rng.uniform(0.0, 2.0 * np.pi, (T, N))
+        sheep_noise[k, :, :, 1] = rng.uniform(0.0, 1.0, (T, N))
+        shepherd_noise[k] = rng.uniform(0.0, 2.0 * np.pi, T)
+    return EpisodeBatch(sheep0, shepherd0, sheep_noise, shepherd_noise, seeds)
+
+
+def default_starts(world: WorldSettings) -> tuple[SheepStart, ShepherdStart]:
+    """The conventional validation start: sheep scattered in the upper-right quarter, shepherd at the origin corner.
+
+    The goal is at (goal_x, goal_y), the origin by default, so the flock must be carried across the field.
+    """
+    half = world.L / 2.0
+    return Scattered(box=(half, half, world.L, world.L)), ShepherdAt(point=(0.0, 0.0))

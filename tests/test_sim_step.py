@@ -1,0 +1,130 @@
+"""The numba world step and feature frame agree with the plain-numpy reference given the same draws."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sim import reference
+from sim.settings import WorldSettings
+from sim.vocabulary import BY_NAME, FRAME_SIZE
+from sim.world import sheep_step, shepherd_step, write_frame
+
+
+def _numba_step(A, H, S, w, noise):
+    N = A.shape[0]
+    A2, H2 = np.empty_like(A), np.empty_like(H)
+    sheep_step(A, H, S, w, noise, A2, H2, np.empty((N, N)), np.empty(N))
+    return A2, H2
+
+
+def _random_state(rng, N, spread):
+    A = rng.uniform(0, spread, (N, 2))
+    H = rng.normal(size=(N, 2))
+    H /= np.linalg.norm(H, axis=1, keepdims=True)
+    noise = np.column_stack([rng.uniform(0, 2 * np.pi, N), rng.uniform(0, 1, N)])
+    return A, H, noise
+
+
+@settings(max_examples=60, deadline=None)
+@given(N=st.integers(1, 30), n_frac=st.floats(0, 1), spread=st.sampled_from([3.0, 20.0, 150.0]),
+       seed=st.integers(0, 2**31), shepherd_far=st.booleans(), p=st.sampled_from([0.05, 0.5]))
+def test_sheep_step_matches_reference(N, n_frac, spread, seed, shepherd_far, p):
+    rng = np.random.default_rng(seed)
+    n = min(N - 1, int(n_frac * N))
+    world = WorldSettings(N=N, n=n, p=p, r_s=40.0)
+    A, H, noise = _random_state(rng, N, spread)
+    S = np.array([500.0, 500.0]) if shepherd_far else rng.uniform(0, spread, 2)
+    got_A, got_H = _numba_step(A, H, S, world.packed(), noise)
+    want_A, want_H = reference.sheep_step(A, H, S, world.packed(), noise)
+    np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
+
+
+def test_sheep_step_ties_in_distance_choose_the_lower_index():
+    # a lattice makes many neighbours equidistant: the LCM must pick the same n as a stable argsort
+    xs, ys = np.meshgrid(np.arange(5.0), np.arange(5.0))
+    A = np.column_stack([xs.ravel(), ys.ravel()]) * 3.0
+    N = A.shape[0]
+    for n in (1, 3, 4, 7, 12, N - 1):
+        world = WorldSettings(N=N, n=n, r_a=0.5)
+        H = np.zeros_like(A)
+        noise = np.zeros((N, 2))
+        S = np.array([6.0, -3.0])
+        got, _ = _numba_step(A, H, S, world.packed(), noise)
+        want, _ = reference.sheep_step(A, H, S, world.packed(), noise)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+
+
+def test_grazing_sheep_move_only_when_repelled_or_grazing():
+    world = WorldSettings(N=3, n=1, r_s=10.0, p=0.05)
+    A = np.array([[100.0, 100.0], [100.5, 100.0], [130.0, 130.0]])
+    noise = np.array([[0.0, 0.9], [0.0, 0.9], [1.0, 0.9]])  # nobody grazes (u > p)
+    got, _ = _numba_step(A, np.zeros_like(A), np.array([0.0, 0.0]), world.packed(), noise)
+    assert got[0, 0] < 100.0 and got[1, 0] > 100.5  # the close pair repel each other along x
+    np.testing.assert_array_equal(got[2], A[2])  # the lone far sheep stands still
+    noise[2, 1] = 0.01  # now it grazes, a step of delta in its noise direction
+    got, _ = _numba_step(A, np.zeros_like(A), np.array([0.0, 0.0]), world.packed(), noise)
+    np.testing.assert_allclose(got[2], A[2] + [np.cos(1.0), np.sin(1.0)], atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(heading=st.floats(-10, 10), speed=st.floats(-1, 2), angle=st.floats(0, 2 * np.pi))
+def test_shepherd_step_matches_reference(heading, speed, angle):
+    w = WorldSettings().packed()
+    S = np.array([3.0, 4.0])
+    got = np.empty(2)
+    shepherd_step(S, heading, speed, angle, w, got)
+    np.testing.assert_allclose(got, reference.shepherd_step(S, heading, speed, angle, w), atol=1e-12)
+    assert np.hypot(*(got - S)) <= WorldSettings().delta_s + 1e-12
+
+
+@settings(max_examples=40, deadline=None)
+@given(N=st.integers(1, 25), seed=st.integers(0, 2**31))
+def test_frame_matches_reference(N, seed):
+    rng = np.random.default_rng(seed)
+    world = WorldSettings(N=N, n=max(0, N - 1) // 2, goal_x=rng.uniform(-10, 10), goal_y=rng.uniform(-10, 10))
+    A = rng.uniform(0, 150, (N, 2))
+    S = rng.uniform(0, 150, 2)
+    got = np.empty(FRAME_SIZE)
+    write_frame(A, S, 7.0, 0.25, 12, 500, world.packed(), got)
+    want = reference.frame(A, S, 7.0, 0.25, 12, 500, world.packed())
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert got[BY_NAME["f_N"].slots[0]] == pytest.approx(world.f_N)
+
+
+def test_collect_and_drive_points_lie_behind_the_flock():
+    world = WorldSettings(N=2, n=1)
+    A = np.array([[50.0, 50.0], [60.0, 50.0]])
+    frame = np.empty(FRAME_SIZE)
+    write_frame(A, np.zeros(2), 0.0, 0.0, 0, 10, world.packed(), frame)
+    get = lambda name: frame[list(BY_NAME[name].slots)]  # noqa: E731
+    np.testing.assert_allclose(get("gcm"), [55.0, 50.0])
+    assert get("furthest_dist")[0] == pytest.approx(5.0)
+    # the collecting point is r_a beyond the furthest sheep, away from the GCM
+    far = get("furthest")
+    assert np.hypot(*(get("collect_point") - far)) == pytest.approx(world.r_a)
+    assert np.hypot(*(get("collect_point") - get("gcm"))) == pytest.approx(5.0 + world.r_a)
+    # the driving point is r_a sqrt(N) behind the GCM, on the far side from the goal at the origin
+    drive = get("drive_point")
+    assert np.hypot(*drive) == pytest.approx(np.hypot(55.0, 50.0) + world.r_a * np.sqrt(2))
+
+
+@pytest.mark.parametrize(
+    "field, kwargs",
+    [("N", {"N": 0}), ("n", {"N": 10, "n": 10}), ("r_a", {"r_a": -1.0}), ("r_s", {"r_s": -2.0}),
+     ("p", {"p": 1.5})],
+)
+def test_invalid_settings_are_rejected_naming_the_field(field, kwargs):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError) as err:
+        WorldSettings(**kwargs)
+    assert field in str(err.value)
+
+
+def test_every_setting_is_described():
+    for name, field in WorldSettings.model_fields.items():
+        assert field.description, f"WorldSettings.{name} has no description"
