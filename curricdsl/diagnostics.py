@@ -1,0 +1,115 @@
+"""Diagnostics: what is wrong, where, and how to fix it; rendered like a compiler's messages or as JSON."""
+
+from __future__ import annotations
+
+import json
+from typing import Iterable, Literal, Sequence
+
+from pydantic import BaseModel, ConfigDict
+
+from curricdsl.syntax.ast import Span
+
+Severity = Literal["error", "warning"]
+
+_RED, _YELLOW, _BLUE, _BOLD, _RESET = "\033[31m", "\033[33m", "\033[34m", "\033[1m", "\033[0m"
+
+
+class Diagnostic(BaseModel):
+    """One problem found in a curriculum. `code` is E0nn (error) or W0nn (warning); see docs/errors.md."""
+
+    model_config = ConfigDict(frozen=True)
+
+    code: str
+    severity: Severity = "error"
+    message: str
+    span: Span
+    hints: tuple[str, ...] = ()
+    related: tuple[tuple[str, Span], ...] = ()  # (what, where): e.g. the first of two duplicate definitions
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity == "error"
+
+    def to_json(self) -> dict:
+        """The editor-facing form: code, severity, message, span (file, line, column, end), hints."""
+        return {
+            "code": self.code,
+            "severity": self.severity,
+            "message": self.message,
+            "span": self.span.model_dump(),
+            "hints": list(self.hints),
+            "related": [{"message": what, "span": where.model_dump()} for what, where in self.related],
+        }
+
+    def render(self, source: str | None = None, colour: bool = False) -> str:
+        """`path:line:col: error[E0nn]: message`, the source line, a caret/tilde run under the span, hints."""
+        paint = (lambda text, code: f"{code}{text}{_RESET}") if colour else (lambda text, code: text)
+        tone = _RED if self.is_error else _YELLOW
+        lines = [
+            f"{paint(str(self.span), _BOLD)}: {paint(f'{self.severity}[{self.code}]', tone + _BOLD)}: {self.message}"
+        ]
+        lines += _excerpt(source, self.span, paint, tone)
+        for what, where in self.related:
+            lines.append(f"{where}: note: {what}")
+            lines += _excerpt(source if where.file == self.span.file else None, where, paint, _BLUE)
+        for hint in self.hints:
+            lines.append(f"  {paint('hint', _BLUE + _BOLD)}: {hint}")
+        return "\n".join(lines)
+
+
+def _excerpt(source: str | None, span: Span, paint, tone) -> list[str]:
+    if source is None:
+        return []
+    text_lines = source.splitlines()
+    if not 1 <= span.line <= len(text_lines):
+        return []
+    line = text_lines[span.line - 1].expandtabs(1)
+    if len(line) > 200:  # a huge line: show the part around the column
+        lo = max(0, span.column - 80)
+        line, offset = line[lo : lo + 160], lo
+    else:
+        offset = 0
+    start = max(span.column - 1 - offset, 0)
+    if span.end_line == span.line and span.end_column > span.column:
+        width = max(1, min(span.end_column - span.column, len(line) - start))
+    else:
+        width = max(1, len(line) - start) if start < len(line) else 1
+        width = min(width, 1) if span.end_line != span.line and start >= len(line) else width
+    marker = "^" + "~" * (width - 1)
+    gutter = f"{span.line:>4} | "
+    return [f"{gutter}{line}", " " * len(gutter) + " " * start + paint(marker, tone)]
+
+
+def render_all(diagnostics: Iterable[Diagnostic], sources: dict[str, str] | None = None, colour: bool = False) -> str:
+    sources = sources or {}
+    return "\n".join(d.render(sources.get(d.span.file), colour) for d in diagnostics)
+
+
+def to_json(diagnostics: Sequence[Diagnostic]) -> str:
+    return json.dumps([d.to_json() for d in diagnostics], indent=2)
+
+
+def sort_key(d: Diagnostic) -> tuple:
+    return (d.span.file, d.span.line, d.span.column, d.code)
+
+
+def error(code: str, message: str, span: Span, *hints: str, related=()) -> Diagnostic:
+    return Diagnostic(code=code, severity="error", message=message, span=span, hints=tuple(h for h in hints if h),
+                      related=tuple(related))
+
+
+def warning(code: str, message: str, span: Span, *hints: str, related=()) -> Diagnostic:
+    return Diagnostic(code=code, severity="warning", message=message, span=span,
+                      hints=tuple(h for h in hints if h), related=tuple(related))
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:
+    """A 'did you mean' hint for a misspelt word, or None."""
+    import difflib
+
+    found = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.6)
+    if not found:
+        lowered = {c.lower(): c for c in candidates}
+        if word.lower() in lowered:
+            found = [lowered[word.lower()]]
+    return f"did you mean `{found[0]}`?" if found else None

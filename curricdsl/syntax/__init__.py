@@ -1,0 +1,168 @@
+"""Parse .curric text into the AST: `parse(text, path) -> Curriculum`, raising CurricSyntaxError with diagnostics."""
+
+from __future__ import annotations
+
+from lark.exceptions import LarkError
+
+from curricdsl.diagnostics import Diagnostic, error
+from curricdsl.syntax import ast
+from curricdsl.syntax.ast import Curriculum, Span
+from curricdsl.syntax.errors import from_lark
+from curricdsl.syntax.parser import parser
+from curricdsl.syntax.transform import Item, ToAst
+
+__all__ = ["parse", "parse_bytes", "CurricSyntaxError", "ast", "Curriculum", "MAX_NESTING"]
+
+MAX_NESTING = 64  # brackets open at once; deeper input is refused before parsing
+MAX_BYTES = 20_000_000
+
+# Curriculum fields holding one section, and those holding a sequence.
+_SINGLE = {"goal": "goal", "analysis": "analysis", "entry": "entry", "strategy": "strategy",
+           "formative": "formative", "summative": "summative"}
+_MANY = {"objective": "objectives", "assessment": "assessments", "const": "consts", "def": "defs",
+         "instruction": "instructions", "revision": "revisions"}
+
+
+class CurricSyntaxError(Exception):
+    """The text is not a curriculum; `diagnostics` says where and why."""
+
+    def __init__(self, diagnostics: list[Diagnostic]):
+        super().__init__("; ".join(f"{d.span}: {d.message}" for d in diagnostics))
+        self.diagnostics = diagnostics
+
+
+def parse_bytes(data: bytes, path: str = "<string>") -> Curriculum:
+    """Decode (UTF-8, refusing binary) and parse."""
+    if b"\x00" in data[:8192] or b"\x00" in data:
+        offset = data.index(b"\x00")
+        raise CurricSyntaxError([error("E009", "this is a binary file, not curriculum text",
+                                       _offset_span(data, offset, path),
+                                       "a .curric file is UTF-8 text")])
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise CurricSyntaxError([error("E009", f"this file is not UTF-8 text (byte 0x{data[exc.start]:02x})",
+                                       _offset_span(data, exc.start, path),
+                                       "save the file as UTF-8")]) from None
+    return parse(text, path)
+
+
+def _offset_span(data: bytes, offset: int, path: str) -> Span:
+    line = data.count(b"\n", 0, offset) + 1
+    column = offset - (data.rfind(b"\n", 0, offset) + 1) + 1
+    return Span(file=path, line=line, column=column, end_line=line, end_column=column + 1)
+
+
+def parse(text: str, path: str = "<string>") -> Curriculum:
+    """Parse curriculum text; raise CurricSyntaxError (never anything else) when it is not one."""
+    problems = _prescan(text, path)
+    if problems:
+        raise CurricSyntaxError(problems)
+    source = text if text.endswith("\n") else text + "\n"
+    source = source.lstrip("\ufeff")
+    try:
+        tree = parser().parse(source)
+    except LarkError as exc:
+        raise CurricSyntaxError([from_lark(exc, path, source)]) from None
+    try:
+        header, *sections = ToAst(path).transform(tree)
+    except RecursionError:
+        raise CurricSyntaxError([error("E012", "this file is nested too deeply to read", Span(file=path),
+                                       "split long expressions with `let` or `def`")]) from None
+    return assemble(header, sections, path)
+
+
+def assemble(header: Item, sections: list, path: str) -> Curriculum:
+    """The Curriculum node: one field per section, `body` in source order; a repeated section is an error."""
+    fields: dict = {"objectives": [], "assessments": [], "consts": [], "defs": [], "instructions": [],
+                    "revisions": []}
+    problems = []
+    for node in sections:
+        kind = node.kind
+        if kind in _SINGLE:
+            first = fields.get(kind)
+            if first is not None:
+                problems.append(error("E011", f"a second `{kind}` section", _head(node),
+                                      f"merge it into the first `{kind}` section",
+                                      related=[(f"the first `{kind}` section is here", _head(first))]))
+                continue
+            fields[kind] = node
+        else:
+            fields[_MANY[kind]].append(node)
+    if problems:
+        raise CurricSyntaxError(problems)
+    name, title = header.value
+    for key in _MANY.values():
+        fields[key] = tuple(fields[key])
+    return Curriculum(name=name, title=title, body=tuple(sections), span=header.span, **fields)
+
+
+def _head(node) -> Span:
+    s = node.span
+    return Span(file=s.file, line=s.line, column=s.column, end_line=s.line, end_column=s.column + len(node.kind))
+
+
+def _prescan(text: str, path: str) -> list[Diagnostic]:
+    """Problems lark would report badly: empty input, NUL bytes, tab/space mixes, runaway nesting."""
+    if "\x00" in text:
+        offset = text.index("\x00")
+        line = text.count("\n", 0, offset) + 1
+        column = offset - (text.rfind("\n", 0, offset) + 1) + 1
+        return [error("E009", "this is a binary file, not curriculum text",
+                      Span(file=path, line=line, column=column, end_line=line, end_column=column + 1),
+                      "a .curric file is UTF-8 text")]
+    if len(text) > MAX_BYTES:
+        return [error("E012", f"this file is too large ({len(text)} characters; the limit is {MAX_BYTES})",
+                      Span(file=path), "split the curriculum")]
+    if not any(line.split("#", 1)[0].strip() for line in text.splitlines()):
+        return [error("E010", "this file is empty: a curriculum starts with `curriculum NAME \"title\"`",
+                      Span(file=path), "write for example: curriculum shepherding \"Collect, then drive.\"")]
+    return _indentation(text, path) + _nesting(text, path)
+
+
+def _indentation(text: str, path: str) -> list[Diagnostic]:
+    first_style = None  # (line number, "tab" | "space")
+    for number, line in enumerate(text.splitlines(), 1):
+        stripped = line.lstrip(" \t")
+        if not stripped or stripped.startswith("#"):
+            continue
+        lead = line[: len(line) - len(stripped)]
+        if " " in lead and "\t" in lead:
+            return [error("E005", "this line is indented with a mix of tabs and spaces",
+                          Span(file=path, line=number, column=1, end_line=number, end_column=len(lead) + 1),
+                          "indent with spaces only (4 per level is the canonical style; `curricc fmt` fixes it)")]
+        if lead:
+            style = "tab" if "\t" in lead else "space"
+            if first_style is None:
+                first_style = (number, style)
+            elif first_style[1] != style:
+                return [error("E005", f"this line is indented with {style}s but line {first_style[0]} with "
+                                      f"{first_style[1]}s",
+                              Span(file=path, line=number, column=1, end_line=number, end_column=len(lead) + 1),
+                              "indent with spaces only (4 per level is the canonical style)")]
+    return []
+
+
+def _nesting(text: str, path: str) -> list[Diagnostic]:
+    depth, line, column, in_string, comment = 0, 1, 0, False, False
+    for ch in text:
+        column += 1
+        if ch == "\n":
+            line, column, in_string, comment, depth = line + 1, 0, False, False, 0
+        elif comment:
+            continue
+        elif in_string:
+            in_string = ch != '"'
+        elif ch == '"':
+            in_string = True
+        elif ch == "#":
+            comment = True
+        elif ch in "([":
+            depth += 1
+            if depth > MAX_NESTING:
+                return [error("E012", f"brackets nested more than {MAX_NESTING} deep",
+                              Span(file=path, line=line, column=column, end_line=line, end_column=column + 1),
+                              "split the expression with `let` or `def`")]
+        elif ch in ")]":
+            depth = max(depth - 1, 0)
+    return []

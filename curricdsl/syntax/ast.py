@@ -1,0 +1,498 @@
+"""The .curric AST: frozen pydantic nodes, one class per construct, every node with a source Span.
+
+The contract the compiler consumes
+==================================
+
+``curricdsl.syntax.parse(text, path) -> Curriculum``. Every node is a frozen pydantic model with a ``span``
+(file, line, column, end_line, end_column; 1-based, end exclusive column) and a class-level ``kind`` string.
+Sequences are tuples. Nodes are plain data: no methods beyond ``children()`` and small conveniences.
+
+Curriculum (one field per Dick-and-Carey step; ``body`` keeps every top-level item in source order)
+    name, title, goal: Goal | None, analysis: Analysis | None, entry: Entry | None,
+    objectives, assessments, strategy: Strategy | None, consts, defs, instructions,
+    formative: Formative | None, revisions, summative: Summative | None, body
+
+Sections
+    Goal(world: World | None, expert: Expert | None)   World(name, params: (Param(name, value),...))
+    Analysis(skills: (Skill,...))   Skill(name, measure: Expr | None, subskills: (Skill,...))  a leaf has none
+    Entry(senses: (Expr,...) (the name ``bias`` is the constant input 1), actions: (Action(name, low, high),...),
+          limits: (Limit(name, value),...) e.g. hidden <= 20)
+    Objective(skill: SkillRef, text)     SkillRef(path: (str,...)) written ``collecting.reach``
+    Assessment(name, start: (Placement,...), steps, passes: Expr (boolean), episodes, pass_rate)  (Expr | None each)
+        Placement(entity "sheep"|"shepherd", how "scattered"|"clustered"|"inside"|"at", region, points)
+        region: Box(x0, y0, x1, y1) | Disc(cx, cy, r) | None;  points: ((x, y) Exprs) for ``at``
+    Strategy(learner: str | None, settings: (Setting(name, value: Expr),...))  keys: population, generations,
+        parents, runs, hidden, episodes, resample, seed, ...
+    Const(name, value)   Def(name, params: (str,...), body)
+    Instruction(name, skill: SkillRef, title, body: (Let | Rule,...))
+        Let(name, value)
+        Award / Punish (both Rule): amount: Expr, when: Expr | None, else_: Rule | None, label: str | None
+        An Award adds ``amount`` to the step's reward, a Punish subtracts it; ``else_`` applies when ``when``
+        is false. Labels (``heading: award ...``) name rules for revisions; rules also answer to their
+        1-based position among the instruction's rules (lets excluded).
+    Formative(trains: (Train(skill, instruction, assessment, settings),...))
+    Revision(base, name, title, edits: (Add(item) | Replace(key, item) | Remove(key),...)); key is str | int
+    Summative(assessment, hierarchy: Selector | None, concurrent: Concurrent | None,
+              baseline: Baseline | None, expert: ExpertCompare | None)
+        Selector(skill, when: Expr | None, else_: Selector | None): "skill when cond else <selector>"
+        Concurrent(instructions: (str,...), assessment: str | None)  Baseline(instruction, assessment)
+
+Expressions (a closed set)
+    Number(value: float)  Name(id)  Unary(op "-", operand)  Binary(op in + - * / **, left, right)
+    Compare(op in < <= > >= == !=, left, right)  Logic(op "and"|"or", left, right)  Not(operand)
+    Call(func, args)  -- built-ins, user defs, and the temporal forms ``prev(x)`` / ``change(x)``
+    Vector(x, y)
+
+``prev(x)`` is x evaluated on the previous frame, for any sub-expression x (at t = 0 it is x);
+``change(x)`` is ``x - prev(x)``. ``heading(e)`` is the entity's heading quantity (``Quantity.heading``).
+Types of checked expressions: ``curricdsl.check.analyse(c).types[id(expr)]`` in {"scalar","vector","boolean"}.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Iterator, Union
+
+from pydantic import BaseModel, ConfigDict
+
+
+class Span(BaseModel):
+    """A source range: 1-based line and column; end_column is one past the last character."""
+
+    model_config = ConfigDict(frozen=True)
+
+    file: str = "<string>"
+    line: int = 1
+    column: int = 1
+    end_line: int = 1
+    end_column: int = 1
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+
+NOWHERE = Span()
+
+
+class Node(BaseModel):
+    """Base of every AST node: frozen, with a span."""
+
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
+    kind: ClassVar[str] = "node"
+
+    span: Span = NOWHERE
+
+    def children(self) -> Iterator["Node"]:
+        """Direct child nodes, in field order."""
+        for name in type(self).model_fields:
+            if name == "span":
+                continue
+            yield from _nodes_in(getattr(self, name))
+
+    def walk(self) -> Iterator["Node"]:
+        """This node and every node below it, pre-order."""
+        stack = [self]
+        while stack:
+            node = stack.pop()
+            yield node
+            stack.extend(reversed(list(node.children())))
+
+
+def _nodes_in(value) -> Iterator[Node]:
+    if isinstance(value, Node):
+        yield value
+    elif isinstance(value, tuple):
+        for item in value:
+            yield from _nodes_in(item)
+
+
+# ---------------------------------------------------------------- expressions
+
+
+class Number(Node):
+    kind: ClassVar[str] = "number"
+    value: float
+
+
+class Name(Node):
+    kind: ClassVar[str] = "name"
+    id: str
+
+
+class Unary(Node):
+    kind: ClassVar[str] = "unary"
+    op: str
+    operand: "Expr"
+
+
+class Binary(Node):
+    kind: ClassVar[str] = "binary"
+    op: str
+    left: "Expr"
+    right: "Expr"
+
+
+class Compare(Node):
+    kind: ClassVar[str] = "compare"
+    op: str
+    left: "Expr"
+    right: "Expr"
+
+
+class Logic(Node):
+    kind: ClassVar[str] = "logic"
+    op: str
+    left: "Expr"
+    right: "Expr"
+
+
+class Not(Node):
+    kind: ClassVar[str] = "not"
+    operand: "Expr"
+
+
+class Call(Node):
+    kind: ClassVar[str] = "call"
+    func: str
+    args: tuple["Expr", ...] = ()
+    func_span: Span = NOWHERE
+
+
+class Vector(Node):
+    kind: ClassVar[str] = "vector"
+    x: "Expr"
+    y: "Expr"
+
+
+Expr = Union[Number, Name, Unary, Binary, Compare, Logic, Not, Call, Vector]
+EXPRESSIONS = (Number, Name, Unary, Binary, Compare, Logic, Not, Call, Vector)
+
+
+# ---------------------------------------------------------------- sections 1-6
+
+
+class Param(Node):
+    kind: ClassVar[str] = "param"
+    name: str
+    value: Expr
+
+
+class World(Node):
+    kind: ClassVar[str] = "world"
+    name: str
+    params: tuple[Param, ...] = ()
+
+
+class Expert(Node):
+    kind: ClassVar[str] = "expert"
+    name: str
+
+
+class Goal(Node):
+    kind: ClassVar[str] = "goal"
+    world: World | None = None
+    expert: Expert | None = None
+    extra: tuple[Node, ...] = ()  # a second world or expert line, reported by the checker
+
+
+class Skill(Node):
+    kind: ClassVar[str] = "skill"
+    name: str
+    measure: Expr | None = None
+    subskills: tuple["Skill", ...] = ()  # empty for a leaf
+    composite: bool = False  # written with ":" and a block (a leaf never is)
+
+    @property
+    def is_leaf(self) -> bool:
+        return not self.subskills
+
+
+class Analysis(Node):
+    kind: ClassVar[str] = "analysis"
+    skills: tuple[Skill, ...] = ()
+
+
+class SkillRef(Node):
+    kind: ClassVar[str] = "skill_ref"
+    path: tuple[str, ...]
+
+    @property
+    def text(self) -> str:
+        return ".".join(self.path)
+
+
+class Action(Node):
+    kind: ClassVar[str] = "action"
+    name: str
+    low: Expr
+    high: Expr
+
+
+class Limit(Node):
+    kind: ClassVar[str] = "limit"
+    name: str
+    value: Expr
+
+
+class Entry(Node):
+    kind: ClassVar[str] = "entry"
+    senses: tuple[Expr, ...] = ()
+    actions: tuple[Action, ...] = ()
+    limits: tuple[Limit, ...] = ()
+
+
+class Objective(Node):
+    kind: ClassVar[str] = "objective"
+    skill: SkillRef
+    text: str
+
+
+class Box(Node):
+    kind: ClassVar[str] = "box"
+    x0: Expr
+    y0: Expr
+    x1: Expr
+    y1: Expr
+
+
+class Disc(Node):
+    kind: ClassVar[str] = "disc"
+    cx: Expr
+    cy: Expr
+    r: Expr
+
+
+class Point(Node):
+    kind: ClassVar[str] = "point"
+    x: Expr
+    y: Expr
+
+
+class Placement(Node):
+    kind: ClassVar[str] = "placement"
+    entity: str
+    how: str  # scattered | clustered | inside | at
+    region: Box | Disc | None = None
+    points: tuple[Point, ...] = ()
+    multi: bool = False  # `at [p, q]` rather than `at p`
+
+
+class Assessment(Node):
+    kind: ClassVar[str] = "assessment"
+    name: str
+    start: tuple[Placement, ...] = ()
+    steps: Expr | None = None
+    passes: Expr | None = None
+    episodes: Expr | None = None
+    pass_rate: Expr | None = None
+    order: tuple[str, ...] = ()  # the statements in source order, for the printer
+    repeated: tuple[tuple[str, Span], ...] = ()  # a statement given twice: (statement, where), for the checker
+
+
+class Setting(Node):
+    kind: ClassVar[str] = "setting"
+    name: str
+    value: Expr
+
+
+class SettingsLine(Node):
+    kind: ClassVar[str] = "settings_line"
+    settings: tuple[Setting, ...]
+
+
+class Strategy(Node):
+    kind: ClassVar[str] = "strategy"
+    learner: str | None = None
+    learner_span: Span = NOWHERE
+    settings: tuple[Setting, ...] = ()
+    lines: tuple[int, ...] = ()  # how many settings each source line carries (first: the learner line)
+    learners: int = 0  # number of learner lines (more than one is an error)
+
+
+class Const(Node):
+    kind: ClassVar[str] = "const"
+    name: str
+    value: Expr
+
+
+class Def(Node):
+    kind: ClassVar[str] = "def"
+    name: str
+    params: tuple[str, ...] = ()
+    body: Expr
+
+
+# ---------------------------------------------------------------- 7. instruction
+
+
+class Let(Node):
+    kind: ClassVar[str] = "let"
+    name: str
+    value: Expr
+
+
+class Rule(Node):
+    kind: ClassVar[str] = "rule"
+    amount: Expr
+    when: Expr | None = None
+    else_: Union["Award", "Punish", None] = None
+    label: str | None = None
+    sign: ClassVar[int] = 0
+
+
+class Award(Rule):
+    kind: ClassVar[str] = "award"
+    sign: ClassVar[int] = 1
+
+
+class Punish(Rule):
+    kind: ClassVar[str] = "punish"
+    sign: ClassVar[int] = -1
+
+
+InstrItem = Union[Let, Award, Punish]
+
+
+class Instruction(Node):
+    kind: ClassVar[str] = "instruction"
+    name: str
+    skill: SkillRef
+    title: str | None = None
+    body: tuple[InstrItem, ...] = ()
+
+    @property
+    def rules(self) -> tuple[Rule, ...]:
+        return tuple(item for item in self.body if isinstance(item, Rule))
+
+
+# ---------------------------------------------------------------- 8-10
+
+
+class Train(Node):
+    kind: ClassVar[str] = "train"
+    skill: SkillRef
+    instruction: str
+    assessment: str
+    settings: tuple[Setting, ...] = ()
+    instruction_span: Span = NOWHERE
+    assessment_span: Span = NOWHERE
+
+
+class Formative(Node):
+    kind: ClassVar[str] = "formative"
+    trains: tuple[Train, ...] = ()
+
+
+class Add(Node):
+    kind: ClassVar[str] = "add"
+    item: InstrItem
+
+
+class Replace(Node):
+    kind: ClassVar[str] = "replace"
+    key: str | int
+    item: InstrItem
+    key_span: Span = NOWHERE
+
+
+class Remove(Node):
+    kind: ClassVar[str] = "remove"
+    key: str | int
+    key_span: Span = NOWHERE
+
+
+Edit = Union[Add, Replace, Remove]
+
+
+class Revision(Node):
+    kind: ClassVar[str] = "revision"
+    base: str
+    name: str
+    title: str | None = None
+    edits: tuple[Edit, ...] = ()
+    base_span: Span = NOWHERE
+    name_span: Span = NOWHERE
+
+
+class Selector(Node):
+    kind: ClassVar[str] = "selector"
+    skill: SkillRef
+    when: Expr | None = None
+    else_: "Selector | None" = None
+
+
+class Concurrent(Node):
+    kind: ClassVar[str] = "concurrent"
+    instructions: tuple[str, ...]
+    assessment: str | None = None
+    name_spans: tuple[Span, ...] = ()
+
+
+class Baseline(Node):
+    kind: ClassVar[str] = "baseline"
+    instruction: str
+    assessment: str | None = None
+
+
+class ExpertCompare(Node):
+    kind: ClassVar[str] = "expert_compare"
+    name: str | None = None
+
+
+class Summative(Node):
+    kind: ClassVar[str] = "summative"
+    assessment: str
+    hierarchy: Selector | None = None
+    concurrent: Concurrent | None = None
+    baseline: Baseline | None = None
+    expert: ExpertCompare | None = None
+    order: tuple[str, ...] = ()
+    extra: tuple[Node, ...] = ()
+
+
+Section = Union[Goal, Analysis, Entry, Objective, Assessment, Strategy, Const, Def, Instruction, Formative,
+                Revision, Summative]
+
+
+class Curriculum(Node):
+    kind: ClassVar[str] = "curriculum"
+    name: str
+    title: str | None = None
+    goal: Goal | None = None
+    analysis: Analysis | None = None
+    entry: Entry | None = None
+    objectives: tuple[Objective, ...] = ()
+    assessments: tuple[Assessment, ...] = ()
+    strategy: Strategy | None = None
+    consts: tuple[Const, ...] = ()
+    defs: tuple[Def, ...] = ()
+    instructions: tuple[Instruction, ...] = ()
+    formative: Formative | None = None
+    revisions: tuple[Revision, ...] = ()
+    summative: Summative | None = None
+    body: tuple[Section, ...] = ()
+
+    def children(self) -> Iterator[Node]:  # the sections once, through body
+        yield from self.body
+
+
+for _cls in list(globals().values()):
+    if isinstance(_cls, type) and issubclass(_cls, BaseModel) and _cls is not BaseModel:
+        _cls.model_rebuild()
+
+
+def to_data(node, spans: bool = False):
+    """A node as plain data (dicts, lists, numbers): for goldens, JSON and span-blind comparison."""
+    if isinstance(node, Node):
+        out = {"kind": node.kind}
+        for name in type(node).model_fields:
+            if not spans and (name == "span" or name.endswith("_span") or name.endswith("_spans")):
+                continue
+            if isinstance(node, Curriculum) and name == "body":
+                continue
+            out[name] = to_data(node.__dict__[name], spans)
+        return out
+    if isinstance(node, Span):
+        return [node.line, node.column, node.end_line, node.end_column]
+    if isinstance(node, tuple):
+        return [to_data(item, spans) for item in node]
+    return node

@@ -1,0 +1,162 @@
+"""Raw lark failures -> friendly diagnostics: missing colon, unclosed bracket, misspelt keyword, bad indentation."""
+
+from __future__ import annotations
+
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
+
+from curricdsl.diagnostics import Diagnostic, did_you_mean, error
+from curricdsl.syntax.ast import Span
+from curricdsl.syntax.parser import BadDedent, keyword_of, parser
+
+SECTION_KEYWORDS = ("goal", "analysis", "entry", "objective", "assessment", "strategy", "const", "def",
+                    "instruction", "formative", "revise", "summative")
+_OPERATOR_TERMINALS = {"ADD_OP", "MUL_OP", "COMP_OP", "POW_OP", "AND", "OR"}
+_CLOSERS = {"RPAR": ")", "RSQB": "]"}
+_TOKEN_WORDS = {"_NL": "the end of the line", "$END": "the end of the file", "_INDENT": "an indented line",
+                "_DEDENT": "the end of the block", "NAME": "a name", "NUMBER": "a number", "INT": "a whole number",
+                "STRING": "a quoted string", "COMP_OP": "a comparison", "ADD_OP": "`+` or `-`",
+                "MUL_OP": "`*` or `/`", "POW_OP": "`**`"}
+
+
+def describe(terminal: str) -> str:
+    """A terminal in words: `:` for COLON, `goal` for GOAL, 'a name' for NAME."""
+    if terminal in _TOKEN_WORDS:
+        return _TOKEN_WORDS[terminal]
+    text = keyword_of(terminal)
+    return f"`{text}`" if text else terminal.lower()
+
+
+def expected_list(expected) -> str:
+    words = sorted({describe(t) for t in expected if t not in ("_DEDENT",)})
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    return ", ".join(words)
+
+
+def _span_at(file: str, line: int, column: int, width: int = 1) -> Span:
+    return Span(file=file, line=line, column=column, end_line=line, end_column=column + max(width, 1))
+
+
+def _token_span(file: str, tok) -> Span:
+    line = getattr(tok, "line", None) or 1
+    column = getattr(tok, "column", None) or 1
+    end_col = getattr(tok, "end_column", None)
+    width = (end_col - column) if (end_col and getattr(tok, "end_line", line) == line) else 1
+    return _span_at(file, line, column, width)
+
+
+def _unclosed_bracket(source_lines: list[str], line: int) -> tuple[int, str] | None:
+    """The column (1-based) and character of the last unmatched opening bracket on a line, if any."""
+    if not 1 <= line <= len(source_lines):
+        return None
+    stack, in_string = [], False
+    text = source_lines[line - 1]
+    for i, ch in enumerate(text):
+        if in_string:
+            in_string = ch != '"' or text[i - 1] == "\\"
+        elif ch == '"':
+            in_string = True
+        elif ch == "#":
+            break
+        elif ch in "([":
+            stack.append((i + 1, ch))
+        elif ch in ")]" and stack:
+            stack.pop()
+    return stack[-1] if stack else None
+
+
+def from_lark(exc: Exception, file: str, source: str) -> Diagnostic:
+    """One friendly diagnostic for a lark parse failure."""
+    lines = source.splitlines()
+    if isinstance(exc, BadDedent):
+        return error("E006", "this line's indentation matches no enclosing block",
+                     _span_at(file, exc.line, 1, max(exc.column - 1, 1)),
+                     "indent it exactly as far as the statements of the block it belongs to")
+    if isinstance(exc, UnexpectedCharacters):
+        return _unexpected_character(exc, file, lines)
+    if isinstance(exc, UnexpectedEOF):
+        last = max(len(lines), 1)
+        return error("E013", "the file ends in the middle of a statement", _span_at(file, last, 1),
+                     f"expected {expected_list(exc.expected)}")
+    if isinstance(exc, UnexpectedToken):
+        return _unexpected_token(exc, file, lines)
+    return error("E001", f"cannot parse this file: {exc}", _span_at(file, 1, 1))
+
+
+def _unexpected_character(exc: UnexpectedCharacters, file: str, lines: list[str]) -> Diagnostic:
+    char = exc.char
+    span = _span_at(file, exc.line, exc.column)
+    if char == '"':
+        return error("E008", "this string is not closed before the end of the line", span,
+                     'close it with `"` on the same line; strings cannot span lines')
+    shown = repr(char)[1:-1] if not char.isprintable() else char
+    return error("E001", f"unexpected character `{shown}`", span,
+                 "names are letters, digits and `_`; operators are + - * / ** < <= > >= == != and, or, not")
+
+
+def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diagnostic:
+    tok, expected = exc.token, set(exc.expected)
+    kind = tok.type
+    if getattr(exc, "token_history", None):
+        prev = exc.token_history[-1]
+    else:
+        prev = parser().options.postlex.previous_of(tok)
+    at_end_of_line = kind in ("_NL", "$END")
+    if kind == "_INDENT":
+        return error("E006", "unexpected indentation", _span_at(file, tok.line, 1, max(tok.column - 1, 1)),
+                     "only the statements of a block (after a line ending in `:`) and the `when`/`else` lines "
+                     "of a rule are indented; line this up with the previous statement")
+    if "COLON" in expected and (at_end_of_line or kind == "_INDENT"):
+        where = _after(file, prev) if prev is not None else _token_span(file, tok)
+        return error("E002", "missing `:` at the end of this line", where,
+                     "a section or block header ends with `:` and its statements follow, indented")
+    if at_end_of_line and expected & set(_CLOSERS):
+        line = prev.line if prev is not None else tok.line
+        found = _unclosed_bracket(lines, line)
+        if found:
+            column, char = found
+            return error("E003", f"this `{char}` is never closed", _span_at(file, line, column),
+                         f"add `{')' if char == '(' else ']'}`; an expression ends at the end of its line")
+    if kind == "NAME" and _all_keywords(expected):
+        return _unknown_keyword(tok, expected, file)
+    if expected & _OPERATOR_TERMINALS and kind in ("NAME", "NUMBER", "LPAR", "STRING", "INT"):
+        return error("E007", f"unexpected {_shown(tok)} after a complete expression", _token_span(file, tok),
+                     "an operator (+ - * / ** < > and or ...) or a `,` may be missing, or this text is left over")
+    if kind == "$END":
+        last = max(len(lines), 1)
+        return error("E013", "the file ends in the middle of a statement", _span_at(file, last, 1),
+                     f"expected {expected_list(expected)}")
+    if prev is None and kind != "CURRICULUM":
+        return error("E010", "a curriculum file starts with `curriculum NAME \"title\"`", _token_span(file, tok),
+                     "write for example: curriculum shepherding \"Collect, then drive.\"")
+    if kind == "_NL":
+        return error("E001", f"the line ends too early: expected {expected_list(expected)}", _token_span(file, tok))
+    return error("E001", f"unexpected {_shown(tok)}; expected {expected_list(expected)}", _token_span(file, tok))
+
+
+def _after(file: str, tok) -> Span:
+    line = getattr(tok, "end_line", None) or tok.line
+    column = getattr(tok, "end_column", None) or tok.column
+    return _span_at(file, line, column)
+
+
+def _shown(tok) -> str:
+    if tok.type in _TOKEN_WORDS and tok.type not in ("NAME", "NUMBER", "INT", "STRING"):
+        return _TOKEN_WORDS[tok.type]
+    text = str(tok)
+    return f"`{text[:40]}`"
+
+
+def _all_keywords(expected) -> bool:
+    words = [keyword_of(t) for t in expected if t not in ("_DEDENT", "$END", "_NL")]
+    return bool(words) and all(w and w.isalpha() for w in words)
+
+
+def _unknown_keyword(tok, expected, file: str) -> Diagnostic:
+    words = sorted({keyword_of(t) for t in expected if keyword_of(t)})
+    hint = did_you_mean(str(tok), words)
+    is_section = "goal" in words or "summative" in words
+    what = "section" if is_section else "statement"
+    shown = ", ".join(f"`{w}`" for w in words)
+    return error("E004", f"unknown {what} keyword `{tok}`", _token_span(file, tok),
+                 hint or "", f"expected one of {shown}")

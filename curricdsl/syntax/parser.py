@@ -1,0 +1,99 @@
+"""The one cached lark parser for grammars/curric.lark, and the indentation postlexer it uses."""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+
+from lark import Lark, Token
+from lark.indenter import DedentError, Indenter
+
+
+class CurricIndenter(Indenter):
+    """Turns leading whitespace after a newline into _INDENT/_DEDENT tokens placed where the line's text starts."""
+
+    NL_type = "_NL"
+    OPEN_PAREN_types: list = []
+    CLOSE_PAREN_types: list = []
+    INDENT_type = "_INDENT"
+    DEDENT_type = "_DEDENT"
+    tab_len = 8
+
+    def process(self, stream):
+        self.recent: list[Token] = []  # the last two tokens handed to the parser, for error messages
+        for token in super().process(stream):
+            self.recent = [self.recent[-1], token] if self.recent else [token]
+            yield token
+
+    def previous_of(self, token) -> Token | None:
+        """The token handed to the parser before `token` (None at the start of the file)."""
+        recent = getattr(self, "recent", [])
+        if recent and recent[-1] is token:
+            return recent[0] if len(recent) > 1 else None
+        return recent[-1] if recent else None
+
+    def handle_NL(self, token: Token):
+        yield token
+        indent_str = token.rsplit("\n", 1)[1]
+        indent = indent_str.count(" ") + indent_str.count("\t") * self.tab_len
+        where = dict(start_pos=token.end_pos, line=token.end_line, column=token.end_column,
+                     end_line=token.end_line, end_column=token.end_column, end_pos=token.end_pos)
+        if indent > self.indent_level[-1]:
+            self.indent_level.append(indent)
+            yield Token(self.INDENT_type, indent_str, **where)
+            return
+        while indent < self.indent_level[-1]:
+            self.indent_level.pop()
+            yield Token(self.DEDENT_type, indent_str, **where)
+        if indent != self.indent_level[-1]:
+            raise BadDedent(token.end_line, token.end_column, indent, self.indent_level[-1])
+
+
+class BadDedent(DedentError):
+    """A line is indented less than its block but not as little as any enclosing block."""
+
+    def __init__(self, line: int, column: int, indent: int, expected: int):
+        super().__init__(f"unindent to {indent} does not match the enclosing block ({expected})")
+        self.line, self.column, self.indent, self.expected = line, column, indent, expected
+
+
+@functools.lru_cache(maxsize=1)
+def parser() -> Lark:
+    """The LALR parser, built once per process from the grammar shipped in the `grammars` package."""
+    return Lark(
+        grammar_text(),
+        parser="lalr",
+        lexer="contextual",
+        postlex=CurricIndenter(),
+        propagate_positions=True,
+        maybe_placeholders=True,
+        start="start",
+    )
+
+
+def grammar_text() -> str:
+    """grammars/curric.lark, read as a package resource (so it works from a wheel)."""
+    try:
+        return (resources.files("grammars") / "curric.lark").read_text(encoding="utf-8")
+    except (NotADirectoryError, TypeError):
+        # Python 3.11 cannot multiplex a namespace package whose path holds an editable-install hook entry
+        import os
+
+        import grammars
+
+        for folder in grammars.__path__:
+            candidate = os.path.join(folder, "curric.lark")
+            if os.path.isfile(candidate):
+                with open(candidate, encoding="utf-8") as handle:
+                    return handle.read()
+        raise
+
+
+def keyword_of(terminal: str) -> str | None:
+    """The literal text of a keyword or punctuation terminal (e.g. GOAL -> 'goal', COLON -> ':'), else None."""
+    try:
+        term = parser().get_terminal(terminal)
+    except KeyError:
+        return None
+    pattern = term.pattern
+    return pattern.value if pattern.type == "str" else None
