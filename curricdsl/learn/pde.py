@@ -88,8 +88,8 @@ class PDEState:
     """Everything PDE carries between generations; immutable, changed with dataclasses.replace.
 
     population/objectives/ranks: the last told generation (None before the first tell, when population holds
-    the initial draw). survivors/survivor_objectives: the selected parents. duplicates_removed: survivors
-    dropped by the guard in the last tell.
+    the initial draw). survivors/survivor_objectives: the selected parents. clones_skipped: candidates the
+    guard passed over in the last tell as clones of a survivor (front by front, until enough were chosen).
     """
 
     genome: Genome
@@ -100,7 +100,7 @@ class PDEState:
     ranks: np.ndarray | None = None
     survivors: np.ndarray | None = None
     survivor_objectives: np.ndarray | None = None
-    duplicates_removed: int = 0
+    clones_skipped: int = 0
 
     @property
     def n_survivors(self) -> int:
@@ -161,7 +161,7 @@ def tell(state: PDEState, population: np.ndarray, objectives: np.ndarray) -> PDE
     if len(objectives) != len(population):
         raise ValueError(f"{len(population)} rows but {len(objectives)} objective vectors")
     ranks = nondominated_ranks(objectives)
-    chosen, dropped = select_survivors(population, objectives, ranks, state.genome, state.settings)
+    chosen, skipped = select_survivors(population, objectives, ranks, state.genome, state.settings)
     return replace(
         state,
         generation=state.generation + 1,
@@ -170,12 +170,12 @@ def tell(state: PDEState, population: np.ndarray, objectives: np.ndarray) -> PDE
         ranks=ranks,
         survivors=population[chosen].copy(),
         survivor_objectives=objectives[chosen].copy(),
-        duplicates_removed=dropped,
+        clones_skipped=skipped,
     )
 
 
 def select_survivors(population, objectives, ranks, genome: Genome, settings: PDESettings):
-    """Indices of the survivors (Algorithm 1 lines 1-7) and the number of clones the guard dropped.
+    """Indices of the survivors (Algorithm 1 lines 1-7) and the number of candidates skipped as clones.
 
     Fronts are taken whole, best first, until at least min_survivors are chosen; if that exceeds `parents`,
     the last front taken is thinned by crowding (earlier fronts are kept whole, our reading), distances

@@ -1,0 +1,290 @@
+"""PDE: survivor selection, reproduction operators, the diversity guard, determinism, and ZDT1 progress."""
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from curricdsl.bench.pde import true_front, zdt1
+from curricdsl.learn import network as nw
+from curricdsl.learn import operators as op
+from curricdsl.learn import pde
+from curricdsl.learn.operators import Genome
+from curricdsl.learn.pareto import dominates, fronts, hypervolume_2d, igd, nondominated_ranks
+
+
+def _state(genome, **kw):
+    s = pde.PDESettings(**kw)
+    return pde.init(np.random.default_rng(0), genome, s)
+
+
+# ---------------------------------------------------------------- settings and the ask/tell flow
+
+
+def test_settings_are_validated_and_frozen():
+    with pytest.raises(ValidationError):
+        pde.PDESettings(population=10, parents=10)
+    with pytest.raises(ValidationError):
+        pde.PDESettings(parents=3, min_survivors=4)
+    with pytest.raises(ValidationError):
+        pde.PDESettings(step="sometimes")
+    s = pde.PDESettings()
+    with pytest.raises(ValidationError):
+        s.parents = 9
+    assert s.model_copy(update={"parents": 9}).parents == 9
+    assert all(f.description for f in pde.PDESettings.model_fields.values())
+
+
+def test_ask_returns_initial_population_then_survivors_first():
+    g = Genome.vector(5)
+    rng = np.random.default_rng(1)
+    state = pde.init(rng, g, pde.PDESettings(population=20, parents=6))
+    pop0 = pde.ask(rng, state)
+    assert np.array_equal(pop0, state.population)
+    state = pde.tell(state, pop0, zdt1(pop0[:, :5]))
+    assert state.generation == 1 and 3 <= state.n_survivors <= 6
+    pop1 = pde.ask(rng, state)
+    assert pop1.shape == (20, 7)
+    assert np.array_equal(pop1[: state.n_survivors], state.survivors)
+    with pytest.raises(ValueError):
+        pde.tell(state, pop1, np.zeros((19, 2)))
+    with pytest.raises(ValueError):
+        pde.init(rng, g, pde.PDESettings(population=20, parents=6), population=np.zeros((20, 6)))
+
+
+# ---------------------------------------------------------------- selection (Algorithm 1, lines 1-7)
+
+
+def _select(f, parents=8, population=None, **kw):
+    f = np.asarray(f, dtype=float)
+    n = len(f)
+    g = Genome.vector(3)
+    pop = population if population is not None else np.random.default_rng(n).random((n, 5))
+    s = pde.PDESettings(population=max(n, parents + 1), parents=parents, **kw)
+    idx, dropped = pde.select_survivors(pop, f, nondominated_ranks(f), g, s)
+    return list(idx), dropped
+
+
+def test_survivors_are_the_non_dominated_set_when_it_fits():
+    rng = np.random.default_rng(2)
+    f = rng.random((30, 2))
+    ranks = nondominated_ranks(f)
+    idx, _ = _select(f, parents=25)
+    front0 = list(fronts(ranks)[0])
+    if len(front0) >= 3:
+        assert idx == front0
+
+
+def test_small_front_is_topped_up_from_the_next_fronts():
+    f = [[0, 0], [1, 1], [2, 2], [3, 3], [4, 4], [1.5, 0.5]]  # fronts: {0}, {1, 5}, {2}, ...
+    idx, _ = _select(f)
+    assert idx == [0, 1, 5]
+    f = [[0, 0], [1, 1], [2, 2], [3, 3]]
+    assert _select(f)[0] == [0, 1, 2]
+
+
+def test_large_front_is_thinned_to_parents_by_crowding():
+    t = np.linspace(0, 1, 20)
+    f = np.column_stack([t, 1 - t])
+    f = np.vstack([f, [[0.5, 0.5001]], f + 1])  # a crowded extra point, and a dominated copy
+    idx, _ = _select(f, parents=8)
+    assert len(idx) == 8
+    assert all(i < 21 for i in idx)  # only front 0
+    assert 20 not in idx or 9 not in idx or 10 not in idx  # the crowded trio lost one at least
+
+
+def test_topping_up_thins_only_the_last_front():
+    f = [[0, 0]] + [[1 + t, 2 - t] for t in np.linspace(0, 1, 12)]
+    idx, _ = _select(f, parents=5)
+    assert idx[0] == 0 and len(idx) == 5
+
+
+def test_duplicate_removal_drops_clones_and_can_be_switched_off():
+    rng = np.random.default_rng(3)
+    base = rng.random((6, 5))
+    pop = np.vstack([base, base[:2]])  # rows 6, 7 are clones of 0, 1
+    f = np.array([[0, 5], [1, 4], [2, 3], [3, 2], [4, 1], [5, 0], [0, 5], [1, 4]], dtype=float)
+    idx, dropped = _select(f, parents=8, population=pop)
+    assert idx == [0, 1, 2, 3, 4, 5] and dropped == 2
+    idx, dropped = _select(f, parents=8, population=pop, duplicate_removal=False)
+    assert idx == list(range(8)) and dropped == 0
+
+
+def test_clones_are_readmitted_when_fewer_than_three_distinct():
+    pop = np.tile(np.random.default_rng(4).random(5), (5, 1))
+    f = np.arange(10, dtype=float).reshape(5, 2)
+    idx, skipped = _select(f, parents=4, population=pop)
+    assert idx == [0, 1, 2] and skipped == 2  # rows 3, 4 stay out
+
+
+# ---------------------------------------------------------------- reproduction operators
+
+
+def test_crossover_mask_always_crosses_element_z():
+    rng = np.random.default_rng(5)
+    mask = op.crossover_mask(rng, np.zeros(200), 7)
+    assert np.all(mask.sum(axis=1) == 1)
+    assert set(np.flatnonzero(mask)[:50] % 7) != {0}  # z varies
+    mask = op.crossover_mask(rng, np.ones(10), 7)
+    assert mask.all()
+    half = op.crossover_mask(rng, np.full(2000, 0.5), 10)
+    assert 0.5 < half.mean() < 0.6  # 0.5 plus the guaranteed element
+
+
+def test_pick_parents_distinct_and_uniform():
+    trio = op.pick_parents(np.random.default_rng(6), 5, 5000)
+    assert trio.shape == (5000, 3)
+    assert np.all((trio[:, 0] != trio[:, 1]) & (trio[:, 0] != trio[:, 2]) & (trio[:, 1] != trio[:, 2]))
+    counts = np.bincount(trio[:, 0], minlength=5)
+    assert counts.min() > 900
+    with pytest.raises(ValueError):
+        op.pick_parents(np.random.default_rng(6), 2, 1)
+
+
+def test_repairs_bring_values_inside():
+    rng = np.random.default_rng(7)
+    x = np.array([-0.3, 0.2, 1.0, 1.4, 2.7])
+    assert np.array_equal(op.repair_clip(rng, x, 0.0, 1.0), [0.0, 0.2, 1.0, 1.0, 1.0])
+    assert np.allclose(op.repair_reflect(rng, x, 0.0, 1.0), [0.3, 0.2, 1.0, 0.6, 0.7])
+    r = op.repair_redraw(rng, x, 0.0, 1.0)
+    assert np.all((r >= 0) & (r <= 1)) and r[1] == 0.2 and r[2] == 1.0
+
+
+def _survivors_with_rates(g, n, cr, mr, seed=8):
+    s = g.random(np.random.default_rng(seed), n)
+    s[:, g.crossover], s[:, g.mutation] = cr, mr
+    return s
+
+
+def test_zero_rates_change_exactly_one_element():
+    g = Genome.vector(10, -np.inf, np.inf)
+    survivors = _survivors_with_rates(g, 4, 0.0, 0.0)
+    settings = pde.PDESettings(population=50, rate_restart=False)
+    children = pde.reproduce(np.random.default_rng(9), survivors, 40, g, settings)
+    for child in children:
+        diff = [(child[:10] != s[:10]).sum() for s in survivors]
+        assert min(diff) == 1
+    assert np.all(children[:, g.crossover] == 0) and np.all(children[:, g.mutation] == 0)
+
+
+@pytest.mark.parametrize("step,parallel", [("per_child", True), ("per_element", False)])
+def test_step_per_child_moves_along_the_difference_vector(step, parallel):
+    g = Genome.vector(6, -np.inf, np.inf)
+    survivors = _survivors_with_rates(g, 3, 1.0, 0.0)
+    settings = pde.PDESettings(population=50, step=step, rate_restart=False)
+    children = pde.reproduce(np.random.default_rng(10), survivors, 30, g, settings)
+    perms = [(0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)]
+
+    def on_line(child):
+        for a1, a2, a3 in perms:
+            d, v = child[:6] - survivors[a1, :6], survivors[a2, :6] - survivors[a3, :6]
+            s = d @ v / (v @ v)
+            if np.allclose(d, s * v, atol=1e-12):
+                return True
+        return False
+
+    assert all(on_line(c) for c in children) is parallel
+
+
+def test_children_respect_bounds_switches_and_fixed_entries():
+    layout = nw.NetworkLayout(3, 6)
+    g = layout.genome()
+    rng = np.random.default_rng(11)
+    survivors = nw.init_population(rng, layout, 8)
+    children = pde.reproduce(rng, survivors, 100, g, pde.PDESettings())
+    assert np.all(children[:, 0] == 3) and np.all(children[:, 1] == 6)
+    assert set(np.unique(children[:, layout.switches])) <= {0.0, 1.0}
+    rates = children[:, [layout.crossover_rate, layout.mutation_rate]]
+    assert rates.min() >= 0 and rates.max() <= 1
+    bounded = Genome.vector(4)
+    s = _survivors_with_rates(bounded, 5, 1.0, 1.0)
+    kids = pde.reproduce(rng, s, 200, bounded, pde.PDESettings(rate_restart=False))
+    assert kids[:, :4].min() >= 0 and kids[:, :4].max() <= 1
+    assert np.any(kids[:, :4] == 0) or np.any(kids[:, :4] == 1)  # clipping happened
+
+
+def test_rate_restart_redraws_collapsed_survivor_rates():
+    g = Genome.vector(3)
+    s = pde.PDESettings()
+    collapsed = _survivors_with_rates(g, 5, 1.0, 0.0)
+    out = pde.restart_rates(np.random.default_rng(12), collapsed, g, s)
+    assert np.array_equal(out[:, :3], collapsed[:, :3])
+    assert np.all(out[:, 3] < 1) and np.all(out[:, 4] > 0)
+    healthy = _survivors_with_rates(g, 5, 0.5, 0.2)
+    assert pde.restart_rates(np.random.default_rng(12), healthy, g, s) is healthy
+
+
+# ---------------------------------------------------------------- the diversity guard on a collapsing problem
+
+
+def _collapse_run(seed: int, guard: bool, generations: int = 100):
+    """A SPANN-shaped problem that collapses without the guard: a network genome, objectives a sphere over
+    the weights (deterministic, single optimum) and the active hidden units."""
+    layout = nw.NetworkLayout(3, 4)
+    g = layout.genome()
+
+    def evaluate(pop):
+        w = pop[:, g.real]
+        return np.column_stack([((w - 0.3) ** 2).sum(axis=1), nw.active_hidden(pop, layout)])
+
+    rng = np.random.default_rng(seed)
+    settings = pde.PDESettings(population=20, duplicate_removal=guard, rate_restart=guard)
+    state = pde.run(rng, g, evaluate, generations, settings, nw.init_population(rng, layout, 20))
+    return state, pde.survivor_diversity(state)
+
+
+def test_diversity_guard_keeps_survivors_distinct():
+    seeds = range(3)
+    off = [_collapse_run(s, guard=False) for s in seeds]
+    on = [_collapse_run(s, guard=True) for s in seeds]
+    # without the guard at least one run ends with clones (the collapse of REFERENCE §4) ...
+    assert any(d.distinct < d.survivors and d.distinct <= 2 for _, d in off)
+    # ... with it every run's survivors are pairwise distinct after 100 generations, and it keeps improving
+    for state, d in on:
+        assert d.survivors >= 3 and d.distinct == d.survivors and d.min_distance > 1e-6
+    best_off = np.median([st.survivor_objectives[:, 0].min() for st, _ in off])
+    best_on = np.median([st.survivor_objectives[:, 0].min() for st, _ in on])
+    assert best_on < best_off
+
+
+# ---------------------------------------------------------------- determinism and progress on ZDT1
+
+
+def _zdt1_run(seed, generations=40, **kw):
+    settings = pde.PDESettings(population=30, **kw)
+    rng = np.random.default_rng(seed)
+    pops = []
+
+    def evaluate(pop):
+        pops.append(pop.copy())
+        return zdt1(pop[:, :30])
+
+    state = pde.run(rng, Genome.vector(30), evaluate, generations, settings)
+    return state, pops
+
+
+@pytest.mark.parametrize("step", ["per_child", "per_element"])
+def test_same_seed_same_populations_bit_for_bit(step):
+    a, pops_a = _zdt1_run(5, 15, step=step)
+    b, pops_b = _zdt1_run(5, 15, step=step)
+    c, pops_c = _zdt1_run(6, 15, step=step)
+    assert all(x.tobytes() == y.tobytes() for x, y in zip(pops_a, pops_b))
+    assert a.survivors.tobytes() == b.survivors.tobytes()
+    assert not np.array_equal(pops_a[-1], pops_c[-1])
+
+
+def test_pde_improves_hypervolume_on_zdt1():
+    state, pops = _zdt1_run(0, 60)
+    ref = (1.1, 8.0)  # a random population lies far above ZDT1's front (g ~ 5.5); this box contains it
+    first, last = zdt1(pops[0][:, :30]), state.objectives
+    hv0 = hypervolume_2d(first[nondominated_ranks(first) == 0], ref)
+    hv1 = hypervolume_2d(last[nondominated_ranks(last) == 0], ref)
+    front = true_front("zdt1")
+    assert hv1 > hv0 + 2.0  # the attainable maximum is 1.1 * 8 - 1/3 = 8.47
+    assert igd(last, front) < 0.5 * igd(first, front)
+    nd = last[nondominated_ranks(last) == 0]
+    assert all(not dominates(a, b) for a in nd for b in nd)
+
+
+def test_spann_objectives_minimise_negated_fitness():
+    f = pde.spann_objectives(np.array([3.0, -1.0]), np.array([2, 5]))
+    assert f.shape == (2, 2) and list(f[:, 0]) == [-3.0, 1.0] and list(f[:, 1]) == [2.0, 5.0]
