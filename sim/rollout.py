@@ -41,6 +41,7 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
     S2 = np.empty(2)
     D2 = np.empty((N, N))
     buf = np.empty(N)
+    guess = np.zeros(N)
     frames = np.zeros((2, FRAME_SIZE))
     obs = np.zeros(max(n_obs, 1))
     action = np.zeros(2)
@@ -56,7 +57,7 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
     for t in range(1, steps + 1):
         observe(frames[cur], obs)
         policy(obs, params, action)
-        sheep_step(A, H, S, w, sheep_noise[t - 1], A2, H2, D2, buf)
+        sheep_step(A, H, S, w, sheep_noise[t - 1], A2, H2, D2, buf, guess)
         shepherd_step(S, action[0], action[1], shepherd_noise[t - 1], w, S2)
         A, A2 = A2, A
         H, H2 = H2, H

@@ -42,9 +42,9 @@ def _unit_into(x, y, out, k):
 
 
 @njit(cache=True)
-def _kth_smallest(buf, m, k):
-    """The k-th smallest (0-based) of buf[:m], by in-place quickselect with a median-of-three pivot."""
-    lo, hi = 0, m - 1
+def _select(buf, lo, hi, k):
+    """The k-th smallest (0-based, lo <= k < hi) of buf[lo:hi], by in-place quickselect (median-of-three)."""
+    hi -= 1
     while hi > lo:
         mid = (lo + hi) // 2
         a, b, c = buf[lo], buf[mid], buf[hi]
@@ -68,11 +68,62 @@ def _kth_smallest(buf, m, k):
     return buf[k]
 
 
+# How far from the guessed rank the exact rank may fall before a full quickselect is cheaper.
+_NEAR_RANKS = 8
+
+
 @njit(cache=True)
-def _local_centre_of_mass(A, D2, i, n, buf, out):
+def _kth_smallest(buf, m, k, guess):
+    """The k-th smallest (0-based) of buf[:m], exactly; `guess` is a value expected to rank near k.
+
+    Neighbourhoods change little from one step to the next, so last step's threshold splits this step's
+    distances within a few ranks of k: one branch-free partition around it, then a few passes of max (or
+    min) extraction, instead of a quickselect whose unpredictable branches dominate the step. A guess that
+    is off (or <= 0, unknown) only costs time: the answer is exact whatever the guess.
+    """
+    if guess <= 0.0:
+        return _select(buf, 0, m, k)
+    c = 0
+    for q in range(m):  # branch-free Lomuto partition: buf[:c] < guess <= buf[c:]
+        x = buf[q]
+        buf[q] = buf[c]
+        buf[c] = x
+        c += x < guess
+    if c > k:
+        d = c - 1 - k  # k-th smallest = d-th largest of buf[:c]
+        if d >= _NEAR_RANKS:
+            return _select(buf, 0, c, k)
+        for r in range(d + 1):
+            top = c - 1 - r
+            best, value = 0, buf[0]
+            for q in range(1, top + 1):
+                x = buf[q]
+                better = x > value
+                best = q if better else best
+                value = x if better else value
+            buf[best], buf[top] = buf[top], value
+        return buf[k]
+    d = k - c  # k-th smallest = d-th smallest of buf[c:m]
+    if d >= _NEAR_RANKS:
+        return _select(buf, c, m, k)
+    for r in range(d + 1):
+        low = c + r
+        best, value = low, buf[low]
+        for q in range(low + 1, m):
+            x = buf[q]
+            better = x < value
+            best = q if better else best
+            value = x if better else value
+        buf[best], buf[low] = buf[low], value
+    return buf[k]
+
+
+@njit(cache=True)
+def _local_centre_of_mass(A, D2, i, n, buf, guess, out):
     """out[0:2] = the centre of mass of the n sheep nearest to sheep i (itself excluded).
 
-    Ties in distance go to the lower index, as a stable argsort would choose.
+    Ties in distance go to the lower index, as a stable argsort would choose. guess[i] holds the squared
+    distance of sheep i's n-th neighbour from the last call (0 if unknown) and is updated.
     """
     N = A.shape[0]
     sx, sy = 0.0, 0.0
@@ -89,13 +140,14 @@ def _local_centre_of_mass(A, D2, i, n, buf, out):
         if j != i:
             buf[m] = D2[i, j]
             m += 1
-    threshold = _kth_smallest(buf, m, n - 1)
+    threshold = _kth_smallest(buf, m, n - 1, guess[i])
+    guess[i] = threshold
     count = 0
-    for j in range(N):
-        if j != i and D2[i, j] < threshold:
-            sx += A[j, 0]
-            sy += A[j, 1]
-            count += 1
+    for j in range(N):  # branch-free: with n near N/2 this test is a coin toss the predictor cannot learn
+        inside = (D2[i, j] < threshold) & (j != i)
+        sx += inside * A[j, 0]
+        sy += inside * A[j, 1]
+        count += inside
     for j in range(N):
         if count == n:
             break
@@ -108,11 +160,13 @@ def _local_centre_of_mass(A, D2, i, n, buf, out):
 
 
 @njit(cache=True)
-def sheep_step(A, H, S, w, noise, A_out, H_out, D2, buf):
+def sheep_step(A, H, S, w, noise, A_out, H_out, D2, buf, guess):
     """Move every sheep one step (Strömbom 2014): A, H -> A_out, H_out.
 
     A, H, A_out, H_out: (N, 2); S: (2,) shepherd position; w: packed world parameters; noise: (N, 2) of
-    [direction angle, grazing uniform]; D2: (N, N) and buf: (N,) scratch.
+    [direction angle, grazing uniform]; D2: (N, N) and buf: (N,) scratch; guess: (N,) each sheep's last
+    n-th-neighbour distance, kept between steps to speed up the LCM (zeros at the start; any values give
+    the same result).
     A sheep within r_s of the shepherd takes H' = h H + c C + rho_a Ra + rho_s Rs + e eps and steps delta
     along unit(H'). A sheep farther away grazes: it is still repelled by sheep closer than r_a, and with
     probability p it also takes a random step; H' = rho_a Ra (+ eps when it grazes), a step of delta along
@@ -149,7 +203,7 @@ def sheep_step(A, H, S, w, noise, A_out, H_out, D2, buf):
         if math.sqrt(sdx * sdx + sdy * sdy) <= r_s:
             cx, cy = 0.0, 0.0
             if n > 0:
-                _local_centre_of_mass(A, D2, i, n, buf, tmp)
+                _local_centre_of_mass(A, D2, i, n, buf, guess, tmp)
                 _unit_into(tmp[0] - A[i, 0], tmp[1] - A[i, 1], tmp, 0)
                 cx, cy = tmp[0], tmp[1]
             _unit_into(sdx, sdy, tmp, 0)

@@ -13,10 +13,10 @@ from sim.vocabulary import BY_NAME, FRAME_SIZE
 from sim.world import sheep_step, shepherd_step, write_frame
 
 
-def _numba_step(A, H, S, w, noise):
+def _numba_step(A, H, S, w, noise, guess=None):
     N = A.shape[0]
     A2, H2 = np.empty_like(A), np.empty_like(H)
-    sheep_step(A, H, S, w, noise, A2, H2, np.empty((N, N)), np.empty(N))
+    sheep_step(A, H, S, w, noise, A2, H2, np.empty((N, N)), np.empty(N), np.zeros(N) if guess is None else guess)
     return A2, H2
 
 
@@ -37,10 +37,12 @@ def test_sheep_step_matches_reference(N, n_frac, spread, seed, shepherd_far, p):
     world = WorldSettings(N=N, n=n, p=p, r_s=40.0)
     A, H, noise = _random_state(rng, N, spread)
     S = np.array([500.0, 500.0]) if shepherd_far else rng.uniform(0, spread, 2)
-    got_A, got_H = _numba_step(A, H, S, world.packed(), noise)
     want_A, want_H = reference.sheep_step(A, H, S, world.packed(), noise)
-    np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
+    # the neighbour-distance guesses only speed the selection up: unknown, good and bad guesses agree
+    for guess in (None, rng.uniform(0, spread**2, N), np.full(N, 1e-9), np.full(N, 1e9)):
+        got_A, got_H = _numba_step(A, H, S, world.packed(), noise, guess)
+        np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
 
 
 def test_sheep_step_ties_in_distance_choose_the_lower_index():
@@ -128,3 +130,14 @@ def test_invalid_settings_are_rejected_naming_the_field(field, kwargs):
 def test_every_setting_is_described():
     for name, field in WorldSettings.model_fields.items():
         assert field.description, f"WorldSettings.{name} has no description"
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.lists(st.integers(0, 6) | st.floats(0, 100), min_size=1, max_size=40), data=st.data())
+def test_kth_smallest_is_exact_whatever_the_guess(values, data):
+    from sim.world import _kth_smallest
+
+    x = np.array(values, dtype=np.float64)
+    k = data.draw(st.integers(0, x.size - 1))
+    guess = data.draw(st.sampled_from([0.0, -1.0, 1e-9, 3.0, 50.0, 1e9]))
+    assert _kth_smallest(x.copy(), x.size, k, guess) == np.sort(x)[k]
