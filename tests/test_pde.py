@@ -288,3 +288,41 @@ def test_pde_improves_hypervolume_on_zdt1():
 def test_spann_objectives_minimise_negated_fitness():
     f = pde.spann_objectives(np.array([3.0, -1.0]), np.array([2, 5]))
     assert f.shape == (2, 2) and list(f[:, 0]) == [-3.0, 1.0] and list(f[:, 1]) == [2.0, 5.0]
+
+
+def test_checkpoint_arrays_resume_bit_for_bit(tmp_path):
+    g, settings = Genome.vector(30), pde.PDESettings(population=20)
+    evaluate = lambda pop: zdt1(pop[:, :30])  # noqa: E731
+    rng = np.random.default_rng(7)
+    straight = pde.run(rng, g, evaluate, 12, settings)
+
+    rng = np.random.default_rng(7)
+    state = pde.run(rng, g, evaluate, 5, settings)
+    np.savez(tmp_path / "ckpt.npz", **pde.state_arrays(state))
+    saved_rng = rng.bit_generator.state
+    rng = np.random.default_rng(0)
+    rng.bit_generator.state = saved_rng
+    with np.load(tmp_path / "ckpt.npz") as arrays:
+        state = pde.state_from_arrays(arrays, g, settings)
+    for _ in range(7):
+        pop = pde.ask(rng, state)
+        state = pde.tell(state, pop, evaluate(pop))
+    assert state.generation == straight.generation == 12
+    assert state.population.tobytes() == straight.population.tobytes()
+    assert state.survivors.tobytes() == straight.survivors.tobytes()
+
+
+def test_bench_pde_cli_on_a_tiny_budget():
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "curricdsl", "bench", "pde", "--json", "--seeds", "2", "--generations", "3",
+         "--no-nsga2", "--parents", "8", "--step", "per_child"],
+        capture_output=True, text=True, check=True, timeout=120,
+    )
+    figures = json.loads(out.stdout)
+    assert set(figures["problems"]) == {"zdt1", "zdt2", "zdt3"}
+    row = figures["problems"]["zdt1"]["pde-8-per_child"]
+    assert row["igd"] > 0 and row["hv_min"] <= row["hv"] <= row["hv_max"]

@@ -20,6 +20,14 @@ re-draws the survivors' rates from U(0, 1) when their means have collapsed. Both
         state = pde.tell(state, pop, objectives)      # objectives (P, M), every column minimised
 
 Same Generator seed, same calls: identical populations, bit for bit.
+
+Named choices where the sources are ambiguous (each a PDESettings field): `step` = "per_child" (one N(0,1)
+per child; REFERENCE §2 found it better, and `curricc bench pde` agrees at the paper's 8 parents: median HV
+of 10 seeds on ZDT1/2/3 .831/.495/1.287 per child against .818/.483/1.267 per element; with 40 parents
+per element wins, .830/.512/1.234 against .772/.468/1.184); `child_rates` = True (a child's crossover and
+mutation use its own new rates); the mutation N(0, rate) reads the rate as the standard deviation;
+`rate_repair` = "clip"; `crowding_scale` = True (objectives normalised before crowding); when topping up
+overshoots `parents`, only the last front taken is thinned; parents are drawn uniformly.
 """
 
 from __future__ import annotations
@@ -45,8 +53,8 @@ class PDESettings(BaseModel):
     min_survivors: int = Field(3, ge=3, description="top up the non-dominated set from the next fronts to this")
     step: Literal["per_element", "per_child"] = Field(
         "per_child",
-        description="N(0,1) factor of a1 + N(0,1)(a2 - a3): one per child (default, better on ZDT1-3, see "
-        "docs in curricdsl/bench/pde.py) or one per element (PDE 2001 as written)",
+        description="N(0,1) factor of a1 + N(0,1)(a2 - a3): one per child (default: better on ZDT1-3 with "
+        "8 parents, see the module docstring) or one per element (PDE 2001 as written)",
     )
     child_rates: bool = Field(
         True, description="crossover/mutation of a child use its own new rates (SPDE); False: a1's rates"
@@ -238,6 +246,24 @@ def reproduce(rng: np.random.Generator, survivors: np.ndarray, n_children: int, 
     children[:, c] = cr
     children[:, m] = mr
     return children
+
+
+_STATE_ARRAYS = ("population", "objectives", "ranks", "survivors", "survivor_objectives")
+
+
+def state_arrays(state: PDEState) -> dict[str, np.ndarray]:
+    """The state as plain arrays (for an .npz checkpoint); the genome and settings are saved by the caller.
+    Together with the Generator's `bit_generator.state`, enough to resume bit for bit."""
+    arrays = {"generation": np.array(state.generation), "clones_skipped": np.array(state.clones_skipped)}
+    arrays.update({k: getattr(state, k) for k in _STATE_ARRAYS if getattr(state, k) is not None})
+    return arrays
+
+
+def state_from_arrays(arrays, genome: Genome, settings: PDESettings) -> PDEState:
+    """The inverse of `state_arrays`."""
+    fields = {k: np.array(arrays[k]) for k in _STATE_ARRAYS if k in arrays}
+    return PDEState(genome=genome, settings=settings, generation=int(arrays["generation"]),
+                    clones_skipped=int(arrays["clones_skipped"]), **fields)
 
 
 @dataclass(frozen=True)
