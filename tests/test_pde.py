@@ -1,7 +1,10 @@
 """PDE: survivor selection, reproduction operators, the diversity guard, determinism, and ZDT1 progress."""
 
+import math
+
 import numpy as np
 import pytest
+from numba import njit
 from pydantic import ValidationError
 
 from curricdsl.bench.pde import true_front, zdt1
@@ -10,6 +13,12 @@ from curricdsl.learn import operators as op
 from curricdsl.learn import pde
 from curricdsl.learn.operators import Genome
 from curricdsl.learn.pareto import dominates, fronts, hypervolume_2d, igd, nondominated_ranks
+from sim import WorldSettings
+from sim.criteria import never
+from sim.kernel_types import OBSERVE_SIG, REWARD_SIG
+from sim.rollout import rollout
+from sim.starts import default_starts, draw_episodes
+from sim.vocabulary import S_FURTHEST, S_GCM, S_GOAL, S_L, S_SHEPHERD
 
 
 def _state(genome, **kw):
@@ -90,6 +99,14 @@ def test_large_front_is_thinned_to_parents_by_crowding():
     assert len(idx) == 8
     assert all(i < 21 for i in idx)  # only front 0
     assert 20 not in idx or 9 not in idx or 10 not in idx  # the crowded trio lost one at least
+
+
+def test_keep_extremes_spares_the_best_of_each_objective():
+    # A is best in objective 0 and the most crowded point (B and C sit close to it)
+    f = [[0, 0.5, 0.5], [0.01, 0.49, 0.6], [0.01, 0.6, 0.49], [1, 0, 1], [1, 1, 0]]
+    assert 0 not in _select(f, parents=4, keep_extremes=False)[0]
+    kept = _select(f, parents=4)[0]
+    assert {0, 3, 4} <= set(kept) and len(kept) == 4
 
 
 def test_topping_up_thins_only_the_last_front():
@@ -291,6 +308,7 @@ def test_spann_objectives_minimise_negated_fitness():
 
 
 def test_checkpoint_arrays_resume_bit_for_bit(tmp_path):
+    """What a --resume needs from PDE: the state arrays and the Generator's state."""
     g, settings = Genome.vector(30), pde.PDESettings(population=20)
     evaluate = lambda pop: zdt1(pop[:, :30])  # noqa: E731
     rng = np.random.default_rng(7)
@@ -312,17 +330,64 @@ def test_checkpoint_arrays_resume_bit_for_bit(tmp_path):
     assert state.survivors.tobytes() == straight.survivors.tobytes()
 
 
-def test_bench_pde_cli_on_a_tiny_budget():
-    import json
-    import subprocess
-    import sys
+def test_bench_pde_contract_on_a_tiny_budget(capsys):
+    """`curricc bench pde`'s module contract (add_arguments, run -> figures; a table unless --json)."""
+    import argparse
 
-    out = subprocess.run(
-        [sys.executable, "-m", "curricdsl", "bench", "pde", "--json", "--seeds", "2", "--generations", "3",
-         "--no-nsga2", "--parents", "8", "--step", "per_child"],
-        capture_output=True, text=True, check=True, timeout=120,
-    )
-    figures = json.loads(out.stdout)
+    from curricdsl.bench import BENCHES
+    from curricdsl.bench import pde as bench
+
+    assert "pde" in BENCHES and bench.DESCRIPTION
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--json", action="store_true")
+    bench.add_arguments(parser)
+    args = parser.parse_args(["--seeds", "2", "--generations", "3", "--no-nsga2", "--parents", "8",
+                              "--step", "per_child"])
+    figures = bench.run(args)
     assert set(figures["problems"]) == {"zdt1", "zdt2", "zdt3"}
     row = figures["problems"]["zdt1"]["pde-8-per_child"]
     assert row["igd"] > 0 and row["hv_min"] <= row["hv"] <= row["hv_max"]
+    table = capsys.readouterr().out
+    assert "zdt3" in table and "pde-8-per_child" in table
+
+
+# ---------------------------------------------------------------- SPANN-R on the simulator (no compiler)
+
+
+@njit(OBSERVE_SIG, cache=True)
+def observe_paper(frame, obs):
+    """The paper's inputs (shepherd-to-GCM, -furthest, -goal, GCM-to-goal) divided by the field size, a bias."""
+    L = frame[S_L]
+    for k, (a, b) in enumerate(((S_GCM, S_SHEPHERD), (S_FURTHEST, S_SHEPHERD), (S_GOAL, S_SHEPHERD),
+                                (S_GOAL, S_GCM))):
+        obs[2 * k] = (frame[a] - frame[b]) / L
+        obs[2 * k + 1] = (frame[a + 1] - frame[b + 1]) / L
+    obs[8] = 1.0
+
+
+@njit(REWARD_SIG, cache=True)
+def approach_gcm(prev, cur):
+    """How much closer the shepherd came to the GCM."""
+    d0 = math.hypot(prev[S_GCM] - prev[S_SHEPHERD], prev[S_GCM + 1] - prev[S_SHEPHERD + 1])
+    d1 = math.hypot(cur[S_GCM] - cur[S_SHEPHERD], cur[S_GCM + 1] - cur[S_SHEPHERD + 1])
+    return d0 - d1
+
+
+def test_spann_networks_learn_to_approach_the_flock_in_the_simulator():
+    """The network policy plugs into the sim's batch rollout, and PDE improves it on a hand-written reward."""
+    world = WorldSettings(N=5, n=4)
+    batch = draw_episodes(world, *default_starts(world), [1, 2], 60)
+    layout = nw.NetworkLayout(9, 6)
+    rng = np.random.default_rng(0)
+    state = pde.init(rng, layout.genome(), pde.PDESettings(population=20), nw.init_population(rng, layout, 20))
+    best = []
+    for _ in range(25):
+        pop = pde.ask(rng, state)
+        fit = rollout(world, batch, observe_paper, nw.spann_policy, pop, approach_gcm, never, n_obs=9)
+        fit = fit.fitness.mean(axis=1)
+        best.append(fit.max())
+        state = pde.tell(state, pop, pde.spann_objectives(fit, nw.active_hidden(pop, layout)))
+    assert np.all(np.diff(best) >= -1e-9)  # elitist: survivors are re-evaluated on the same starts
+    assert best[-1] > best[0] + 5.0  # 60 steps of 1.5 bound the reward by 90
+    d = pde.survivor_diversity(state)
+    assert d.distinct == d.survivors >= 3

@@ -26,7 +26,8 @@ per child; REFERENCE §2 found it better, and `curricc bench pde` agrees at the 
 of 10 seeds on ZDT1/2/3 .831/.495/1.287 per child against .818/.483/1.267 per element; with 40 parents
 per element wins, .830/.512/1.234 against .772/.468/1.184); `child_rates` = True (a child's crossover and
 mutation use its own new rates); the mutation N(0, rate) reads the rate as the standard deviation;
-`rate_repair` = "clip"; `crowding_scale` = True (objectives normalised before crowding); when topping up
+`rate_repair` = "clip"; `crowding_scale` = True (objectives normalised before crowding); `keep_extremes` =
+True (thinning spares the best point of every objective, so the fittest network survives); when topping up
 overshoots `parents`, only the last front taken is thinned; parents are drawn uniformly.
 """
 
@@ -67,6 +68,10 @@ class PDESettings(BaseModel):
     )
     crowding_scale: bool = Field(
         True, description="thin on objectives normalised to [0, 1] over the candidates (units differ)"
+    )
+    keep_extremes: bool = Field(
+        True, description="thinning never removes the best point of an objective (so never the fittest "
+        "network); our addition, as in NSGA-II; False: PDE 2001 as written"
     )
     duplicate_removal: bool = Field(
         True, description="diversity guard: drop survivors within duplicate_eps of a better-ranked survivor"
@@ -212,6 +217,8 @@ def select_survivors(population, objectives, ranks, genome: Genome, settings: PD
     idx = np.array(chosen, dtype=np.int64)
     if len(idx) > settings.parents:
         removable = np.arange(len(idx)) >= last_front_start
+        if settings.keep_extremes:
+            removable[np.argmin(objectives[idx], axis=0)] = False
         kept = thin_by_crowding(objectives[idx], settings.parents, removable, scale=settings.crowding_scale)
         idx = idx[kept]
     return np.sort(idx), len(skipped)
