@@ -7,7 +7,7 @@ from typing import Iterable, Literal, Sequence
 
 from pydantic import BaseModel, ConfigDict
 
-from curricdsl.syntax.ast import Span
+from curricdsl.span import Span
 
 Severity = Literal["error", "warning"]
 

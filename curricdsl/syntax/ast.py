@@ -54,20 +54,7 @@ from typing import ClassVar, Iterator, Union
 
 from pydantic import BaseModel, ConfigDict
 
-
-class Span(BaseModel):
-    """A source range: 1-based line and column; end_column is one past the last character."""
-
-    model_config = ConfigDict(frozen=True)
-
-    file: str = "<string>"
-    line: int = 1
-    column: int = 1
-    end_line: int = 1
-    end_column: int = 1
-
-    def __str__(self) -> str:
-        return f"{self.file}:{self.line}:{self.column}"
+from curricdsl.span import Span
 
 
 NOWHERE = Span()
@@ -173,18 +160,21 @@ EXPRESSIONS = (Number, Name, Unary, Binary, Compare, Logic, Not, Call, Vector)
 class Param(Node):
     kind: ClassVar[str] = "param"
     name: str
+    name_span: Span = NOWHERE
     value: Expr
 
 
 class World(Node):
     kind: ClassVar[str] = "world"
     name: str
+    name_span: Span = NOWHERE
     params: tuple[Param, ...] = ()
 
 
 class Expert(Node):
     kind: ClassVar[str] = "expert"
     name: str
+    name_span: Span = NOWHERE
 
 
 class Goal(Node):
@@ -197,6 +187,7 @@ class Goal(Node):
 class Skill(Node):
     kind: ClassVar[str] = "skill"
     name: str
+    name_span: Span = NOWHERE
     measure: Expr | None = None
     subskills: tuple["Skill", ...] = ()  # empty for a leaf
     composite: bool = False  # written with ":" and a block (a leaf never is)
@@ -223,6 +214,7 @@ class SkillRef(Node):
 class Action(Node):
     kind: ClassVar[str] = "action"
     name: str
+    name_span: Span = NOWHERE
     low: Expr
     high: Expr
 
@@ -230,6 +222,7 @@ class Action(Node):
 class Limit(Node):
     kind: ClassVar[str] = "limit"
     name: str
+    name_span: Span = NOWHERE
     value: Expr
 
 
@@ -279,6 +272,7 @@ class Placement(Node):
 class Assessment(Node):
     kind: ClassVar[str] = "assessment"
     name: str
+    name_span: Span = NOWHERE
     start: tuple[Placement, ...] = ()
     steps: Expr | None = None
     passes: Expr | None = None
@@ -291,6 +285,7 @@ class Assessment(Node):
 class Setting(Node):
     kind: ClassVar[str] = "setting"
     name: str
+    name_span: Span = NOWHERE
     value: Expr
 
 
@@ -311,12 +306,14 @@ class Strategy(Node):
 class Const(Node):
     kind: ClassVar[str] = "const"
     name: str
+    name_span: Span = NOWHERE
     value: Expr
 
 
 class Def(Node):
     kind: ClassVar[str] = "def"
     name: str
+    name_span: Span = NOWHERE
     params: tuple[str, ...] = ()
     body: Expr
 
@@ -327,6 +324,7 @@ class Def(Node):
 class Let(Node):
     kind: ClassVar[str] = "let"
     name: str
+    name_span: Span = NOWHERE
     value: Expr
 
 
@@ -355,6 +353,7 @@ InstrItem = Union[Let, Award, Punish]
 class Instruction(Node):
     kind: ClassVar[str] = "instruction"
     name: str
+    name_span: Span = NOWHERE
     skill: SkillRef
     title: str | None = None
     body: tuple[InstrItem, ...] = ()
@@ -425,12 +424,15 @@ class Concurrent(Node):
     instructions: tuple[str, ...]
     assessment: str | None = None
     name_spans: tuple[Span, ...] = ()
+    assessment_span: Span = NOWHERE
 
 
 class Baseline(Node):
     kind: ClassVar[str] = "baseline"
     instruction: str
     assessment: str | None = None
+    instruction_span: Span = NOWHERE
+    assessment_span: Span = NOWHERE
 
 
 class ExpertCompare(Node):
@@ -441,6 +443,7 @@ class ExpertCompare(Node):
 class Summative(Node):
     kind: ClassVar[str] = "summative"
     assessment: str
+    assessment_span: Span = NOWHERE
     hierarchy: Selector | None = None
     concurrent: Concurrent | None = None
     baseline: Baseline | None = None

@@ -62,16 +62,16 @@ class ToAst(Transformer):
 
     def world(self, meta, children):
         name, params = children
-        return A.World(name=str(name), params=params, span=self.sp(meta))
+        return A.World(name=str(name), params=params, name_span=self.tsp(name), span=self.sp(meta))
 
     def world_params(self, meta, children):
         return tuple(c for c in children if c is not None)
 
     def param(self, meta, children):
-        return A.Param(name=str(children[0]), value=children[1], span=self.sp(meta))
+        return A.Param(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
 
     def expert(self, meta, children):
-        return A.Expert(name=str(children[0]), span=self.sp(meta))
+        return A.Expert(name=str(children[0]), name_span=self.tsp(children[0]), span=self.sp(meta))
 
     # ------------------------------------------------------------ 2. analysis
     def analysis(self, meta, children):
@@ -79,11 +79,12 @@ class ToAst(Transformer):
 
     def leaf_skill(self, meta, children):
         name, measure = children
-        return A.Skill(name=str(name), measure=measure, span=self.sp(meta))
+        return A.Skill(name=str(name), measure=measure, name_span=self.tsp(name), span=self.sp(meta))
 
     def composite_skill(self, meta, children):
         name, measure, *subs = children
-        return A.Skill(name=str(name), measure=measure, subskills=tuple(subs), composite=True, span=self.sp(meta))
+        return A.Skill(name=str(name), measure=measure, subskills=tuple(subs), composite=True,
+                       name_span=self.tsp(name), span=self.sp(meta))
 
     def measure(self, meta, children):
         return children[0]
@@ -106,10 +107,10 @@ class ToAst(Transformer):
 
     def action(self, meta, children):
         name, low, high = children
-        return A.Action(name=str(name), low=low, high=high, span=self.sp(meta))
+        return A.Action(name=str(name), low=low, high=high, name_span=self.tsp(name), span=self.sp(meta))
 
     def limit(self, meta, children):
-        return A.Limit(name=str(children[0]), value=children[1], span=self.sp(meta))
+        return A.Limit(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
 
     # ------------------------------------------------------------ 4. objectives
     def objective(self, meta, children):
@@ -130,7 +131,8 @@ class ToAst(Transformer):
                 extra.append((item.tag, item.span))
                 continue
             fields[key] = item.value
-        return A.Assessment(name=str(name), order=tuple(order), repeated=tuple(extra), span=self.sp(meta), **fields)
+        return A.Assessment(name=str(name), order=tuple(order), repeated=tuple(extra), name_span=self.tsp(name),
+                            span=self.sp(meta), **fields)
 
     def start_stmt(self, meta, children):
         return Item("start_stmt", tuple(children), self.sp(meta))
@@ -201,25 +203,26 @@ class ToAst(Transformer):
         return Item("settings_line", (None, children), self.sp(meta))
 
     def setting(self, meta, children):
-        return A.Setting(name=str(children[0]), value=children[1], span=self.sp(meta))
+        return A.Setting(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]),
+                         span=self.sp(meta))
 
     # ------------------------------------------------------------ consts and defs
     def const_decl(self, meta, children):
-        return A.Const(name=str(children[0]), value=children[1], span=self.sp(meta))
+        return A.Const(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
 
     def def_decl(self, meta, children):
         name, *params, body = children
         return A.Def(name=str(name), params=tuple(str(p) for p in params if p is not None), body=body,
-                     span=self.sp(meta))
+                     name_span=self.tsp(name), span=self.sp(meta))
 
     # ------------------------------------------------------------ 7. instruction
     def instruction(self, meta, children):
         name, ref, title, *body = children
         return A.Instruction(name=str(name), skill=ref, title=unquote(title) if title is not None else None,
-                             body=tuple(body), span=self.sp(meta))
+                             body=tuple(body), name_span=self.tsp(name), span=self.sp(meta))
 
     def let_stmt(self, meta, children):
-        return A.Let(name=str(children[0]), value=children[1], span=self.sp(meta))
+        return A.Let(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
 
     def rule_stmt(self, meta, children):
         label, rule = children
@@ -287,6 +290,7 @@ class ToAst(Transformer):
                 continue
             fields[key] = node
         return A.Summative(assessment=str(name), order=tuple(order), extra=tuple(extra), span=self.sp(meta),
+                           assessment_span=self.tsp(name),
                            **fields)
 
     def hierarchy(self, meta, children):
@@ -303,11 +307,15 @@ class ToAst(Transformer):
         *names, assessment = children
         return A.Concurrent(instructions=tuple(str(n) for n in names),
                             assessment=str(assessment) if assessment is not None else None,
-                            name_spans=tuple(self.tsp(n) for n in names), span=self.sp(meta))
+                            name_spans=tuple(self.tsp(n) for n in names),
+                            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
+                            span=self.sp(meta))
 
     def baseline(self, meta, children):
         name, assessment = children
         return A.Baseline(instruction=str(name), assessment=str(assessment) if assessment is not None else None,
+                          instruction_span=self.tsp(name),
+                          assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
                           span=self.sp(meta))
 
     def expert_cmp(self, meta, children):

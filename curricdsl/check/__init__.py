@@ -1,0 +1,63 @@
+"""Semantic checks of a parsed curriculum: one module per concern, run in the order PASSES declares.
+
+`check(curriculum) -> list[Diagnostic]` runs every pass and returns all problems, errors and warnings, sorted by
+place. `analyse(curriculum) -> Context` returns the whole state, among it `types` (id(expression node) ->
+"scalar" | "vector" | "boolean") and the resolved tables the compiler reuses. `load(path)` reads, parses and
+checks a file.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+from curricdsl.check.context import Context
+from curricdsl.diagnostics import Diagnostic, error, sort_key
+from curricdsl.syntax import CurricSyntaxError, parse_bytes
+from curricdsl.syntax.ast import Curriculum, Span
+
+# Run order: tables first; names before types (types skip what names reported); values need the world.
+PASSES = ("symbols", "names", "types", "method", "values", "usage")
+
+
+def analyse(curriculum: Curriculum) -> Context:
+    ctx = Context(curriculum)
+    for name in PASSES:
+        run = getattr(importlib.import_module(f"curricdsl.check.{name}"), name)
+        try:
+            run(ctx)
+        except RecursionError:
+            ctx.report(error("E012", "an expression is nested too deeply to check", curriculum.span,
+                             "split long expressions with `let` or `def`"))
+            break
+    ctx.diagnostics = _unique(sorted(ctx.diagnostics, key=sort_key))
+    return ctx
+
+
+def check(curriculum: Curriculum) -> list[Diagnostic]:
+    """All problems of a parsed curriculum, errors and warnings, in source order."""
+    return analyse(curriculum).diagnostics
+
+
+def load(path: str | Path) -> tuple[Curriculum | None, list[Diagnostic]]:
+    """Read, parse and check a file: (the curriculum or None when it does not parse, diagnostics).
+    Raises OSError when the file cannot be read."""
+    data = Path(path).read_bytes()
+    try:
+        curriculum = parse_bytes(data, str(path))
+    except CurricSyntaxError as exc:
+        return None, exc.diagnostics
+    return curriculum, check(curriculum)
+
+
+def _unique(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    seen, out = set(), []
+    for d in diagnostics:
+        key = (d.code, d.span, d.message)
+        if key not in seen:
+            seen.add(key)
+            out.append(d)
+    return out
+
+
+__all__ = ["PASSES", "analyse", "check", "load", "Context", "Span"]

@@ -1,0 +1,203 @@
+"""Method: the rules of the Dick-and-Carey model - sections present, leaves measurable, stages consistent."""
+
+from __future__ import annotations
+
+from curricdsl.check.context import Context
+from curricdsl.check.scope import BIAS, BOOLEAN
+from curricdsl.diagnostics import did_you_mean, error
+from curricdsl.syntax import ast as A
+
+REQUIRED = (("goal", "1, the instructional goal", "goal:\n    world strombom(N = 20, n = 10)"),
+            ("analysis", "2, the instructional analysis", "analysis:\n    skill driving measure dist(gcm, goal)"),
+            ("entry", "3, the entry behaviours", "entry:\n    sense shepherd - gcm, bias"),
+            ("strategy", "6, the instructional strategy", "strategy:\n    learner spann_r"),
+            ("formative", "8, the formative evaluation", "formative:\n    train SKILL with INSTRUCTION on ASSESSMENT"))
+PLACEABLE = ("sheep", "shepherd")
+ACTIONS = {"heading": "the shepherd's heading, radians", "speed": "the shepherd's speed, a fraction of delta_s"}
+LIMITS = ("hidden",)
+
+
+def method(ctx: Context) -> None:
+    _sections(ctx)
+    _leaves(ctx)
+    _goal(ctx)
+    _entry(ctx)
+    for a in ctx.curriculum.assessments:
+        _assessment(ctx, a)
+    _strategy(ctx)
+    _formative(ctx)
+    _summative(ctx)
+
+
+def _sections(ctx: Context) -> None:
+    c = ctx.curriculum
+    for field, step, example in REQUIRED:
+        if getattr(c, field) is None:
+            ctx.report(error("E049", f"the curriculum has no `{field}` section (Dick-and-Carey step {step})",
+                             _header(c), "add, for example:\n    " + example.replace("\n", "\n    ")))
+    if c.instructions == () and c.revisions == ():
+        ctx.report(error("E049", "the curriculum has no instruction (Dick-and-Carey step 7)", _header(c),
+                         "add `instruction NAME teaches SKILL:` with reward rules"))
+    if not c.assessments:
+        ctx.report(error("E049", "the curriculum has no assessment (Dick-and-Carey step 5)", _header(c),
+                         "add `assessment NAME:` with start, steps and pass when"))
+
+
+def _header(c: A.Curriculum) -> A.Span:
+    s = c.span
+    return A.Span(file=s.file, line=s.line, column=s.column, end_line=s.line, end_column=s.column + 10)
+
+
+def _leaves(ctx: Context) -> None:
+    for path, skill in ctx.skills.items():
+        if skill.is_leaf and skill.measure is None:
+            ctx.report(error("E040", f"leaf skill `{'.'.join(path)}` is not measurable", skill.name_span,
+                             "decompose it further, or give it a measure: "
+                             f"skill {skill.name} measure dist(shepherd, collect_point)"))
+        if skill.composite and skill.is_leaf:
+            ctx.report(error("E040", f"skill `{skill.name}` ends with `:` but has no sub-skills", skill.name_span,
+                             "indent its sub-skills under it, or drop the `:`"))
+
+
+def _goal(ctx: Context) -> None:
+    goal = ctx.curriculum.goal
+    if goal is None:
+        return
+    if goal.world is None:
+        ctx.report(error("E049", "the goal names no world", goal.span, "add `world strombom(N = 20, n = 10)`"))
+    for extra in goal.extra:
+        ctx.report(error("E050", f"the goal has a second `{extra.kind}` line", extra.span,
+                         f"a goal has one world and one expert"))
+
+
+def _entry(ctx: Context) -> None:
+    entry = ctx.curriculum.entry
+    if entry is None:
+        return
+    if not entry.senses:
+        ctx.report(error("E047", "the entry senses nothing: the learner has no inputs", entry.span,
+                         "add `sense shepherd - gcm, shepherd - goal, bias`"))
+    for expr in entry.senses:
+        if ctx.types.get(id(expr)) == BOOLEAN:
+            ctx.report(error("E047", "a sensed quantity must be a scalar or a vector (the network's inputs are "
+                                     "numbers)", expr.span, "sense a distance or a relative position instead"))
+    seen = {}
+    for action in entry.actions:
+        if action.name not in ACTIONS:
+            ctx.report(error("E047", f"the learner spann_r cannot act on `{action.name}`", action.name_span,
+                             did_you_mean(action.name, ACTIONS) or "its outputs are: " + ", ".join(ACTIONS)))
+        elif action.name in seen:
+            ctx.report(error("E024", f"action `{action.name}` is given twice", action.name_span,
+                             related=[("the first one", seen[action.name].name_span)]))
+        seen[action.name] = action
+    if entry.actions and not set(seen) & set(ACTIONS) >= {"heading"}:
+        ctx.report(error("E047", "the entry does not act on `heading`: the shepherd could not steer", entry.span,
+                         "add `act heading in [0, 2*pi], speed in [0, 1]`"))
+    for limit in entry.limits:
+        if limit.name not in LIMITS:
+            ctx.report(error("E047", f"unknown network limit `{limit.name}`", limit.name_span,
+                             did_you_mean(limit.name, LIMITS) or "the limits are: " + ", ".join(LIMITS)))
+
+
+def _assessment(ctx: Context, a: A.Assessment) -> None:
+    for what, span in a.repeated:
+        ctx.report(error("E050", f"assessment `{a.name}` gives `{_statement(what)}` twice", span,
+                         "keep one of them"))
+    for field, words in (("start", "start"), ("steps", "steps"), ("passes", "pass when")):
+        if not getattr(a, field):
+            ctx.report(error("E050", f"assessment `{a.name}` has no `{words}` statement", a.name_span,
+                             {"start": "add `start sheep scattered in box(75, 75, 150, 150); shepherd at (0, 0)`",
+                              "steps": "add `steps 500`", "passes": "add `pass when dist(gcm, goal) <= goal_radius`"}
+                             [field]))
+    placed: dict[str, A.Placement] = {}
+    for p in a.start:
+        if p.entity not in PLACEABLE:
+            ctx.report(error("E051", f"cannot place `{p.entity}` at the start", _entity_span(p),
+                             did_you_mean(p.entity, PLACEABLE) or "place `sheep` and `shepherd`"))
+            continue
+        if p.entity in placed:
+            ctx.report(error("E051", f"`{p.entity}` is placed twice", _entity_span(p), "keep one placement",
+                             related=[("the first placement", placed[p.entity].span)]))
+        placed[p.entity] = p
+        if p.entity == "shepherd" and p.how in ("scattered", "clustered"):
+            ctx.report(error("E051", f"there is one shepherd: it cannot be {p.how}", _entity_span(p),
+                             "write `shepherd at (x, y)` or `shepherd in box(x0, y0, x1, y1)`"))
+        if p.entity == "shepherd" and p.how == "at" and p.multi:
+            ctx.report(error("E051", "there is one shepherd: give one position", p.span,
+                             "write `shepherd at (x, y)`"))
+    if a.start and "sheep" not in placed:
+        ctx.report(error("E051", f"assessment `{a.name}` does not place the sheep", a.start[0].span,
+                         "add `sheep scattered in box(75, 75, 150, 150)`"))
+
+
+def _statement(tag: str) -> str:
+    return {"start_stmt": "start", "steps": "steps", "pass_when": "pass when", "episodes": "episodes",
+            "pass_rate": "pass rate"}[tag]
+
+
+def _entity_span(p: A.Placement) -> A.Span:
+    s = p.span
+    return A.Span(file=s.file, line=s.line, column=s.column, end_line=s.line, end_column=s.column + len(p.entity))
+
+
+def _strategy(ctx: Context) -> None:
+    s = ctx.curriculum.strategy
+    if s is None:
+        return
+    if s.learner is None:
+        ctx.report(error("E049", "the strategy names no learner", s.span, "add `learner spann_r`"))
+    if s.learners > 1:
+        ctx.report(error("E050", "the strategy has more than one `learner` line", s.span, "keep one"))
+
+
+def _formative(ctx: Context) -> None:
+    f = ctx.curriculum.formative
+    if f is None:
+        return
+    for train in f.trains:
+        path = ctx.refs.get(id(train.skill))
+        taught = ctx.teaches.get(train.instruction)
+        if path is None or taught is None:
+            continue
+        if taught != path:
+            ctx.report(error("E048", f"instruction `{train.instruction}` teaches `{'.'.join(taught)}`, "
+                                     f"not `{'.'.join(path)}`", train.instruction_span,
+                             f"train `{'.'.join(taught)}` with it, or use an instruction that teaches "
+                             f"`{'.'.join(path)}`"))
+
+
+def _trained(ctx: Context) -> set[tuple[str, ...]]:
+    f = ctx.curriculum.formative
+    return {ctx.refs[id(t.skill)] for t in (f.trains if f else ()) if id(t.skill) in ctx.refs}
+
+
+def _summative(ctx: Context) -> None:
+    s = ctx.curriculum.summative
+    if s is None:
+        return
+    for extra in s.extra:
+        ctx.report(error("E050", f"the summative has a second `{extra.kind.replace('_compare', '')}` line",
+                         extra.span, "keep one"))
+    trained = _trained(ctx)
+    selector = s.hierarchy
+    while selector is not None:
+        path = ctx.refs.get(id(selector.skill))
+        if path is not None and path not in trained:
+            ctx.report(error("E043", f"the hierarchy uses skill `{'.'.join(path)}`, which no formative `train` "
+                                     "line trains", selector.skill.span,
+                             f"add `train {'.'.join(path)} with INSTRUCTION on ASSESSMENT` to the formative"))
+        if selector.when is None and selector.else_ is None and selector is s.hierarchy:
+            pass  # a single skill: a hierarchy of one
+        selector = selector.else_
+    if s.concurrent is not None and len(s.concurrent.instructions) < 2:
+        ctx.report(error("E054", "a concurrent combination needs two or more instructions", s.concurrent.span,
+                         "write `concurrent collect + drive`"))
+    goal = ctx.curriculum.goal
+    if s.expert is not None:
+        expert = goal.expert if goal is not None else None
+        if expert is None:
+            ctx.report(error("E027", "the summative compares against the expert, but the goal names none",
+                             s.expert.span, "add `expert strombom` to the goal"))
+        elif s.expert.name is not None and s.expert.name != expert.name:
+            ctx.report(error("E027", f"the goal's expert is `{expert.name}`, not `{s.expert.name}`", s.expert.span,
+                             f"write `expert` or `expert {expert.name}`"))

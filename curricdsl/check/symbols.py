@@ -1,0 +1,156 @@
+"""Symbol tables: skills, consts, defs, instructions, revisions, assessments; duplicates point at both places."""
+
+from __future__ import annotations
+
+from curricdsl.check.context import Context
+from curricdsl.check.scope import BUILTINS, CONSTANTS, VARIADIC
+from curricdsl.diagnostics import did_you_mean, error
+from curricdsl.syntax import ast as A
+from sim.vocabulary import BY_NAME
+
+
+def symbols(ctx: Context) -> None:
+    c = ctx.curriculum
+    if c.analysis is not None:
+        _skills(ctx, c.analysis.skills, ())
+    for const in c.consts:
+        _declare(ctx, ctx.consts, const.name, const, "const")
+    for d in c.defs:
+        _declare(ctx, ctx.defs, d.name, d, "def")
+        _params(ctx, d)
+    for ins in c.instructions:
+        _declare(ctx, ctx.instructions, ins.name, ins, "instruction")
+    for rev in c.revisions:
+        _declare(ctx, ctx.instructions, rev.name, rev, "instruction", rev.name_span)
+    for a in c.assessments:
+        _declare(ctx, ctx.assessments, a.name, a, "assessment")
+    _clashes(ctx)
+    for ins in c.instructions:
+        ctx.bodies[ins.name] = ins.body
+        _labels(ctx, ins.name, ins.body)
+    for rev in c.revisions:
+        _revised_body(ctx, rev, set())
+
+
+def _skills(ctx: Context, skills, parent: tuple[str, ...]) -> None:
+    seen: dict[str, A.Skill] = {}
+    for skill in skills:
+        path = parent + (skill.name,)
+        if skill.name in seen:
+            ctx.report(error("E024", f"skill `{skill.name}` is defined twice under the same parent", _name_span(skill),
+                             "give each sub-skill its own name",
+                             related=[(f"the first `{skill.name}`", _name_span(seen[skill.name]))]))
+            continue
+        seen[skill.name] = skill
+        ctx.skills[path] = skill
+        ctx.parents[path] = parent or None
+        _skills(ctx, skill.subskills, path)
+
+
+def _declare(ctx: Context, table: dict, name: str, node, what: str, span: A.Span | None = None) -> None:
+    if name in table:
+        first = table[name]
+        ctx.report(error("E024", f"{what} `{name}` is defined twice", span or _name_span(node),
+                         f"rename one of them or delete the duplicate",
+                         related=[(f"the first `{name}` is here", _name_span(first))]))
+        return
+    table[name] = node
+
+
+def _params(ctx: Context, d: A.Def) -> None:
+    seen = set()
+    for p in d.params:
+        if p in seen:
+            ctx.report(error("E024", f"parameter `{p}` appears twice in def `{d.name}`", d.span,
+                             "give each parameter its own name"))
+        seen.add(p)
+
+
+def _clashes(ctx: Context) -> None:
+    """A const or def must not take a name the language or the world already uses."""
+    for table, what in ((ctx.consts, "const"), (ctx.defs, "def")):
+        for name, node in table.items():
+            if name in BY_NAME or name in CONSTANTS or name in BUILTINS or name in VARIADIC:
+                owner = "the world's vocabulary" if name in BY_NAME else "the language's built-ins"
+                ctx.report(error("E024", f"{what} `{name}` takes a name from {owner}", _name_span(node),
+                                 f"choose another name for the {what}"))
+    for name in set(ctx.consts) & set(ctx.defs):
+        ctx.report(error("E024", f"`{name}` is both a const and a def", _name_span(ctx.defs[name]),
+                         "rename one of them", related=[("the const is here", _name_span(ctx.consts[name]))]))
+
+
+def _labels(ctx: Context, owner: str, body) -> None:
+    seen: dict[str, A.Node] = {}
+    for item in body:
+        key = item.label if isinstance(item, A.Rule) else None
+        if key is None:
+            continue
+        if key in seen:
+            ctx.report(error("E024", f"rule label `{key}` is used twice in `{owner}`", item.span,
+                             "labels name rules for revisions: make them unique",
+                             related=[("the first rule with this label", seen[key].span)]))
+        seen[key] = item
+
+
+def find_item(body, key) -> int | None:
+    """The position in body of the rule labelled `key`, else the let named `key`; an int is the key-th rule."""
+    if isinstance(key, int):
+        rules = [i for i, item in enumerate(body) if isinstance(item, A.Rule)]
+        return rules[key - 1] if 1 <= key <= len(rules) else None
+    for i, item in enumerate(body):  # a rule label first, then a let of that name
+        if isinstance(item, A.Rule) and item.label == key:
+            return i
+    for i, item in enumerate(body):
+        if isinstance(item, A.Let) and item.name == key:
+            return i
+    return None
+
+
+def _revised_body(ctx: Context, rev: A.Revision, visiting: set[str]):
+    """The revision's rules: its base's, with the edits applied in order. Reports unknown bases and keys."""
+    if rev.name in ctx.bodies:
+        return ctx.bodies[rev.name]
+    base = ctx.instructions.get(rev.base)
+    if base is None or rev.base == rev.name or rev.name in visiting:
+        if base is None:
+            ctx.report(error("E022", f"`{rev.base}` is not an instruction, so it cannot be revised", rev.base_span,
+                             did_you_mean(rev.base, ctx.instructions) or "revise an instruction defined above"))
+        else:
+            ctx.report(error("E022", f"revision `{rev.name}` is derived from itself", rev.base_span,
+                             "revise the original instruction"))
+        return None
+    if isinstance(base, A.Revision):
+        body = _revised_body(ctx, base, visiting | {rev.name})
+    else:
+        body = base.body
+    if body is None:
+        return None
+    body = list(body)
+    for edit in rev.edits:
+        if isinstance(edit, A.Add):
+            body.append(edit.item)
+            continue
+        at = find_item(body, edit.key)
+        if at is None:
+            labels = [item.label for item in body if isinstance(item, A.Rule) and item.label]
+            lets = [item.name for item in body if isinstance(item, A.Let)]
+            count = sum(isinstance(item, A.Rule) for item in body)
+            hint = did_you_mean(str(edit.key), labels + lets) if isinstance(edit.key, str) else None
+            ctx.report(error("E053", f"`{rev.base}` has no rule or let `{edit.key}`", edit.key_span,
+                             hint or f"name a rule by its label or its position (1 to {count}) or a let by its name"))
+            continue
+        if isinstance(edit, A.Replace):
+            body[at] = edit.item
+        else:
+            del body[at]
+    ctx.bodies[rev.name] = tuple(body)
+    _labels(ctx, rev.name, [e.item for e in rev.edits if not isinstance(e, A.Remove)])
+    return ctx.bodies[rev.name]
+
+
+def _name_span(node) -> A.Span:
+    """The span of a declaration's name."""
+    span = getattr(node, "name_span", None)
+    if span is not None and span.line > 0 and span != A.NOWHERE:
+        return span
+    return node.span

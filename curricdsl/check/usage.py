@@ -1,0 +1,102 @@
+"""Usage warnings: unused consts, defs, lets and instructions; skills without objectives; objectives never assessed."""
+
+from __future__ import annotations
+
+from curricdsl.check.context import Context
+from curricdsl.check.scope import walk_expr
+from curricdsl.diagnostics import warning
+from curricdsl.syntax import ast as A
+
+
+def usage(ctx: Context) -> None:
+    c = ctx.curriculum
+    for name, const in ctx.consts.items():
+        if name not in ctx.used:
+            ctx.report(warning("W001", f"const `{name}` is never used", const.name_span, "use it or delete it"))
+    for name, d in ctx.defs.items():
+        if name not in ctx.used:
+            ctx.report(warning("W002", f"def `{name}` is never used", d.name_span, "use it or delete it"))
+    _instructions(ctx)
+    _lets(ctx)
+    _objectives(ctx)
+
+
+def _instructions(ctx: Context) -> None:
+    c = ctx.curriculum
+    used = set()
+    if c.formative is not None:
+        used |= {t.instruction for t in c.formative.trains}
+    s = c.summative
+    if s is not None:
+        used |= set(s.concurrent.instructions) if s.concurrent else set()
+        used |= {s.baseline.instruction} if s.baseline else set()
+    for name, node in ctx.instructions.items():
+        if name not in used:
+            span = node.name_span
+            ctx.report(warning("W003", f"instruction `{name}` is never trained or evaluated", span,
+                               f"train it in the formative (`train SKILL with {name} on ASSESSMENT`) or delete it"))
+
+
+def _lets(ctx: Context) -> None:
+    for name, body in ctx.bodies.items():
+        lets = [item for item in body if isinstance(item, A.Let)]
+        if not lets:
+            continue
+        mentioned = set()
+        for item in body:
+            for expr in _exprs(item):
+                mentioned |= {n.id for n in walk_expr(expr) if isinstance(n, A.Name)}
+        for let in lets:
+            if let.name not in mentioned and _owned(ctx, name, let):
+                ctx.report(warning("W006", f"let `{let.name}` is never used in `{name}`", let.name_span,
+                                   "use it in a rule or delete it"))
+
+
+def _owned(ctx: Context, owner: str, let: A.Let) -> bool:
+    """Report a let once: in the instruction that wrote it, not again in each revision inheriting it."""
+    node = ctx.instructions.get(owner)
+    if isinstance(node, A.Instruction):
+        return any(item is let for item in node.body)
+    return isinstance(node, A.Revision) and any(getattr(e, "item", None) is let for e in node.edits)
+
+
+def _exprs(item):
+    if isinstance(item, A.Let):
+        yield item.value
+        return
+    rule = item
+    while rule is not None:
+        yield rule.amount
+        if rule.when is not None:
+            yield rule.when
+        rule = rule.else_
+
+
+def _objectives(ctx: Context) -> None:
+    c = ctx.curriculum
+    with_objective = {ctx.refs[id(o.skill)] for o in c.objectives if id(o.skill) in ctx.refs}
+    for path, skill in ctx.skills.items():
+        if skill.is_leaf and path not in with_objective:
+            ctx.report(warning("W004", f"skill `{'.'.join(path)}` has no objective", skill.name_span,
+                               f'add `objective {".".join(path)}: "What the learner can do."`'))
+    assessed = _assessed(ctx)
+    for o in c.objectives:
+        path = ctx.refs.get(id(o.skill))
+        if path is not None and not any(path[: len(a)] == a for a in assessed):
+            ctx.report(warning("W005", f"the objective of `{o.skill.text}` is never assessed", o.skill.span,
+                               "train the skill (or a skill above it) on an assessment in the formative"))
+
+
+def _assessed(ctx: Context) -> set[tuple[str, ...]]:
+    """Skills some evaluation covers: trained formatively, composed by the hierarchy, or taught by the
+    concurrent and baseline instructions of the summative."""
+    c = ctx.curriculum
+    out = set()
+    if c.formative is not None:
+        out |= {ctx.refs[id(t.skill)] for t in c.formative.trains if id(t.skill) in ctx.refs}
+    s = c.summative
+    if s is not None:
+        names = list(s.concurrent.instructions if s.concurrent else ()) + ([s.baseline.instruction] if s.baseline
+                                                                            else [])
+        out |= {ctx.teaches[n] for n in names if ctx.teaches.get(n)}
+    return out

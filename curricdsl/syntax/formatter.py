@@ -1,0 +1,391 @@
+"""The canonical printer: AST (+ the source's comments and blank lines) -> .curric text.
+
+`format_source(text, path)` parses and prints; `print_curriculum(c)` prints an AST without comments.
+One handler per node kind; a node without a handler is refused (ValueError), never printed wrongly.
+Canonical form: 4-space indents, single spaces around operators, the fewest brackets that keep the meaning,
+a rule on one line when it fits in WIDTH columns (else `when` / `else` on indented lines), comments kept
+where they were (own-line comments before the statement that followed them, trailing comments at the end of
+their line), at most one blank line in a row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from curricdsl.syntax import ast as A
+
+WIDTH = 100
+INDENT = "    "
+
+# Binding strength of each expression form (higher binds tighter).
+_PREC = {"or": 1, "and": 2, "not": 3, "compare": 4, "+": 5, "-": 5, "*": 6, "/": 6, "neg": 7, "**": 8, "atom": 9}
+
+
+@dataclass
+class Line:
+    depth: int
+    text: str
+    source: int  # the source line this output line stands for (0: none)
+
+
+# ---------------------------------------------------------------- expressions
+
+
+def expr(node) -> str:
+    """An expression in canonical form."""
+    return _expr(node)[0]
+
+
+def _expr(node) -> tuple[str, int]:
+    handler = _EXPR.get(type(node))
+    if handler is None:
+        raise ValueError(f"the printer has no rule for {type(node).__name__}")
+    return handler(node)
+
+
+def number(value: float) -> str:
+    if value == int(value) and abs(value) < 1e16:
+        return str(int(value))
+    return repr(value)
+
+
+def _wrap(node, minimum: int) -> str:
+    text, prec = _expr(node)
+    return f"({text})" if prec < minimum else text
+
+
+def _binary(node: A.Binary) -> tuple[str, int]:
+    prec = _PREC[node.op]
+    if node.op == "**":  # right-associative: atom ** unary
+        return f"{_wrap(node.left, _PREC['atom'])} ** {_wrap(node.right, _PREC['neg'])}", prec
+    return f"{_wrap(node.left, prec)} {node.op} {_wrap(node.right, prec + 1)}", prec
+
+
+def _compare(node: A.Compare) -> tuple[str, int]:
+    return f"{_wrap(node.left, 5)} {node.op} {_wrap(node.right, 5)}", _PREC["compare"]
+
+
+def _logic(node: A.Logic) -> tuple[str, int]:
+    prec = _PREC[node.op]
+    return f"{_wrap(node.left, prec)} {node.op} {_wrap(node.right, prec + 1)}", prec
+
+
+_EXPR = {
+    A.Number: lambda n: (number(n.value), _PREC["atom"]),
+    A.Name: lambda n: (n.id, _PREC["atom"]),
+    A.Call: lambda n: (f"{n.func}({', '.join(expr(a) for a in n.args)})", _PREC["atom"]),
+    A.Vector: lambda n: (f"({expr(n.x)}, {expr(n.y)})", _PREC["atom"]),
+    A.Unary: lambda n: (f"-{_wrap(n.operand, _PREC['neg'])}", _PREC["neg"]),
+    A.Not: lambda n: (f"not {_wrap(n.operand, _PREC['not'])}", _PREC["not"]),
+    A.Binary: _binary,
+    A.Compare: _compare,
+    A.Logic: _logic,
+}
+
+
+def string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+# ---------------------------------------------------------------- statements
+
+
+class Printer:
+    """Collects output lines, each tied to the source line it stands for."""
+
+    def __init__(self):
+        self.lines: list[Line] = []
+
+    def emit(self, depth: int, text: str, node_or_line) -> None:
+        source = node_or_line if isinstance(node_or_line, int) else node_or_line.span.line
+        self.lines.append(Line(depth, text, source))
+
+    def section(self, node, depth: int = 0) -> None:
+        handler = getattr(self, f"_{node.kind}", None)
+        if handler is None:
+            raise ValueError(f"the printer has no rule for a `{node.kind}` section")
+        handler(node, depth)
+
+    # 1
+    def _goal(self, g: A.Goal, d: int) -> None:
+        self.emit(d, "goal:", g)
+        for item in sorted([x for x in (g.world, g.expert) if x is not None] + list(g.extra),
+                           key=lambda x: (x.span.line, x.span.column)):
+            if isinstance(item, A.World):
+                params = ", ".join(f"{p.name} = {expr(p.value)}" for p in item.params)
+                self.emit(d + 1, f"world {item.name}({params})" if item.params else f"world {item.name}", item)
+            else:
+                self.emit(d + 1, f"expert {item.name}", item)
+
+    # 2
+    def _analysis(self, a: A.Analysis, d: int) -> None:
+        self.emit(d, "analysis:", a)
+        for skill in a.skills:
+            self._skill(skill, d + 1)
+
+    def _skill(self, s: A.Skill, d: int) -> None:
+        text = f"skill {s.name}" + (f" measure {expr(s.measure)}" if s.measure is not None else "")
+        if s.composite:
+            self.emit(d, text + ":", s)
+            for sub in s.subskills:
+                self._skill(sub, d + 1)
+        else:
+            self.emit(d, text, s)
+
+    # 3
+    def _entry(self, e: A.Entry, d: int) -> None:
+        self.emit(d, "entry:", e)
+        if e.senses:
+            self.emit(d + 1, "sense " + ", ".join(expr(x) for x in e.senses), e.senses[0])
+        if e.actions:
+            acts = ", ".join(f"{a.name} in [{expr(a.low)}, {expr(a.high)}]" for a in e.actions)
+            self.emit(d + 1, "act " + acts, e.actions[0])
+        if e.limits:
+            self.emit(d + 1, "network " + ", ".join(f"{x.name} <= {expr(x.value)}" for x in e.limits), e.limits[0])
+
+    # 4
+    def _objective(self, o: A.Objective, d: int) -> None:
+        self.emit(d, f"objective {o.skill.text}: {string(o.text)}", o)
+
+    # 5
+    def _assessment(self, a: A.Assessment, d: int) -> None:
+        self.emit(d, f"assessment {a.name}:", a)
+        done = set()
+        for tag in a.order:
+            if tag in done:
+                continue
+            done.add(tag)
+            if tag == "start_stmt" and a.start:
+                self.emit(d + 1, "start " + "; ".join(_placement(p) for p in a.start), a.start[0])
+            elif tag == "steps" and a.steps is not None:
+                self.emit(d + 1, f"steps {expr(a.steps)}", a.steps)
+            elif tag == "pass_when" and a.passes is not None:
+                self.emit(d + 1, f"pass when {expr(a.passes)}", a.passes)
+            elif tag == "episodes" and a.episodes is not None:
+                self.emit(d + 1, f"episodes {expr(a.episodes)}", a.episodes)
+            elif tag == "pass_rate" and a.pass_rate is not None:
+                self.emit(d + 1, f"pass rate {expr(a.pass_rate)}", a.pass_rate)
+
+    # 6
+    def _strategy(self, s: A.Strategy, d: int) -> None:
+        self.emit(d, "strategy:", s)
+        settings = list(s.settings)
+        learner_done = False
+        for count in s.lines:
+            if count < 0:  # the learner line and its settings
+                n = -1 - count
+                taken, settings = settings[:n], settings[n:]
+                name = s.learner if not learner_done else s.learner
+                learner_done = True
+                text = " ".join([f"learner {name}"] + [_setting(x) for x in taken])
+                self.emit(d + 1, text, s.learner_span.line)
+            else:
+                taken, settings = settings[:count], settings[count:]
+                self.emit(d + 1, " ".join(_setting(x) for x in taken), taken[0])
+
+    # constants
+    def _const(self, c: A.Const, d: int) -> None:
+        self.emit(d, f"const {c.name} = {expr(c.value)}", c)
+
+    def _def(self, f: A.Def, d: int) -> None:
+        self.emit(d, f"def {f.name}({', '.join(f.params)}) = {expr(f.body)}", f)
+
+    # 7
+    def _instruction(self, i: A.Instruction, d: int) -> None:
+        title = f" {string(i.title)}" if i.title is not None else ""
+        self.emit(d, f"instruction {i.name} teaches {i.skill.text}{title}:", i)
+        for item in i.body:
+            self.item(item, d + 1)
+
+    def item(self, item, d: int, prefix: str = "") -> None:
+        if isinstance(item, A.Let):
+            self.emit(d, f"{prefix}let {item.name} = {expr(item.value)}", item)
+            return
+        label = f"{item.label}: " if item.label else ""
+        head = f"{prefix}{label}{item.kind} {expr(item.amount)}"
+        if item.when is None:
+            self.emit(d, head, item)
+            return
+        tail = f" when {expr(item.when)}" + (f" else {rule_inline(item.else_)}" if item.else_ else "")
+        if len(INDENT * d + head + tail) <= WIDTH:
+            self.emit(d, head + tail, item)
+            return
+        self.emit(d, head, item)
+        self.emit(d + 1, f"when {expr(item.when)}", item.when)
+        if item.else_ is not None:
+            self.emit(d + 1, f"else {rule_inline(item.else_)}", item.else_)
+
+    # 8
+    def _formative(self, f: A.Formative, d: int) -> None:
+        self.emit(d, "formative:", f)
+        for t in f.trains:
+            extra = "".join(" " + _setting(x) for x in t.settings)
+            self.emit(d + 1, f"train {t.skill.text} with {t.instruction} on {t.assessment}{extra}", t)
+
+    # 9
+    def _revision(self, r: A.Revision, d: int) -> None:
+        title = f" {string(r.title)}" if r.title is not None else ""
+        self.emit(d, f"revise {r.base} as {r.name}{title}:", r)
+        for edit in r.edits:
+            if isinstance(edit, A.Add):
+                self.item(edit.item, d + 1, "add ")
+            elif isinstance(edit, A.Replace):
+                self.item(edit.item, d + 1, f"replace {edit.key} with ")
+            elif isinstance(edit, A.Remove):
+                self.emit(d + 1, f"remove {edit.key}", edit)
+            else:
+                raise ValueError(f"the printer has no rule for a `{edit.kind}` edit")
+
+    # 10
+    def _summative(self, s: A.Summative, d: int) -> None:
+        self.emit(d, f"summative on {s.assessment}:", s)
+        parts = {"hierarchy": s.hierarchy, "concurrent": s.concurrent, "baseline": s.baseline,
+                 "expert": s.expert}
+        done = set()
+        for key in s.order:
+            node = parts.get(key)
+            if node is None or key in done:
+                continue
+            done.add(key)
+            if key == "hierarchy":
+                self.emit(d + 1, f"hierarchy: {selector(node)}", node)
+            elif key == "concurrent":
+                on = f" on {node.assessment}" if node.assessment else ""
+                self.emit(d + 1, f"concurrent {' + '.join(node.instructions)}{on}", node)
+            elif key == "baseline":
+                on = f" on {node.assessment}" if node.assessment else ""
+                self.emit(d + 1, f"baseline {node.instruction}{on}", node)
+            else:
+                self.emit(d + 1, "expert" + (f" {node.name}" if node.name else ""), node)
+
+
+def rule_inline(rule: A.Rule) -> str:
+    text = f"{rule.kind} {expr(rule.amount)}"
+    if rule.when is not None:
+        text += f" when {expr(rule.when)}"
+        if rule.else_ is not None:
+            text += f" else {rule_inline(rule.else_)}"
+    return text
+
+
+def selector(s: A.Selector) -> str:
+    if s.when is None:
+        return s.skill.text
+    return f"{s.skill.text} when {expr(s.when)} else {selector(s.else_)}"
+
+
+def _placement(p: A.Placement) -> str:
+    if p.how == "at":
+        points = ", ".join(f"({expr(q.x)}, {expr(q.y)})" for q in p.points)
+        return f"{p.entity} at [{points}]" if p.multi else f"{p.entity} at {points}"
+    region = p.region
+    if isinstance(region, A.Box):
+        shape = f"box({expr(region.x0)}, {expr(region.y0)}, {expr(region.x1)}, {expr(region.y1)})"
+    else:
+        shape = f"disc({expr(region.cx)}, {expr(region.cy)}, {expr(region.r)})"
+    how = "in" if p.how == "inside" else f"{p.how} in"
+    return f"{p.entity} {how} {shape}"
+
+
+def _setting(s: A.Setting) -> str:
+    text, prec = _expr(s.value)
+    # a setting value is an expression followed by the next key: a value starting with `-`/`(` is safe
+    return f"{s.name} {text}"
+
+
+# ---------------------------------------------------------------- the whole file
+
+
+def print_curriculum(c: A.Curriculum, source: str | None = None) -> str:
+    """The canonical text of a curriculum; with its source, comments and blank lines are carried over."""
+    p = Printer()
+    title = f" {string(c.title)}" if c.title is not None else ""
+    p.emit(0, f"curriculum {c.name}{title}", c)
+    for node in c.body:
+        p.section(node)
+    if source is None:
+        return _join(p.lines, [], set(), blank_between_sections=True)
+    comments, blank = scan_comments(source)
+    return _join(p.lines, comments, blank, blank_between_sections=False)
+
+
+def scan_comments(source: str) -> tuple[list[tuple[int, bool, str]], set[int]]:
+    """(line, own line?, text) of every comment, and the numbers of blank lines."""
+    comments, blank = [], set()
+    for number, line in enumerate(source.splitlines(), 1):
+        if not line.strip():
+            blank.add(number)
+            continue
+        in_string = False
+        for i, ch in enumerate(line):
+            if in_string:
+                if ch == "\\":
+                    continue
+                in_string = ch != '"' or line[i - 1] == "\\"
+            elif ch == '"':
+                in_string = True
+            elif ch == "#":
+                comments.append((number, not line[:i].strip(), line[i:].rstrip()))
+                break
+    return comments, blank
+
+
+def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: bool) -> str:
+    pending = [(n, text) for n, own, text in comments if own]
+    tails: dict[int, list[str]] = {}  # output line index -> trailing comments
+    sources = [line.source for line in lines]
+    for n, own, text in comments:
+        if own:
+            continue
+        # the last output line standing for this source line or one before it (a `when` line folded into
+        # its rule keeps its comment at the end of the rule's line)
+        at = max((i for i, src in enumerate(sources) if src <= n), default=None)
+        if at is None:
+            pending.append((n, text))
+        else:
+            tails.setdefault(at, []).append(text)
+    pending.sort()
+    out: list[list[str]] = []  # [code, trailing comment or ""]
+
+    def put(text: str, source: int, tail: str = "") -> None:
+        if out and out[-1][0] != "" and source - 1 in blank:
+            out.append(["", ""])
+        out.append([text, tail])
+
+    for index, line in enumerate(lines):
+        pad = INDENT * line.depth
+        while pending and pending[0][0] < line.source:
+            n, text = pending.pop(0)
+            put(pad + text, n)
+        if blank_between_sections and line.depth == 0 and index > 0:
+            out.append("")
+        put(pad + line.text, line.source, " ".join(tails.get(index, ())))
+    for n, text in pending:
+        put(text, n)
+    while out and out[-1][0] == "":
+        out.pop()
+    return "\n".join(_aligned(out)) + "\n"
+
+
+def _aligned(rows: list[list[str]]) -> list[str]:
+    """Trailing comments of consecutive lines start in one column (two spaces after the longest code)."""
+    text, i = [], 0
+    while i < len(rows):
+        j = i
+        while j < len(rows) and rows[j][1]:
+            j += 1
+        if j == i:
+            text.append(rows[i][0])
+            i += 1
+            continue
+        column = max(len(code) for code, _ in rows[i:j]) + 2
+        text.extend(code.ljust(column) + tail for code, tail in rows[i:j])
+        i = j
+    return text
+
+
+def format_source(text: str, path: str = "<string>") -> str:
+    """Parse and print canonically (raises CurricSyntaxError when the text does not parse)."""
+    from curricdsl.syntax import parse
+
+    return print_curriculum(parse(text, path), text)
