@@ -27,6 +27,14 @@ def add_parser(sub) -> None:
     p.add_argument("--slowdown", action="store_true",
                    help="near sheep the expert slows to 0.3 r_a per step instead of stopping")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    sweep = p.add_argument_group("validation sweep (the expert over a grid of N and n)")
+    sweep.add_argument("--sweep", metavar="DIR", default=None,
+                       help="run the expert over the grid below and write validation.md, .png and .json to DIR")
+    sweep.add_argument("--grid-sheep", type=int, nargs="+", default=[10, 20, 40, 60, 80],
+                       help="flock sizes N of the sweep (default 10 20 40 60 80)")
+    sweep.add_argument("--grid-fractions", type=float, nargs="+",
+                       default=[0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 1.0],
+                       help="neighbour counts as fractions of N-1 (default 0.05 ... 1.0)")
     p.set_defaults(run=run)
 
 
@@ -47,6 +55,8 @@ def run(args) -> int:
         raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
     if args.steps < 1:
         raise UsageError(f"--steps must be >= 1, got {args.steps}")
+    if args.sweep:
+        return _sweep(args)
     world = _world(args)
     from sim.episodes import run_controller
 
@@ -65,4 +75,26 @@ def run(args) -> int:
         value = out[key]
         table.add_row(key, "-" if value is None else (f"{value:.3g}" if isinstance(value, float) else str(value)))
     Console().print(table)
+    return 0
+
+
+def _sweep(args) -> int:
+    import shlex
+    import sys
+    from pathlib import Path
+
+    from rich.progress import Progress
+
+    from curricdsl.report import validation
+    from sim.validation import sweep
+
+    if any(N < 2 for N in args.grid_sheep):
+        raise UsageError("--grid-sheep sizes must be >= 2 (a sweep needs at least one neighbour)")
+    command = "curricc " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    with Progress(transient=True, disable=not sys.stderr.isatty()) as bar:
+        task = bar.add_task("expert over (N, n)", total=None)
+        cells = sweep(args.grid_sheep, args.grid_fractions, args.episodes, args.seed, args.steps,
+                      progress=lambda done, total: bar.update(task, completed=done, total=total))
+    for path in validation.write(cells, Path(args.sweep), command, args.steps):
+        print(f"wrote {path}")
     return 0

@@ -1,0 +1,230 @@
+"""The evolutionary loop of SPANN-R: evaluate a population in one batch rollout, PDE, log, checkpoint, resume.
+
+Fitness of a network = its summed reward averaged over the training episodes (REFERENCE §2); objectives
+(minimised) = (-fitness, active hidden units). By default the training starts are drawn once per run and
+reused every generation (common random numbers; REFERENCE §4), `resample` draws fresh ones each generation.
+The whole state after each generation (PDE state, the Generator, the history) is checkpointed atomically,
+so a resumed run ends exactly where an uninterrupted one would.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from curricdsl.errors import WorkError
+from curricdsl.learn import pde
+from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, spann_policy
+from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
+from curricdsl.learn.runstore import RunStore
+from sim.rollout import rollout
+from sim.starts import draw_episodes
+
+WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a finished (or resumed-and-finished) run gives back."""
+
+    best: np.ndarray  # params row of the final best network
+    best_fitness: float
+    history: list[dict]
+    front_fitness: np.ndarray
+    front_hidden: np.ndarray
+    layout: NetworkLayout
+
+
+def training_seeds(settings: TrainSettings, generation: int) -> np.ndarray:
+    """Episode seeds of a generation's training starts: fixed per run unless resampling."""
+    block = generation if settings.resample else 0
+    base = settings.seed * SEED_STRIDE + block * settings.episodes
+    return np.arange(base, base + settings.episodes)
+
+
+def held_out_seeds(seed: int, episodes: int) -> np.ndarray:
+    """Seeds of held-out evaluation episodes, disjoint from every training seed of run `seed`."""
+    base = seed * SEED_STRIDE + HELD_OUT_OFFSET
+    return np.arange(base, base + episodes)
+
+
+def pde_settings(settings: TrainSettings) -> pde.PDESettings:
+    return pde.PDESettings(population=settings.population, parents=settings.parents,
+                           duplicate_removal=settings.duplicate_removal, rate_restart=settings.rate_restart)
+
+
+def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSettings):
+    """Fitness (P,) of every network on every episode of `batch`, and the rollout itself."""
+    res = rollout(problem.world, batch, problem.observe, spann_policy, population, problem.reward,
+                  problem.passes, n_obs=problem.n_obs, stop_on_pass=True)
+    bad = res.nonfinite >= 0
+    if bad.any():
+        if settings.nonfinite == "error":
+            raise WorkError(_nonfinite_message(problem, population, batch, res))
+        res.fitness[bad] = WORST
+    return res.fitness.mean(axis=1), res
+
+
+def _nonfinite_message(problem: Problem, population, batch, res) -> str:
+    p, e = map(int, np.argwhere(res.nonfinite >= 0)[0])
+    t = int(res.nonfinite[p, e])
+    text = f"instruction {problem.instruction!r} gave a non-finite reward at step {t} of a training episode"
+    if problem.explain_nonfinite is not None:
+        replay = rollout(problem.world, _one_episode(batch, e), problem.observe, spann_policy, population[p:p + 1],
+                         problem.reward, problem.passes, n_obs=problem.n_obs, record=True)
+        text += ": " + problem.explain_nonfinite(replay.frames[0, t - 1], replay.frames[0, t])
+    return text + " (or set the strategy option nonfinite = worst to score such networks as the worst)"
+
+
+def _one_episode(batch, e: int):
+    from sim.starts import EpisodeBatch
+
+    sl = slice(e, e + 1)
+    return EpisodeBatch(batch.sheep0[sl], batch.shepherd0[sl], batch.sheep_noise[sl], batch.shepherd_noise[sl],
+                        batch.seeds[sl])
+
+
+def _row(g, fitness, state, pop, layout, res, seconds) -> dict:
+    hidden = active_hidden(pop, layout)
+    div = pde.survivor_diversity(state)
+    best = int(np.argmax(fitness))
+    return {
+        "generation": g,
+        "fitness_min": float(fitness.min()),
+        "fitness_mean": float(fitness.mean()),
+        "fitness_max": float(fitness.max()),
+        "best_hidden": int(hidden[best]),
+        "hidden_mean": float(hidden.mean()),
+        "front_size": int((state.ranks == 0).sum()),
+        "survivors": div.survivors,
+        "distinct_survivors": div.distinct,
+        "crossover_mean": div.mean_crossover,
+        "mutation_mean": div.mean_mutation,
+        "best_train_pass_rate": float(res.passed[best].mean()),
+        "seconds": seconds,
+    }
+
+
+def train(problem: Problem, settings: TrainSettings, out: Path | None = None, resume: bool = False,
+          on_generation: Callable[[dict], None] | None = None) -> RunResult:
+    """Evolve networks for `problem`; with `out`, keep the run store there (and resume from it)."""
+    store = RunStore(out) if out is not None else None
+    layout = NetworkLayout(n_in=problem.n_obs, hidden=settings.hidden)
+    genome = layout.genome()
+    rng = np.random.default_rng(settings.seed)
+    state = pde.init(rng, genome, pde_settings(settings), init_population(rng, layout, settings.population))
+    history: list[dict] = []
+    kept: dict[str, np.ndarray] = {}
+    if store is not None:
+        if resume and store.file("checkpoint.npz").exists():
+            state, history, kept = _load_checkpoint(store, rng, genome, pde_settings(settings), settings)
+        else:
+            _start_store(store, problem, settings, layout)
+    batch = None
+    recorded = set(settings.recorded_generations())
+    for g in range(state.generation, settings.generations):
+        t0 = time.perf_counter()
+        if batch is None or settings.resample:
+            batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
+                                  training_seeds(settings, g), problem.assessment.steps)
+        pop = pde.ask(rng, state)
+        fitness, res = evaluate(problem, pop, batch, settings)
+        state = pde.tell(state, pop, pde.spann_objectives(fitness, active_hidden(pop, layout)))
+        row = _row(g, fitness, state, pop, layout, res, time.perf_counter() - t0)
+        history.append(row)
+        if g in recorded:
+            kept[f"gen_{g:05d}"] = pop[int(np.argmax(fitness))].copy()
+        if store is not None:
+            _checkpoint(store, state, rng, history, kept)
+        if on_generation is not None:
+            on_generation(row)
+    return _finish(store, state, history, kept, layout, settings)
+
+
+def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, layout: NetworkLayout) -> None:
+    import numba
+
+    from curricdsl import __version__
+
+    store.path.mkdir(parents=True, exist_ok=True)
+    from curricdsl.report.files import write_atomic
+
+    write_atomic(store.file("curriculum.curric"), problem.source_text)
+    a = problem.assessment
+    store.write_json("settings.json", {
+        "skill": problem.skill,
+        "instruction": problem.instruction,
+        "strategy": settings.model_dump(),
+        "world": problem.world.model_dump(),
+        "assessment": {"name": a.name, "sheep": a.sheep.model_dump(), "shepherd": a.shepherd.model_dump(),
+                       "steps": a.steps, "episodes": a.episodes, "pass_rate": a.pass_rate},
+        "network": {"n_in": layout.n_in, "hidden": layout.hidden, "params": layout.size},
+        "source_hash": problem.source_hash,
+        "source_path": problem.source_path,
+        "versions": {"curricdsl": __version__, "numpy": np.__version__, "numba": numba.__version__},
+    })
+    store.write_json("run.json", {"status": "running", "generations_done": 0, "skill": problem.skill,
+                                  "instruction": problem.instruction, "seed": settings.seed})
+
+
+def _checkpoint(store: RunStore, state, rng, history, kept) -> None:
+    # history first, then the state: a crash between the two leaves a state no newer than its history
+    store.write_history(history)
+    store.write_npz("best_networks.npz", kept)
+    store.write_npz("checkpoint.npz", pde.state_arrays(state))
+    store.write_json("checkpoint.json", {"generation": state.generation, "rng": rng.bit_generator.state})
+    store.write_json("run.json", store.read_json("run.json") | {"generations_done": state.generation})
+
+
+def _load_checkpoint(store: RunStore, rng, genome, pde_cfg, settings: TrainSettings):
+    meta = store.read_json("checkpoint.json")
+    state = pde.state_from_arrays(store.read_npz("checkpoint.npz"), genome, pde_cfg)
+    rng.bit_generator.state = _restore_ints(meta["rng"])
+    history = store.read_history()[: state.generation]
+    kept = store.read_npz("best_networks.npz") if store.file("best_networks.npz").exists() else {}
+    if state.generation != meta["generation"] or len(history) != state.generation:
+        raise WorkError(f"the checkpoint in {store.path} is inconsistent (generation {state.generation}, "
+                        f"{len(history)} history rows); delete the directory to start afresh")
+    return state, history, kept
+
+
+def _restore_ints(state: dict) -> dict:
+    """JSON turned the Generator's big integers into ints already; nested dicts pass through unchanged."""
+    return json.loads(json.dumps(state))
+
+
+def _finish(store, state, history, kept, layout, settings) -> RunResult:
+    obj = state.objectives
+    best_i = int(np.argmin(obj[:, 0]))
+    best = state.population[best_i].copy()
+    front = np.flatnonzero(state.ranks == 0)
+    result = RunResult(best=best, best_fitness=float(-obj[best_i, 0]), history=history,
+                       front_fitness=-obj[front, 0], front_hidden=obj[front, 1].astype(np.int64), layout=layout)
+    if store is not None:
+        kept = dict(kept) | {"final": best}
+        store.write_npz("best_networks.npz", kept)
+        store.write_npz("front.npz", {"params": state.population[front], "fitness": result.front_fitness,
+                                      "hidden": result.front_hidden})
+        store.write_json("run.json", store.read_json("run.json") | {
+            "status": "finished", "generations_done": state.generation, "best_fitness": result.best_fitness,
+            "best_hidden": int(obj[best_i, 1]), "front_size": int(front.size),
+        })
+    return result
+
+
+def held_out(problem: Problem, params_row: np.ndarray, seed: int, episodes: int | None = None) -> dict:
+    """Pass rate of one network on held-out episodes of its assessment (seeds disjoint from training)."""
+    episodes = episodes or problem.assessment.episodes
+    batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
+                          held_out_seeds(seed, episodes), problem.assessment.steps)
+    res = rollout(problem.world, batch, problem.observe, spann_policy, params_row.reshape(1, -1), problem.reward,
+                  problem.passes, n_obs=problem.n_obs, stop_on_pass=True)
+    rate = float(res.passed.mean())
+    return {"episodes": episodes, "passed": int(res.passed.sum()), "pass_rate": rate,
+            "success": rate >= problem.assessment.pass_rate, "required_pass_rate": problem.assessment.pass_rate,
+            "mean_steps": float(res.steps.mean())}

@@ -1,0 +1,76 @@
+"""The run store: one directory per training run, readable without the code that wrote it (docs/runs.md).
+
+    curriculum.curric    the curriculum's source, as trained
+    settings.json        resolved settings: strategy, world, assessment, network layout, hashes, versions
+    history.jsonl        one JSON object per generation
+    checkpoint.npz       PDE state after the last finished generation (with checkpoint.json: the Generator)
+    best_networks.npz    the best network of each recorded generation, keys "gen_00000", ...; "final"
+    front.npz            the final Pareto front: params (F, K), fitness (F,), hidden (F,)
+    run.json             the summary: status, generations done, final best fitness, held-out pass rate
+
+Every file is written atomically, so an interrupted run leaves the last complete state behind.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from curricdsl.report.files import write_atomic
+
+FILES = ("curriculum.curric", "settings.json", "history.jsonl", "checkpoint.npz", "checkpoint.json",
+         "best_networks.npz", "front.npz", "run.json")
+
+
+def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
+
+
+class RunStore:
+    """Reads and writes one run directory."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+
+    def file(self, name: str) -> Path:
+        return self.path / name
+
+    def exists(self) -> bool:
+        return self.file("run.json").exists()
+
+    def write_json(self, name: str, data) -> None:
+        write_atomic(self.file(name), json.dumps(data, indent=2, sort_keys=True, default=_plain) + "\n")
+
+    def read_json(self, name: str):
+        return json.loads(self.file(name).read_text(encoding="utf-8"))
+
+    def write_npz(self, name: str, arrays: dict[str, np.ndarray]) -> None:
+        write_atomic(self.file(name), _npz_bytes(arrays))
+
+    def read_npz(self, name: str) -> dict[str, np.ndarray]:
+        with np.load(self.file(name)) as data:
+            return {k: data[k] for k in data.files}
+
+    def write_history(self, rows: list[dict]) -> None:
+        """The whole history, rewritten atomically (a few hundred short lines: cheap, never torn)."""
+        write_atomic(self.file("history.jsonl"), "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
+
+    def read_history(self) -> list[dict]:
+        path = self.file("history.jsonl")
+        if not path.exists():
+            return []
+        return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def _plain(value):
+    """JSON for numpy scalars and arrays."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")

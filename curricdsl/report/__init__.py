@@ -1,0 +1,1 @@
+"""Reports: figures and pages built from stored results, never by re-running."""

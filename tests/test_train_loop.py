@@ -1,0 +1,106 @@
+"""The evolutionary loop on a problem with a known answer: it learns, is deterministic, and resumes exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curricdsl.learn.loop import held_out, held_out_seeds, train, training_seeds
+from curricdsl.learn.network import init_population
+from curricdsl.learn.problem import TrainSettings
+from curricdsl.learn.runstore import RunStore
+from problems import reach_goal_problem
+
+SMALL = dict(population=20, generations=20, parents=6, hidden=4, episodes=6, seed=3)
+
+
+def test_learns_to_walk_to_the_goal():
+    problem = reach_goal_problem()
+    result = train(problem, TrainSettings(**SMALL))
+    first, last = result.history[0], result.history[-1]
+    # heading straight to the goal earns the start distance (28 to 71) less the pass radius of 3
+    assert last["fitness_max"] > 25
+    assert last["fitness_max"] > first["fitness_mean"] + 20
+    report = held_out(problem, result.best, seed=3)
+    assert report["pass_rate"] >= 0.8 and report["success"]
+
+
+def test_same_seed_same_history_and_other_seed_differs():
+    problem = reach_goal_problem()
+    a = train(problem, TrainSettings(**SMALL | {"generations": 4}))
+    b = train(problem, TrainSettings(**SMALL | {"generations": 4}))
+    c = train(problem, TrainSettings(**SMALL | {"generations": 4, "seed": 4}))
+    strip = lambda h: [{k: v for k, v in r.items() if k != "seconds"} for r in h]  # noqa: E731
+    assert strip(a.history) == strip(b.history)
+    np.testing.assert_array_equal(a.best, b.best)
+    assert strip(a.history) != strip(c.history)
+
+
+def test_same_history_across_thread_counts():
+    import numba
+
+    problem = reach_goal_problem()
+    settings = TrainSettings(**SMALL | {"generations": 3})
+    full = train(problem, settings)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        one = train(problem, settings)
+    finally:
+        numba.set_num_threads(threads)
+    np.testing.assert_array_equal(full.best, one.best)
+
+
+def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path):
+    problem = reach_goal_problem()
+    settings = TrainSettings(**SMALL | {"generations": 6})
+    whole = train(problem, settings, out=tmp_path / "whole")
+
+    def stop_at_3(row):
+        if row["generation"] == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(problem, settings, out=tmp_path / "cut", on_generation=stop_at_3)
+    store = RunStore(tmp_path / "cut")
+    assert store.read_json("run.json")["generations_done"] == 3
+    resumed = train(problem, settings, out=tmp_path / "cut", resume=True)
+    np.testing.assert_array_equal(whole.best, resumed.best)
+    assert [r["fitness_max"] for r in whole.history] == [r["fitness_max"] for r in resumed.history]
+    assert store.read_json("run.json")["status"] == "finished"
+
+
+def test_run_store_holds_what_docs_promise(tmp_path):
+    problem = reach_goal_problem()
+    train(problem, TrainSettings(**SMALL | {"generations": 5}), out=tmp_path / "run")
+    store = RunStore(tmp_path / "run")
+    settings = store.read_json("settings.json")
+    assert settings["strategy"]["population"] == 20 and settings["network"]["n_in"] == 3
+    assert len(store.read_history()) == 5
+    best = store.read_npz("best_networks.npz")
+    assert "final" in best and "gen_00000" in best
+    front = store.read_npz("front.npz")
+    assert front["params"].shape[0] == front["fitness"].shape[0] >= 1
+    assert store.file("curriculum.curric").read_text() == "# test\n"
+
+
+def test_training_and_held_out_seeds_are_disjoint():
+    s = TrainSettings(**SMALL | {"resample": True, "generations": 50})
+    train_seeds = np.concatenate([training_seeds(s, g) for g in range(50)])
+    assert not set(train_seeds) & set(held_out_seeds(3, 1000))
+    fixed = TrainSettings(**SMALL)
+    np.testing.assert_array_equal(training_seeds(fixed, 0), training_seeds(fixed, 7))
+
+
+def test_random_networks_do_not_solve_it():
+    """The known answer is not free: an untrained population's best is far below the learnt one."""
+    from curricdsl.learn.loop import evaluate
+    from curricdsl.learn.network import NetworkLayout
+    from sim.starts import draw_episodes
+
+    problem = reach_goal_problem()
+    settings = TrainSettings(**SMALL)
+    pop = init_population(np.random.default_rng(0), NetworkLayout(3, 4), 20)
+    batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd, [0, 1, 2], 200)
+    fitness, _ = evaluate(problem, pop, batch, settings)
+    assert np.median(fitness) < 10
