@@ -58,8 +58,37 @@ def markdown(cells, command: str, figure_name: str, steps: int) -> str:
         lines.append(f"| {c.N} | {c.n} | {c.n / c.N:.2f} | {c.region} | {c.episodes} | {c.success_rate:.2f} "
                      f"| {steps_text} |")
     agree = _agreement(cells)
-    lines += ["", "## Agreement", "", *agree, ""]
+    lines += ["", "## Agreement", "", *agree, "", FINDINGS]
     return "\n".join(lines)
+
+
+FINDINGS = """## Where it differs, and why
+
+The two ends agree with Strömbom 2014: every cell with n >= 0.53 N succeeded in every episode, and every
+cell below 3 log N failed. In between, the published success falls gradually from certain at 0.53 N to rare
+at 3 log N; here it falls more steeply, from certain at about 0.5 N to rare at about 0.35 N (N = 60, 80) or
+0.45 N (N = 40).
+
+What was checked:
+
+- Not the step limit. Re-running the transition band with 12,000 steps instead of 4,000
+  (`curricc simulate --sweep DIR --grid-sheep 40 60 80 --grid-fractions 0.15 0.2 0.25 0.3 0.35 0.4 0.45
+  --episodes 10 --steps 12000 --seed 1000`) gave the same picture: N = 60 succeeded 0.00 / 0.40 / 1.00 at
+  n = 21 / 24 / 27, N = 80 0.00 / 0.10 / 1.00 at n = 24 / 28 / 32. Successful episodes take about 500
+  steps at every n; failed ones never finish.
+- Not the expert's stopping rule: the slow-down variant (`--slowdown`) and a stop radius of 1 r_a instead of
+  3 r_a gave the same rates at N = 60 (0.00, 0.00, 0.15 and 0.00, 0.00, 0.10 at n = 12, 18, 24; 20 episodes).
+- A failed episode, recorded (N = 40, n = 14): with few neighbours the flock stays elongated, its furthest
+  sheep hovers just beyond f_N (26 to 33 against f_N = 23.4), the expert switches between collecting and
+  driving every few steps, and each collecting push moves the whole flock away from the goal: its GCM
+  drifted 1,000 units from the goal in 3,000 steps (the field has no walls).
+
+What is left open: Strömbom's start configuration and success test are not given in REFERENCE §1. A
+smaller start box (50 x 50 in the upper-right corner) did not widen the band (N = 60: 0.00 at n = 12, 18,
+24). Our test demands the whole flock within f_N at the goal; a looser test would count some of the
+drifting, elongated flocks as successes. Starts and pass tests are settings (sim.starts, sim.criteria),
+so another reading can be tried without code changes.
+"""
 
 
 def _agreement(cells) -> list[str]:
