@@ -1,0 +1,108 @@
+"""`curricc train`: evolve SPANN-R networks for one skill of a curriculum, run by run, resumably."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from curricdsl.errors import EXIT_INTERRUPTED, UsageError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "train",
+        help="train one skill of a curriculum with its instruction (SPANN-R)",
+        description="Evolve networks for one skill with its instruction on its assessment, as the formative "
+        "plan says; strategy values come from the curriculum, flags override them. Each run keeps a run store "
+        "(docs/runs.md) under --out and can be resumed after an interruption.",
+    )
+    p.add_argument("file", help="the .curric file")
+    p.add_argument("--skill", required=True, help="the skill to train (as named in the formative plan)")
+    p.add_argument("--instruction", help="the instruction (or revision) to train it with (default: the plan's first)")
+    p.add_argument("--runs", type=int, help="independent runs, seeds seed, seed+1, ... (default: the strategy's)")
+    p.add_argument("--seed", type=int, help="seed of the first run (default: the strategy's, else 0)")
+    p.add_argument("--generations", type=int, help="generations per run")
+    p.add_argument("--population", type=int, help="networks per generation")
+    p.add_argument("--episodes", type=int, help="training episodes per network")
+    p.add_argument("--out", default="curricc-runs", help="directory of the run stores (default ./curricc-runs)")
+    p.add_argument("--resume", action="store_true", help="continue interrupted runs; finished runs are kept")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from curricdsl.compiler import build
+    from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
+    from curricdsl.learn.loop import held_out, train
+    from curricdsl.learn.runstore import RunStore
+
+    compiled = build(_readable(args.file))
+    skill, instruction, assessment = formative_line(compiled, args.skill, args.instruction)
+    base = _settings(strategy_settings, compiled, args)
+    runs = args.runs if args.runs is not None else int(compiled.strategy.get("runs", 1))
+    if runs < 1:
+        raise UsageError(f"--runs must be >= 1, got {runs}")
+    prob = problem(compiled, skill, instruction, assessment)
+    out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
+    for r in range(runs):
+        settings = base.model_copy(update={"seed": base.seed + r})
+        run_dir = out / f"seed-{settings.seed}"
+        store = RunStore(run_dir)
+        if store.exists() and store.read_json("run.json").get("status") == "finished":
+            print(f"run {r + 1}/{runs} (seed {settings.seed}) already finished in {run_dir}")
+            continue
+        if store.exists() and not args.resume:
+            raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
+                             "choose another --out")
+        try:
+            result = _train_with_progress(train, prob, settings, run_dir, args.resume, r, runs)
+        except KeyboardInterrupt:
+            done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
+            print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
+                  f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        report = held_out(prob, result.best, settings.seed)
+        store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
+        verdict = "passed" if report["success"] else "failed"
+        print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
+              f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
+    return 0
+
+
+def _readable(path: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise UsageError(f"cannot read {path}: no such file")
+    return p
+
+
+def _settings(strategy_settings, compiled, args):
+    try:
+        return strategy_settings(compiled, generations=args.generations, population=args.population,
+                                 episodes=args.episodes, seed=args.seed)
+    except ValidationError as err:
+        first = err.errors()[0]
+        field = ".".join(str(x) for x in first["loc"]) or "strategy"
+        raise UsageError(f"invalid strategy setting {field}: {first['msg']}") from None
+
+
+def _train_with_progress(train, prob, settings, run_dir, resume, r, runs):
+    label = f"{prob.skill} with {prob.instruction}, run {r + 1}/{runs}"
+    if not sys.stdout.isatty():
+        def line(row):
+            print(f"{label} gen {row['generation'] + 1}/{settings.generations}: fitness min "
+                  f"{row['fitness_min']:.4g} mean {row['fitness_mean']:.4g} max {row['fitness_max']:.4g}, "
+                  f"front {row['front_size']}, hidden {row['best_hidden']}, {row['seconds']:.2f}s", flush=True)
+        return train(prob, settings, out=run_dir, resume=resume, on_generation=line)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
+               TimeRemainingColumn())
+    with Progress(*columns) as bar:
+        task = bar.add_task(label, total=settings.generations, info="")
+
+        def tick(row):
+            bar.update(task, completed=row["generation"] + 1,
+                       info=f"max {row['fitness_max']:.4g} mean {row['fitness_mean']:.4g}")
+        return train(prob, settings, out=run_dir, resume=resume, on_generation=tick)
