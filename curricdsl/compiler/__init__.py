@@ -1,0 +1,38 @@
+"""The compiler: a checked curriculum -> typed IR -> a Python module of numba kernels, built and imported.
+
+The interface the learner and the evaluator use
+===============================================
+
+``build(path) -> CompiledCurriculum`` parses and checks the file (raising ``curricdsl.errors.WorkError`` with
+the rendered diagnostics when it has errors; ``UsageError`` when it cannot be read), generates the module,
+writes it to the build directory keyed by content hash and imports it. ``CompiledCurriculum`` has:
+
+- ``source_path``, ``source_hash`` (sha256 hex of the file's bytes), ``module``, ``module_path``;
+  ``curriculum`` (the AST); ``world`` (sim.settings.WorldSettings from ``world strombom(...)``).
+- ``observe``: OBSERVE_SIG kernel writing the entry's sensed quantities in order (a vector takes two inputs,
+  divided by the field size L; ``bias`` is 1.0); ``n_obs``: how many inputs.
+- ``observe_hierarchy``: OBSERVE_SIG kernel, obs[0] = the summative hierarchy's choice as a float index into
+  ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 1 inputs); ``select_hierarchy``:
+  int64(frame) kernel of the index itself. None / () without a hierarchy.
+- ``reward(name)``: REWARD_SIG kernel of an instruction or a revision; ``concurrent_reward``: the summative's
+  ``concurrent a + b`` (the sum of their rewards) or None; ``reward_rules(name)``: kernel void(prev, cur, out)
+  with out[k] = rule k + 1's contribution; ``rules(name)``: [RuleInfo(index, label, line, text)].
+- ``passes(name)``: PASSES_SIG kernel of an assessment; ``assessment(name)``: AssessmentSpec(name, sheep,
+  shepherd, steps, episodes, pass_rate) with sim.starts models (defaults: 20 episodes, pass rate 0.5).
+- ``strategy``: resolved settings over api.STRATEGY_DEFAULTS (population 50, generations 250, parents 8,
+  runs 10, hidden 20 or the entry's limit, episodes 8, resample fixed, nonfinite error, ...).
+- ``formative``: [(skill, instruction, assessment)] (skills as full dotted paths), ``formative_settings``:
+  per-line overrides; ``summative``: SummativeSpec(assessment, hierarchy_skills, concurrent,
+  concurrent_assessment, baseline, baseline_assessment, expert) or None.
+- ``actions``: {"heading": (lo, hi), "speed": (lo, hi)}.
+
+``explain_nonfinite(compiled, name, prev, cur) -> str`` names the instruction, the rule and its line that made
+a step's reward non-finite (the rollout reports the step in RolloutResult.nonfinite).
+"""
+
+from curricdsl.compiler.api import (AssessmentSpec, CompiledCurriculum, RuleInfo, SummativeSpec, build,
+                                    explain_nonfinite, generate)
+from curricdsl.compiler.ir import CompileError
+
+__all__ = ["build", "generate", "explain_nonfinite", "CompiledCurriculum", "AssessmentSpec", "RuleInfo",
+           "SummativeSpec", "CompileError"]

@@ -1,0 +1,391 @@
+"""Python source generation: one module of @njit kernels per curriculum, deterministic text for people too.
+
+Only two kinds of user text reach the module: identifiers that pass `ident` (ASCII, [A-Za-z_][A-Za-z0-9_]*,
+always behind a prefix such as `reward_` or `v_`, so no keyword or builtin can be named), and numbers
+printed by `number` (repr of a float, or math.inf / math.nan). Source text shown in comments goes through
+`comment_text` (printable ASCII only, everything else escaped, one line). The emitter dispatches on IR node
+type and refuses a node it has no rule for.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from curricdsl.compiler import ir
+from sim.vocabulary import VOCABULARY
+
+FORMAT = 1  # bump when the shape of generated modules changes
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,79}", re.ASCII)
+KERNEL_OPTIONS = 'cache=True, error_model="numpy"'
+HELPER_OPTIONS = 'error_model="numpy"'
+
+
+def ident(name: str, prefix: str) -> str:
+    """A validated, prefixed Python identifier for a user name; CompileError for anything else."""
+    if not isinstance(name, str) or not _IDENT.fullmatch(name):
+        raise ir.CompileError(f"`{comment_text(str(name))}` is not a plain ASCII name the compiler can use",
+                              hint="names are letters, digits and _ , starting with a letter or _")
+    if not prefix or not _IDENT.fullmatch(prefix) or not prefix.endswith("_"):
+        raise ValueError(f"bad prefix {prefix!r}")
+    out = prefix + name
+    assert out.isidentifier() and out.isascii()
+    return out
+
+
+def number(value: float) -> str:
+    """A float literal: repr for finite values, math.inf / math.nan otherwise."""
+    value = float(value)
+    if math.isnan(value):
+        return "math.nan"
+    if math.isinf(value):
+        return "math.inf" if value > 0 else "-math.inf"
+    text = repr(value)
+    assert re.fullmatch(r"-?(\d+\.\d*|\d+\.?\d*e[+-]?\d+)", text), text
+    return text
+
+
+def comment_text(text: str, limit: int = 160) -> str:
+    """Source text made safe for a one-line comment: printable ASCII, others escaped, whitespace collapsed."""
+    out = []
+    for ch in text:
+        code = ord(ch)
+        if ch in "\t\n\r":
+            out.append(" ")
+        elif 0x20 <= code <= 0x7E:
+            out.append(ch)
+        elif code <= 0xFF:
+            out.append(f"\\x{code:02x}")
+        elif code <= 0xFFFF:
+            out.append(f"\\u{code:04x}")
+        else:
+            out.append(f"\\U{code:08x}")
+    flat = " ".join("".join(out).split())
+    return flat if len(flat) <= limit else flat[: limit - 3] + "..."
+
+
+# ---------------------------------------------------------------- helpers the kernels call
+
+HELPERS: dict[str, tuple[tuple[str, ...], str]] = {  # name -> (helpers it needs, source)
+    "_fmin": ((), "def _fmin(a, b):\n    return a if (a < b or a != a) else b\n"),
+    "_fmax": ((), "def _fmax(a, b):\n    return a if (a > b or a != a) else b\n"),
+    "_clip": (("_fmin", "_fmax"), "def _clip(x, lo, hi):\n    return _fmin(_fmax(x, lo), hi)\n"),
+    "_norm": ((), "def _norm(v):\n    return math.sqrt(v[0] * v[0] + v[1] * v[1])\n"),
+    "_dist": ((), "def _dist(a, b):\n    dx = a[0] - b[0]\n    dy = a[1] - b[1]\n"
+                  "    return math.sqrt(dx * dx + dy * dy)\n"),
+    "_unit": ((), "def _unit(v):\n    n = math.sqrt(v[0] * v[0] + v[1] * v[1])\n    if n == 0.0:\n"
+                  "        return (0.0, 0.0)  # the zero vector stays zero, as in the world\n"
+                  "    return (v[0] / n, v[1] / n)\n"),
+    "_angle": (("_fmin",), "def _angle(a, b):\n    d = abs(a - b) % TWO_PI\n    return _fmin(d, TWO_PI - d)\n"),
+    "_bearing": ((), "def _bearing(a, b):\n    return math.atan2(b[1] - a[1], b[0] - a[0]) % TWO_PI\n"),
+    "_vadd": ((), "def _vadd(a, b):\n    return (a[0] + b[0], a[1] + b[1])\n"),
+    "_vsub": ((), "def _vsub(a, b):\n    return (a[0] - b[0], a[1] - b[1])\n"),
+    "_vneg": ((), "def _vneg(v):\n    return (-v[0], -v[1])\n"),
+    "_vscale": ((), "def _vscale(v, s):\n    return (v[0] * s, v[1] * s)\n"),
+    "_vdiv": ((), "def _vdiv(v, s):\n    return (v[0] / s, v[1] / s)\n"),
+}
+_CALLS = {"dist": "_dist", "norm": "_norm", "unit": "_unit", "angle": "_angle", "bearing": "_bearing",
+          "abs": "abs", "clip": "_clip", "sqrt": "math.sqrt", "exp": "math.exp", "log": "math.log",
+          "cos": "math.cos", "sin": "math.sin", "atan2": "math.atan2", "min": "_fmin", "max": "_fmax"}
+
+OR, AND, NOT, CMP, ADD, MUL, UNARY, POW, ATOM = range(1, 10)
+_PREC = {"+": ADD, "-": ADD, "*": MUL, "/": MUL}
+
+
+class Expressions:
+    """Prints IR expressions as Python; records the helpers and frame slots used."""
+
+    def __init__(self, frames: dict[str, str]):
+        self.frames = frames  # IR frame -> the kernel's argument name
+        self.helpers: set[str] = set()
+        self.slots: set[str] = set()
+
+    def code(self, node: ir.Node) -> str:
+        return self._code(node)[0]
+
+    def _wrap(self, node, least: int) -> str:
+        text, prec = self._code(node)
+        return text if prec >= least else f"({text})"
+
+    def _code(self, node) -> tuple[str, int]:
+        method = getattr(self, "_" + type(node).__name__.lower(), None)
+        if method is None:
+            raise ir.CompileError(f"the emitter has no rule for {type(node).__name__}")
+        return method(node)
+
+    def _use(self, helper: str) -> str:
+        if helper.startswith("_"):
+            stack = [helper]
+            while stack:
+                h = stack.pop()
+                if h not in self.helpers:
+                    self.helpers.add(h)
+                    stack.extend(HELPERS[h][0])
+        return helper
+
+    def _const(self, node: ir.Const):
+        text = number(node.value)
+        return text, (UNARY if text.startswith("-") else ATOM)
+
+    def _bool(self, node: ir.Bool):
+        return ("True" if node.value else "False"), ATOM
+
+    def _read(self, node: ir.Read):
+        frame = self.frames[node.frame]
+        slot = ident(node.name, "S_")
+        self.slots.add(node.name)
+        if node.type == ir.VECTOR:
+            return f"({frame}[{slot}], {frame}[{slot} + 1])", ATOM
+        if node.type == ir.BOOLEAN:
+            return f"({frame}[{slot}] > 0.5)", ATOM
+        return f"{frame}[{slot}]", ATOM
+
+    def _local(self, node: ir.Local):
+        return ident(node.name, "v_"), ATOM
+
+    def _pack(self, node: ir.Pack):
+        return f"({self._wrap(node.x, OR)}, {self._wrap(node.y, OR)})", ATOM
+
+    def _neg(self, node: ir.Neg):
+        if node.type == ir.VECTOR:
+            return f"{self._use('_vneg')}({self.code(node.x)})", ATOM
+        return f"-{self._wrap(node.x, UNARY)}", UNARY
+
+    def _arith(self, node: ir.Arith):
+        op, ta, tb = node.op, node.a.type, node.b.type
+        if ta == tb == ir.SCALAR:
+            if op == "**":
+                return f"{self._wrap(node.a, ATOM)} ** {self._wrap(node.b, UNARY)}", POW
+            prec = _PREC[op]
+            return f"{self._wrap(node.a, prec)} {op} {self._wrap(node.b, prec + 1)}", prec
+        if op in "+-":
+            helper = self._use("_vadd" if op == "+" else "_vsub")
+            return f"{helper}({self.code(node.a)}, {self.code(node.b)})", ATOM
+        if op == "*":
+            v, s = (node.b, node.a) if ta == ir.SCALAR else (node.a, node.b)
+            return f"{self._use('_vscale')}({self.code(v)}, {self.code(s)})", ATOM
+        return f"{self._use('_vdiv')}({self.code(node.a)}, {self.code(node.b)})", ATOM
+
+    def _cmp(self, node: ir.Cmp):
+        return f"{self._wrap(node.a, CMP + 1)} {node.op} {self._wrap(node.b, CMP + 1)}", CMP
+
+    def _logic(self, node: ir.Logic):
+        prec = AND if node.op == "and" else OR
+        return f"{self._wrap(node.a, prec)} {node.op} {self._wrap(node.b, prec + 1)}", prec
+
+    def _not(self, node: ir.Not):
+        return f"not {self._wrap(node.x, NOT)}", NOT
+
+    def _call(self, node: ir.Call):
+        func = self._use(_CALLS[node.func])
+        return f"{func}({', '.join(self._wrap(a, OR) for a in node.args)})", ATOM
+
+
+# ---------------------------------------------------------------- the module
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything the module holds, in emission order (built by curricdsl.compiler.api)."""
+
+    name: str  # the curriculum's name
+    title: str | None
+    path: str
+    source_hash: str
+    version: str
+    senses: tuple[tuple[ir.Node, int, str], ...]  # (expression, line, source text)
+    instructions: tuple[ir.InstructionIR, ...]
+    assessments: tuple[tuple[str, ir.Node, int, str], ...]  # (name, pass test, line, text)
+    hierarchy: tuple[tuple[int, ir.Node | None, str], ...]  # (skill index, condition or None, skill)
+    hierarchy_line: int
+    hierarchy_text: str
+    hierarchy_skills: tuple[str, ...]
+    concurrent: tuple[str, ...]
+
+
+def module(plan: Plan) -> str:
+    """The generated module's source text."""
+    body: list[str] = []
+    slots: set[str] = {"t", "L"}
+    helpers: set[str] = set()
+
+    def expressions(frames):
+        e = Expressions(frames)
+        kernels.append(e)
+        return e
+
+    kernels: list[Expressions] = []
+    body += _observe(plan, expressions)
+    for ins in plan.instructions:
+        body += _reward(ins, expressions({ir.CUR: "cur", ir.PREV: "prev"}), rules=False)
+        body += _reward(ins, expressions({ir.CUR: "cur", ir.PREV: "prev"}), rules=True)
+    if plan.concurrent:
+        body += _concurrent(plan)
+    for name, test, line, text in plan.assessments:
+        body += _passes(name, test, line, text, expressions({ir.CUR: "frame", ir.PREV: "frame"}))
+    for e in kernels:
+        slots |= e.slots
+        helpers |= e.helpers
+    return "\n".join(_header(plan) + _slots(slots) + _helpers(helpers) + body).rstrip("\n") + "\n"
+
+
+def _header(plan: Plan) -> list[str]:
+    title = f" {comment_text(plan.title)}" if plan.title else ""
+    return [
+        f"# Generated by curricc compile (curricdsl {comment_text(plan.version)}, format {FORMAT}). Do not edit:",
+        "# edit the curriculum and compile again.",
+        f"# source: {comment_text(plan.path, 400)}",
+        f"# source sha256: {_hex(plan.source_hash)}",
+        f"# curriculum {ident(plan.name, 'c_')[2:]}:{title}",
+        f'"""Kernels of the curriculum `{ident(plan.name, "c_")[2:]}`: rewards, pass tests, observation, selector."""',
+        "",
+        "import math",
+        "",
+        "from numba import njit, types",
+        "",
+        "from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG",
+        "",
+        f'SOURCE_SHA256 = "{_hex(plan.source_hash)}"',
+        "RULES_SIG = types.void(types.float64[::1], types.float64[::1], types.float64[::1])",
+        "SELECT_SIG = types.int64(types.float64[::1])",
+        f"N_OBS = {sum(width for _, width, _ in _sense_layout(plan))}",
+        "TWO_PI = 2.0 * math.pi",
+        "",
+    ]
+
+
+def _hex(text: str) -> str:
+    if not re.fullmatch(r"[0-9a-f]{64}", text):
+        raise ValueError("the source hash must be 64 hex digits")
+    return text
+
+
+def _slots(used: set[str]) -> list[str]:
+    lines = ["# feature-frame slots (sim.vocabulary)"]
+    for q in VOCABULARY:
+        if q.name in used:
+            lines.append(f"{ident(q.name, 'S_')} = {int(q.slots[0])}")
+    return lines + ["", ""]
+
+
+def _helpers(used: set[str]) -> list[str]:
+    lines = []
+    for name in HELPERS:  # a fixed order
+        if name in used:
+            lines += [f"@njit({HELPER_OPTIONS})", HELPERS[name][1], ""]
+    return lines
+
+
+def _sense_layout(plan: Plan):
+    """(expression, width, comment) per sensed quantity."""
+    out = []
+    for node, line, text in plan.senses:
+        width = 2 if node.type == ir.VECTOR else 1
+        out.append((node, width, f"line {int(line)}: {comment_text(text)}"))
+    return out
+
+
+def _observe(plan: Plan, expressions) -> list[str]:
+    e = expressions({ir.CUR: "frame", ir.PREV: "frame"})
+    lines = [f"@njit({HELPER_OPTIONS})", "def _observe_into(frame, obs, k):",
+             '    """The sensed quantities from obs[k] on; vectors are divided by the field size L."""']
+    at = 0
+    for node, width, comment in _sense_layout(plan):
+        lines.append(f"    # {comment}")
+        if width == 2:
+            lines += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0] / frame[S_L]",
+                      f"    obs[k + {at + 1}] = x[1] / frame[S_L]"]
+        else:
+            lines.append(f"    obs[k + {at}] = {e.code(node)}")
+        at += width
+    lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe(frame, obs):",
+              '    """The network inputs for the current frame: N_OBS numbers."""', "    _observe_into(frame, obs, 0)",
+              "", ""]
+    if plan.hierarchy:
+        lines += _selector(plan, expressions({ir.CUR: "frame", ir.PREV: "frame"}))
+    return lines
+
+
+def _selector(plan: Plan, e: Expressions) -> list[str]:
+    lines = [f"# summative hierarchy, line {int(plan.hierarchy_line)}: {comment_text(plan.hierarchy_text)}",
+             f"@njit(SELECT_SIG, {KERNEL_OPTIONS})", "def select_hierarchy(frame):",
+             '    """The index into hierarchy_skills of the skill the hierarchy selects for this frame."""']
+    for index, cond, skill in plan.hierarchy:
+        note = f"  # {comment_text(skill)}"
+        if cond is None:
+            lines.append(f"    return {int(index)}{note}")
+            break
+        lines += [f"    if {e.code(cond)}:", f"        return {int(index)}{note}"]
+    else:
+        lines.append(f"    return {int(plan.hierarchy[-1][0])}")
+    lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe_hierarchy(frame, obs):",
+              '    """obs[0]: the selected skill\'s index; obs[1:]: the observation."""',
+              "    obs[0] = float(select_hierarchy(frame))", "    _observe_into(frame, obs, 1)", "", ""]
+    return lines
+
+
+def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
+    name = ident(ins.name, "reward_" if not rules else "rules_")
+    n = len(ins.rules)
+    if rules:
+        lines = [f"@njit(RULES_SIG, {KERNEL_OPTIONS})", f"def {name}(prev, cur, out):",
+                 f'    """out[k] = the contribution of rule k + 1 of `{ident(ins.name, "i_")[2:]}` ({n} rules)."""']
+    else:
+        lines = [f"# {ins.kind} {ident(ins.name, 'i_')[2:]}: {n} rule{'' if n == 1 else 's'}",
+                 f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", f"def {name}(prev, cur):",
+                 f'    """The reward of one step under `{ident(ins.name, "i_")[2:]}`: the sum of its {n} rules."""']
+    lines += ["    if cur[S_t] <= 0.0:", "        prev = cur  # at t = 0, prev(x) is x"]
+    if not rules:
+        lines.append("    total = 0.0")
+    for item in ins.items:
+        if isinstance(item, ir.LetIR):
+            lines.append(f"    {ident(item.name, 'v_')} = {e.code(item.value)}")
+            continue
+        label = f" ({comment_text(item.label)})" if item.label else ""
+        lines.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
+        lines += _rule(item, e, rules)
+    lines.append("    return total" if not rules else "    return")
+    return lines + ["", ""]
+
+
+def _rule(rule: ir.RuleIR, e: Expressions, rules: bool) -> list[str]:
+    k = int(rule.index) - 1
+
+    def sink(branch: ir.Branch) -> str:
+        amount = e.code(branch.amount)
+        if rules:
+            value = amount if branch.sign > 0 else f"-{e._wrap(branch.amount, UNARY)}"
+            return f"out[{k}] = {value}"
+        return f"total {'+' if branch.sign > 0 else '-'}= {amount}"
+
+    lines = []
+    if rules and rule.branches[-1].when is not None:
+        lines.append(f"    out[{k}] = 0.0")
+    for i, branch in enumerate(rule.branches):
+        if branch.when is None:
+            if i == 0:
+                lines.append(f"    {sink(branch)}")
+            else:
+                lines += ["    else:", f"        {sink(branch)}"]
+            break
+        keyword = "if" if i == 0 else "elif"
+        lines += [f"    {keyword} {e.code(branch.when)}:", f"        {sink(branch)}"]
+    return lines
+
+
+def _concurrent(plan: Plan) -> list[str]:
+    parts = " + ".join(f"{ident(name, 'reward_')}(prev, cur)" for name in plan.concurrent)
+    names = ", ".join(ident(name, "i_")[2:] for name in plan.concurrent)
+    return [f"# summative: {names} learnt concurrently, rewarded by their sum",
+            f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", "def reward_concurrent(prev, cur):",
+            '    """The concurrent reward: the sum of the named instructions\' rewards."""',
+            f"    return {parts}", "", ""]
+
+
+def _passes(name: str, test: ir.Node, line: int, text: str, e: Expressions) -> list[str]:
+    fn = ident(name, "passes_")
+    return [f"# assessment {ident(name, 'a_')[2:]}, line {int(line)}: pass when {comment_text(text)}",
+            f"@njit(PASSES_SIG, {KERNEL_OPTIONS})", f"def {fn}(frame):",
+            f'    """The pass criterion of assessment `{ident(name, "a_")[2:]}` on the current frame."""',
+            f"    return {e.code(test)}", "", ""]

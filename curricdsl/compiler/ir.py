@@ -1,0 +1,458 @@
+"""The typed IR of the compiler and the lowering of checked expressions into it.
+
+The IR is a small closed set of frozen nodes, each with a `type` in {"scalar", "vector", "boolean"}:
+
+    Const(value) scalar      Bool(value) boolean      Read(name, frame) a vocabulary quantity of frame
+    Local(name, type)        a `let` of the instruction being lowered (current frame)
+    Neg(x)  Arith(op, a, b)  Cmp(op, a, b)  Logic(op, a, b)  Not(x)  Call(func, args)  Pack(x, y)
+
+Lowering (`Lowerer`) resolves every name: `pi` and `bias` become constants, consts and defs are inlined (a
+def's arguments are substituted by name, so `prev` inside a def applies to the caller's expressions), lets
+become `Local` reads in the current frame and are re-lowered in the previous frame under `prev`, and every
+vocabulary name becomes a `Read` of the current or the previous frame. `prev(x)` lowers x with frame "prev"
+(any sub-expression: an entity's position, a let, a def call); `change(x)` is `x - prev(x)`. Frames hold one
+step of history, so `prev` inside `prev` is refused. Kernels with a single frame (pass tests, observation,
+selector) read "prev" from the current frame: at t = 0, prev(x) is x.
+
+Constant folding: a node whose operands are all constants is evaluated at compile time by the reference
+interpreter (curricdsl.compiler.interpret), so folded and run-time values follow the same IEEE rules.
+World parameters (N, L, f_N, ...) are read from the frame, not folded, so a kernel works in any world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from curricdsl.check.scope import BIAS, BUILTINS, CONSTANTS, VARIADIC
+from curricdsl.errors import WorkError
+from curricdsl.syntax import ast as A
+from sim.vocabulary import BY_NAME
+
+SCALAR, VECTOR, BOOLEAN = "scalar", "vector", "boolean"
+CUR, PREV = "cur", "prev"
+MAX_NODES = 200_000  # inlining that grows past this is refused (it would not compile in reasonable time)
+
+
+class CompileError(WorkError):
+    """The curriculum passed the checker but cannot be compiled (e.g. prev of prev)."""
+
+    def __init__(self, message: str, span: A.Span | None = None, hint: str | None = None):
+        where = f"{span}: " if span is not None and span.line > 0 else ""
+        super().__init__(where + message, hint)
+        self.span = span
+
+
+# ---------------------------------------------------------------- nodes
+
+
+@dataclass(frozen=True)
+class Node:
+    @property
+    def children(self) -> tuple["Node", ...]:
+        return ()
+
+
+@dataclass(frozen=True)
+class Const(Node):
+    value: float
+    type: str = SCALAR
+
+
+@dataclass(frozen=True)
+class Bool(Node):
+    value: bool
+    type: str = BOOLEAN
+
+
+@dataclass(frozen=True)
+class Read(Node):
+    name: str  # a vocabulary quantity
+    frame: str  # CUR | PREV
+    type: str = SCALAR
+
+    @property
+    def slot(self) -> int:
+        return BY_NAME[self.name].slots[0]
+
+
+@dataclass(frozen=True)
+class Local(Node):
+    name: str
+    type: str
+
+
+@dataclass(frozen=True)
+class Neg(Node):
+    x: Node
+    type: str = SCALAR
+
+    @property
+    def children(self):
+        return (self.x,)
+
+
+@dataclass(frozen=True)
+class Arith(Node):
+    op: str  # + - * / **
+    a: Node
+    b: Node
+    type: str = SCALAR
+
+    @property
+    def children(self):
+        return (self.a, self.b)
+
+
+@dataclass(frozen=True)
+class Cmp(Node):
+    op: str  # < <= > >= == !=
+    a: Node
+    b: Node
+    type: str = BOOLEAN
+
+    @property
+    def children(self):
+        return (self.a, self.b)
+
+
+@dataclass(frozen=True)
+class Logic(Node):
+    op: str  # and | or
+    a: Node
+    b: Node
+    type: str = BOOLEAN
+
+    @property
+    def children(self):
+        return (self.a, self.b)
+
+
+@dataclass(frozen=True)
+class Not(Node):
+    x: Node
+    type: str = BOOLEAN
+
+    @property
+    def children(self):
+        return (self.x,)
+
+
+@dataclass(frozen=True)
+class Call(Node):
+    func: str  # a built-in (min and max take exactly two arguments here)
+    args: tuple[Node, ...]
+    type: str = SCALAR
+
+    @property
+    def children(self):
+        return self.args
+
+
+@dataclass(frozen=True)
+class Pack(Node):
+    x: Node
+    y: Node
+    type: str = VECTOR
+
+    @property
+    def children(self):
+        return (self.x, self.y)
+
+
+# Built-ins after lowering: argument types and result type. heading, prev and change are resolved away.
+SIGNATURES: dict[str, tuple[tuple[str, ...], str]] = {
+    "dist": ((VECTOR, VECTOR), SCALAR), "norm": ((VECTOR,), SCALAR), "unit": ((VECTOR,), VECTOR),
+    "angle": ((SCALAR, SCALAR), SCALAR), "bearing": ((VECTOR, VECTOR), SCALAR), "abs": ((SCALAR,), SCALAR),
+    "clip": ((SCALAR, SCALAR, SCALAR), SCALAR), "sqrt": ((SCALAR,), SCALAR), "exp": ((SCALAR,), SCALAR),
+    "log": ((SCALAR,), SCALAR), "cos": ((SCALAR,), SCALAR), "sin": ((SCALAR,), SCALAR),
+    "atan2": ((SCALAR, SCALAR), SCALAR), "min": ((SCALAR, SCALAR), SCALAR), "max": ((SCALAR, SCALAR), SCALAR),
+}
+ARITH_TYPES = {
+    ("+", SCALAR, SCALAR): SCALAR, ("-", SCALAR, SCALAR): SCALAR, ("*", SCALAR, SCALAR): SCALAR,
+    ("/", SCALAR, SCALAR): SCALAR, ("**", SCALAR, SCALAR): SCALAR,
+    ("+", VECTOR, VECTOR): VECTOR, ("-", VECTOR, VECTOR): VECTOR,
+    ("*", SCALAR, VECTOR): VECTOR, ("*", VECTOR, SCALAR): VECTOR, ("/", VECTOR, SCALAR): VECTOR,
+}
+
+
+# ---------------------------------------------------------------- typed constructors with folding
+
+
+def _is_constant(node: Node) -> bool:
+    return isinstance(node, (Const, Bool)) or (isinstance(node, Pack) and _is_constant(node.x)
+                                                 and _is_constant(node.y))
+
+
+def _fold(node: Node) -> Node:
+    if not all(_is_constant(c) for c in node.children) or not node.children:
+        return node
+    from curricdsl.compiler.interpret import evaluate
+
+    return constant(evaluate(node, None, None), node.type)
+
+
+def constant(value, type_: str) -> Node:
+    """The IR constant for an interpreter value of the given type."""
+    if type_ == BOOLEAN:
+        return Bool(bool(value))
+    if type_ == VECTOR:
+        return Pack(Const(float(value[0])), Const(float(value[1])))
+    return Const(float(value))
+
+
+def neg(x: Node) -> Node:
+    if x.type == BOOLEAN:
+        raise CompileError("cannot negate a boolean")
+    return _fold(Neg(x, x.type))
+
+
+def arith(op: str, a: Node, b: Node) -> Node:
+    result = ARITH_TYPES.get((op, a.type, b.type))
+    if result is None:
+        raise CompileError(f"`{op}` cannot combine a {a.type} and a {b.type}")
+    return _fold(Arith(op, a, b, result))
+
+
+def cmp(op: str, a: Node, b: Node) -> Node:
+    if not (a.type == b.type == SCALAR or (op in ("==", "!=") and a.type == b.type == BOOLEAN)):
+        raise CompileError(f"`{op}` cannot compare a {a.type} with a {b.type}")
+    return _fold(Cmp(op, a, b))
+
+
+def logic(op: str, a: Node, b: Node) -> Node:
+    if a.type != BOOLEAN or b.type != BOOLEAN:
+        raise CompileError(f"`{op}` needs booleans")
+    return _fold(Logic(op, a, b))
+
+
+def not_(x: Node) -> Node:
+    if x.type != BOOLEAN:
+        raise CompileError("`not` needs a boolean")
+    return _fold(Not(x))
+
+
+def call(func: str, args: tuple[Node, ...]) -> Node:
+    if func in VARIADIC and len(args) > 2:  # min(a, b, c) = min(min(a, b), c)
+        out = call(func, args[:2])
+        for arg in args[2:]:
+            out = call(func, (out, arg))
+        return out
+    if func not in SIGNATURES:
+        raise CompileError(f"the compiler has no built-in `{func}`")
+    params, result = SIGNATURES[func]
+    if tuple(a.type for a in args) != params:
+        raise CompileError(f"`{func}` takes ({', '.join(params)}), got ({', '.join(a.type for a in args)})")
+    return _fold(Call(func, tuple(args), result))
+
+
+def pack(x: Node, y: Node) -> Node:
+    if x.type != SCALAR or y.type != SCALAR:
+        raise CompileError("a vector's parts must be scalars")
+    return Pack(x, y)
+
+
+def read(name: str, frame: str) -> Node:
+    q = BY_NAME.get(name)
+    if q is None:
+        raise CompileError(f"`{name}` is not in the world's vocabulary")
+    return Read(name, frame, q.kind)
+
+
+def walk(node: Node):
+    """Every node under (and including) node, pre-order, iteratively."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        yield n
+        stack.extend(reversed(n.children))
+
+
+def size(node: Node) -> int:
+    return sum(1 for _ in walk(node))
+
+
+# ---------------------------------------------------------------- instruction-level IR
+
+
+@dataclass(frozen=True)
+class LetIR:
+    name: str
+    value: Node
+    line: int
+
+
+@dataclass(frozen=True)
+class Branch:
+    sign: int  # +1 award, -1 punish
+    amount: Node
+    when: Node | None
+
+
+@dataclass(frozen=True)
+class RuleIR:
+    index: int  # 1-based position among the instruction's rules
+    label: str | None
+    line: int
+    text: str  # the rule's source text, on one line (not yet neutralised for comments)
+    branches: tuple[Branch, ...]  # the first whose `when` holds (or has none) gives sign * amount, else 0
+
+
+@dataclass(frozen=True)
+class InstructionIR:
+    name: str
+    kind: str  # "instruction" | "revision"
+    items: tuple[LetIR | RuleIR, ...]
+
+    @property
+    def rules(self) -> tuple[RuleIR, ...]:
+        return tuple(item for item in self.items if isinstance(item, RuleIR))
+
+
+# ---------------------------------------------------------------- lowering
+
+
+@dataclass
+class Env:
+    """What names mean where an expression is lowered: def parameters and lets, each an AST with its own env."""
+
+    params: dict[str, tuple[A.Node, "Env"]] = field(default_factory=dict)
+    lets: dict[str, tuple[A.Node, "Env", str]] = field(default_factory=dict)  # name -> (value, env, type)
+    sense: bool = False
+    depth: int = 0  # def inlining depth
+
+
+EMPTY = Env()
+
+
+class Lowerer:
+    """Lowers checked AST expressions of one curriculum (its consts and defs) to IR."""
+
+    def __init__(self, consts: dict[str, A.Const], defs: dict[str, A.Def]):
+        self.consts = consts
+        self.defs = defs
+        self.budget = MAX_NODES
+
+    def expr(self, node, env: Env = EMPTY, frame: str = CUR) -> Node:
+        self.budget -= 1
+        if self.budget < 0:
+            raise CompileError("the expressions grow too large when defs are inlined", node.span,
+                               "use `let` for repeated parts instead of nested defs")
+        method = getattr(self, "_" + type(node).__name__.lower(), None)
+        if method is None:
+            raise CompileError(f"the compiler cannot lower a `{node.kind}` expression", node.span)
+        return method(node, env, frame)
+
+    def _number(self, node: A.Number, env, frame):
+        return Const(float(node.value))
+
+    def _name(self, node: A.Name, env: Env, frame):
+        name = node.id
+        if name in env.params:
+            arg, arg_env = env.params[name]
+            return self.expr(arg, arg_env, frame)
+        if name in CONSTANTS:
+            return Const(CONSTANTS[name])
+        if env.sense and name == BIAS:
+            return Const(1.0)
+        if name in env.lets:
+            value, let_env, type_ = env.lets[name]
+            return Local(name, type_) if frame == CUR else self.expr(value, let_env, frame)
+        if name in self.consts:
+            return self.expr(self.consts[name].value, EMPTY, frame)
+        if name in BY_NAME:
+            return read(name, frame)
+        raise CompileError(f"unknown name `{name}`", node.span)
+
+    def _unary(self, node: A.Unary, env, frame):
+        return neg(self.expr(node.operand, env, frame))
+
+    def _binary(self, node: A.Binary, env, frame):
+        return self._typed(arith, node.op, node, env, frame)
+
+    def _compare(self, node: A.Compare, env, frame):
+        return self._typed(cmp, node.op, node, env, frame)
+
+    def _logic(self, node: A.Logic, env, frame):
+        return self._typed(logic, node.op, node, env, frame)
+
+    def _typed(self, make, op, node, env, frame):
+        a, b = self.expr(node.left, env, frame), self.expr(node.right, env, frame)
+        try:
+            return make(op, a, b)
+        except CompileError as exc:
+            raise CompileError(exc.message, node.span) from None
+
+    def _not(self, node: A.Not, env, frame):
+        return not_(self.expr(node.operand, env, frame))
+
+    def _vector(self, node: A.Vector, env, frame):
+        return pack(self.expr(node.x, env, frame), self.expr(node.y, env, frame))
+
+    def _call(self, node: A.Call, env: Env, frame):
+        func = node.func
+        if func in self.defs and func not in BUILTINS and func not in VARIADIC:
+            return self._inline(node, env, frame)
+        if func in ("prev", "change"):
+            if frame == PREV:
+                raise CompileError(f"`{func}` inside `prev` would reach two steps back; frames hold one step",
+                                   node.span, "write the difference with one `prev`, e.g. x - prev(x)")
+            past = self.expr(node.args[0], env, PREV)
+            if func == "prev":
+                return past
+            now = self.expr(node.args[0], env, frame)
+            return arith("-", now, past)
+        if func == "heading":
+            return self._heading(node, env, frame)
+        args = tuple(self.expr(a, env, frame) for a in node.args)
+        try:
+            return call(func, args)
+        except CompileError as exc:
+            raise CompileError(exc.message, node.span) from None
+
+    def _heading(self, node: A.Call, env, frame):
+        arg = node.args[0]
+        if isinstance(arg, A.Call) and arg.func == "prev" and len(arg.args) == 1:
+            if frame == PREV:
+                raise CompileError("`prev` inside `prev` would reach two steps back", arg.span)
+            arg, frame = arg.args[0], PREV
+        q = BY_NAME.get(arg.id) if isinstance(arg, A.Name) else None
+        if q is None or q.heading is None:
+            raise CompileError("`heading` takes an entity that has a heading in the world", arg.span)
+        return read(q.heading, frame)
+
+    def _inline(self, node: A.Call, env: Env, frame):
+        d = self.defs[node.func]
+        if env.depth > 64:
+            raise CompileError(f"defs nest too deeply at `{d.name}`", node.span)
+        if len(node.args) != len(d.params):
+            raise CompileError(f"`{d.name}` takes {len(d.params)} arguments", node.span)
+        inner = Env(params={p: (a, env) for p, a in zip(d.params, node.args)}, depth=env.depth + 1)
+        return self.expr(d.body, inner, frame)
+
+    # ------------------------------------------------------------ instructions
+
+    def instruction(self, name: str, kind: str, body, text_of) -> InstructionIR:
+        """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text."""
+        env = Env()
+        items, index = [], 0
+        for item in body:
+            if isinstance(item, A.Let):
+                value = self.expr(item.value, env, CUR)
+                items.append(LetIR(item.name, value, item.span.line))
+                lets = dict(env.lets)
+                lets[item.name] = (item.value, env, value.type)
+                env = Env(lets=lets)
+                continue
+            index += 1
+            branches, rule = [], item
+            while rule is not None:
+                amount = self.expr(rule.amount, env, CUR)
+                if amount.type != SCALAR:
+                    raise CompileError(f"a reward amount must be a scalar, not a {amount.type}", rule.amount.span)
+                when = self.expr(rule.when, env, CUR) if rule.when is not None else None
+                if when is not None and when.type != BOOLEAN:
+                    raise CompileError("a `when` condition must be a boolean", rule.when.span)
+                branches.append(Branch(rule.sign, amount, when))
+                rule = rule.else_ if when is not None else None
+            items.append(RuleIR(index, item.label, item.span.line, text_of(item), tuple(branches)))
+        return InstructionIR(name, kind, tuple(items))
