@@ -44,10 +44,10 @@ def _name(ctx: Context, node: A.Name, scope: Scope) -> None:
     name = node.id
     if name in scope.params or name in scope.lets or name in CONSTANTS:
         return
-    if name in ctx.consts:
-        ctx.used.add(name)
-        return
     if scope.sense and name == BIAS:
+        return
+    if name in ctx.consts and name not in BY_NAME:
+        ctx.used.add(name)
         return
     if name in BY_NAME:
         if scope.static and name not in STATIC_WORLD:

@@ -53,9 +53,9 @@ def _name(ctx, node: A.Name, scope: Scope):
         return SCALAR
     if name in scope.lets:
         return ctx.types.get(id(scope.lets[name].value))
-    if name in ctx.consts:
-        return SCALAR
-    return vocabulary_kind(name)  # None when unknown (names reported it)
+    if name in BY_NAME:  # before consts: a const taking a vocabulary name is an error of its own
+        return vocabulary_kind(name)
+    return SCALAR if name in ctx.consts else None  # None when unknown (names reported it)
 
 
 def _unary(ctx, node: A.Unary, scope):

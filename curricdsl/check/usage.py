@@ -6,12 +6,13 @@ from curricdsl.check.context import Context
 from curricdsl.check.scope import walk_expr
 from curricdsl.diagnostics import warning
 from curricdsl.syntax import ast as A
+from sim.vocabulary import BY_NAME
 
 
 def usage(ctx: Context) -> None:
     c = ctx.curriculum
     for name, const in ctx.consts.items():
-        if name not in ctx.used:
+        if name not in ctx.used and name not in BY_NAME:  # a clash with the vocabulary is E024 already
             ctx.report(warning("W001", f"const `{name}` is never used", const.name_span, "use it or delete it"))
     for name, d in ctx.defs.items():
         if name not in ctx.used:

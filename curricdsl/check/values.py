@@ -153,9 +153,15 @@ def _world(ctx: Context) -> None:
         ctx.world = WorldSettings(**given)
     except ValidationError as exc:
         for problem in exc.errors():
-            name = problem["loc"][0] if problem["loc"] else ("n" if "n" in spans else "N")
+            if not problem["loc"]:  # the check across fields: n < N
+                where = spans.get("n", spans.get("N", world.name_span))
+                ctx.report(error("E060", problem["msg"].replace("Value error, ", ""), where,
+                                 "valid range: 0 <= n < N (n = 0 only with N = 1)"))
+                continue
+            name = problem["loc"][0]
             span = spans.get(name, world.name_span)
-            shown = given.get(name, "")
+            shown = given.get(name, f"{WorldSettings.model_fields[name].default} (the default)"
+                              if name in WorldSettings.model_fields else "")
             ctx.report(error("E060", f"world parameter `{name}` = {shown} is out of range: "
                                      f"{_range_text(name) or problem['msg']}", span,
                              problem["msg"].replace("Value error, ", "")))

@@ -97,10 +97,8 @@ def _unexpected_character(exc: UnexpectedCharacters, file: str, lines: list[str]
 def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diagnostic:
     tok, expected = exc.token, set(exc.expected)
     kind = tok.type
-    if getattr(exc, "token_history", None):
-        prev = exc.token_history[-1]
-    else:
-        prev = parser().options.postlex.previous_of(tok)
+    history = [t for t in (getattr(exc, "token_history", None) or []) if t is not None]
+    prev = history[-1] if history else parser().options.postlex.previous_of(tok)
     at_end_of_line = kind in ("_NL", "$END")
     if kind == "_INDENT":
         return error("E006", "unexpected indentation", _span_at(file, tok.line, 1, max(tok.column - 1, 1)),
@@ -119,16 +117,18 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
                          f"add `{')' if char == '(' else ']'}`; an expression ends at the end of its line")
     if kind == "NAME" and _all_keywords(expected):
         return _unknown_keyword(tok, expected, file)
-    if expected & _OPERATOR_TERMINALS and kind in ("NAME", "NUMBER", "LPAR", "STRING", "INT"):
+    if "CURRICULUM" in expected:
+        return error("E010", "a curriculum file starts with `curriculum NAME \"title\"`", _token_span(file, tok),
+                     "write for example: curriculum shepherding \"Collect, then drive.\"")
+    ends_operand = prev is not None and prev.type in ("NAME", "NUMBER", "RPAR", "RSQB", "INT")
+    if kind in ("NAME", "NUMBER", "LPAR", "STRING", "INT") and (
+            expected & _OPERATOR_TERMINALS or (ends_operand and "NAME" not in expected)):
         return error("E007", f"unexpected {_shown(tok)} after a complete expression", _token_span(file, tok),
                      "an operator (+ - * / ** < > and or ...) or a `,` may be missing, or this text is left over")
     if kind == "$END":
         last = max(len(lines), 1)
         return error("E013", "the file ends in the middle of a statement", _span_at(file, last, 1),
                      f"expected {expected_list(expected)}")
-    if prev is None and kind != "CURRICULUM":
-        return error("E010", "a curriculum file starts with `curriculum NAME \"title\"`", _token_span(file, tok),
-                     "write for example: curriculum shepherding \"Collect, then drive.\"")
     if kind == "_NL":
         return error("E001", f"the line ends too early: expected {expected_list(expected)}", _token_span(file, tok))
     return error("E001", f"unexpected {_shown(tok)}; expected {expected_list(expected)}", _token_span(file, tok))
