@@ -133,9 +133,11 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
             batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
                                   training_seeds(settings, g), problem.assessment.steps)
         pop = pde.ask(rng, state)
+        t1 = time.perf_counter()
         fitness, res = evaluate(problem, pop, batch, settings)
+        rollout_seconds = time.perf_counter() - t1
         state = pde.tell(state, pop, pde.spann_objectives(fitness, active_hidden(pop, layout)))
-        row = _row(g, fitness, state, pop, layout, res, time.perf_counter() - t0)
+        row = _row(g, fitness, state, pop, layout, res, time.perf_counter() - t0) | {"rollout_seconds": rollout_seconds}
         history.append(row)
         if g in recorded:
             kept[f"gen_{g:05d}"] = pop[int(np.argmax(fitness))].copy()
