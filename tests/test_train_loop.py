@@ -30,7 +30,7 @@ def test_same_seed_same_history_and_other_seed_differs():
     a = train(problem, TrainSettings(**SMALL | {"generations": 4}))
     b = train(problem, TrainSettings(**SMALL | {"generations": 4}))
     c = train(problem, TrainSettings(**SMALL | {"generations": 4, "seed": 4}))
-    strip = lambda h: [{k: v for k, v in r.items() if k != "seconds"} for r in h]  # noqa: E731
+    strip = lambda h: [{k: v for k, v in r.items() if not k.endswith("seconds")} for r in h]  # noqa: E731
     assert strip(a.history) == strip(b.history)
     np.testing.assert_array_equal(a.best, b.best)
     assert strip(a.history) != strip(c.history)
