@@ -155,3 +155,28 @@ def test_init_population():
     assert np.abs(uniform[:, layout.w_in]).max() <= 1 and np.all(uniform[:, layout.switches] == 1)
     with pytest.raises(ValueError):
         init_population(np.random.default_rng(5), layout, 5, weight_init="xavier")
+
+
+def test_genome_gates_match_what_the_policy_reads():
+    """Genes gated by an off switch change nothing the policy computes; `expressed` zeroes exactly those."""
+    from curricdsl.learn.operators import expressed, genotype_distance
+
+    rng = np.random.default_rng(6)
+    layout = NetworkLayout(4, 5)
+    g = layout.genome()
+    for _ in range(20):
+        row = _random_row(rng, layout)
+        other = row.copy()
+        gated_off = (g.gates >= 0) & (row[np.maximum(g.gates, 0)] < 0.5)
+        other[g.real[gated_off]] += rng.normal(size=gated_off.sum()) * 100
+        assert np.array_equal(expressed(row, g), expressed(other, g))
+        assert genotype_distance(row[None], other[None], g)[0, 0] == 0.0
+        obs, a, b = rng.normal(size=4), np.zeros(2), np.zeros(2)
+        spann_policy(obs, row, a)
+        spann_policy(obs, other, b)
+        assert np.array_equal(a, b)
+        live = g.real[~gated_off]
+        other[live[rng.integers(len(live))]] += 1.0
+        assert genotype_distance(row[None], other[None], g)[0, 0] == pytest.approx(1.0, abs=1e-12)
+    bounded = layout.genome(weight_limit=3.0)
+    assert np.all(bounded.lower == -3.0) and np.all(bounded.upper == 3.0) and bounded.bounded

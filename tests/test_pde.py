@@ -391,3 +391,29 @@ def test_spann_networks_learn_to_approach_the_flock_in_the_simulator():
     assert best[-1] > best[0] + 5.0  # 60 steps of 1.5 bound the reward by 90
     d = pde.survivor_diversity(state)
     assert d.distinct == d.survivors >= 3
+
+
+def test_diversity_guard_on_a_driving_task():
+    """Driving with the sim's hand-written goal_progress reward (the compiled curriculum's driving skill is
+    the loop's test): from a clustered flock, 100 generations. Without the guard the survivors collapse
+    into clones; with it they stay distinct."""
+    from sim.criteria import goal_progress, goal_reached
+    from sim.starts import Clustered, ShepherdInBox
+
+    world = WorldSettings(N=10, n=9)
+    batch = draw_episodes(world, Clustered(), ShepherdInBox(box=(90.0, 90.0, 110.0, 110.0)), [1, 2], 200)
+    layout = nw.NetworkLayout(9, 10)
+
+    def train(guard):
+        rng = np.random.default_rng(3)
+        settings = pde.PDESettings(population=30, duplicate_removal=guard, rate_restart=guard)
+        state = pde.init(rng, layout.genome(), settings, nw.init_population(rng, layout, 30))
+        for _ in range(100):
+            pop = pde.ask(rng, state)
+            res = rollout(world, batch, observe_paper, nw.spann_policy, pop, goal_progress, goal_reached, n_obs=9)
+            state = pde.tell(state, pop, pde.spann_objectives(res.fitness.mean(axis=1), nw.active_hidden(pop, layout)))
+        return pde.survivor_diversity(state)
+
+    off, on = train(False), train(True)
+    assert off.distinct < off.survivors
+    assert on.distinct == on.survivors >= 3 and on.min_distance > pde.PDESettings().duplicate_eps

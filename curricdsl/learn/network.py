@@ -85,11 +85,20 @@ class NetworkLayout:
         """K, the length of one params row."""
         return self.switches.stop + 2
 
-    def genome(self) -> Genome:
-        """What PDE may change: the weights and biases (real, unbounded), the switches, the two rates."""
+    def genome(self, weight_limit: float | None = None) -> Genome:
+        """What PDE may change: the weights and biases (real; unbounded, or within +-weight_limit), the
+        switches, the two rates. A hidden unit's input weights, bias and output weights are gated by its
+        switch (they are not expressed while it is off); the output biases always are."""
         real = np.arange(HEADER, self.switches.start)
         switches = np.arange(self.switches.start, self.switches.stop)
-        return Genome.make(self.size, real, switches, self.crossover_rate, self.mutation_rate)
+        h = np.arange(self.hidden)
+        gate = np.full(self.size, -1, dtype=np.int64)
+        gate[self.w_in] = np.repeat(switches, self.n_in)  # W_in row h
+        gate[self.b_hidden] = switches
+        gate[self.w_out] = np.tile(switches[h], OUTPUTS)  # W_out column h
+        limit = np.inf if weight_limit is None else float(weight_limit)
+        return Genome.make(self.size, real, switches, self.crossover_rate, self.mutation_rate,
+                           -limit, limit, gates=gate[real])
 
     def unpack(self, row: np.ndarray) -> dict[str, np.ndarray]:
         """The parts of one params row as named arrays (views), matrices in their (rows, columns) shape."""

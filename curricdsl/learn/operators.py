@@ -26,6 +26,8 @@ class Genome:
     real: indices of real-valued genes (weights, decision variables), with optional bounds lower/upper
     (same length as real; +-inf for unbounded). switches: indices of 0/1 genes (hidden-unit switches).
     crossover, mutation: indices of the self-adapted rates. Every other entry is fixed (copied from a1).
+    gates: for every real gene the row index of the switch that gates it (-1: always expressed); a gated
+    gene is not expressed while its switch is off (a switched-off unit's weights), see `expressed`.
     """
 
     size: int
@@ -35,19 +37,23 @@ class Genome:
     mutation: int
     lower: np.ndarray
     upper: np.ndarray
+    gates: np.ndarray
 
     @staticmethod
-    def make(size, real, switches, crossover, mutation, lower=-np.inf, upper=np.inf) -> "Genome":
+    def make(size, real, switches, crossover, mutation, lower=-np.inf, upper=np.inf, gates=None) -> "Genome":
         real = np.asarray(real, dtype=np.int64)
         switches = np.asarray(switches, dtype=np.int64)
         lower = np.broadcast_to(np.asarray(lower, dtype=np.float64), real.shape).copy()
         upper = np.broadcast_to(np.asarray(upper, dtype=np.float64), real.shape).copy()
+        gates = np.full(real.shape, -1, dtype=np.int64) if gates is None else np.asarray(gates, dtype=np.int64)
         used = np.concatenate([real, switches, [crossover, mutation]])
         if len(np.unique(used)) != len(used) or used.min() < 0 or used.max() >= size:
             raise ValueError("genome indices must be distinct and inside the row")
         if np.any(lower > upper):
             raise ValueError("genome bounds need lower <= upper")
-        return Genome(size, real, switches, int(crossover), int(mutation), lower, upper)
+        if gates.shape != real.shape or not np.all((gates == -1) | np.isin(gates, switches)):
+            raise ValueError("every gate must be -1 or the index of a switch, one per real gene")
+        return Genome(size, real, switches, int(crossover), int(mutation), lower, upper, gates)
 
     @staticmethod
     def vector(n: int, lower=0.0, upper=1.0) -> "Genome":
@@ -159,8 +165,21 @@ def flip_mutation(rng: np.random.Generator, bits: np.ndarray, rate: np.ndarray) 
     return np.where(hit, 1.0 - bits, bits)
 
 
+def expressed(rows: np.ndarray, genome: Genome) -> np.ndarray:
+    """(n, len(evolved)) the evolved genes as they act: a gated real gene reads 0 while its switch is off
+    (so two networks that differ only in a switched-off unit's weights are the same network)."""
+    rows = np.atleast_2d(rows)
+    real = rows[:, genome.real]
+    gated = genome.gates >= 0
+    if gated.any():
+        off = rows[:, genome.gates[gated]] < 0.5
+        real = real.copy()
+        real[:, gated] = np.where(off, 0.0, real[:, gated])
+    return np.concatenate([real, rows[:, genome.switches]], axis=1)
+
+
 def genotype_distance(a: np.ndarray, b: np.ndarray, genome: Genome) -> np.ndarray:
-    """Chebyshev (max-abs) distance between rows over the evolved genes (rates and fixed entries ignored).
-    a (n, K), b (m, K) -> (n, m)."""
-    idx = genome.evolved
-    return np.abs(a[:, None, idx] - b[None, :, idx]).max(axis=2, initial=0.0)
+    """Chebyshev (max-abs) distance between rows over the expressed evolved genes (rates, fixed entries and
+    switched-off units' weights ignored). a (n, K), b (m, K) -> (n, m)."""
+    ea, eb = expressed(a, genome), expressed(b, genome)
+    return np.abs(ea[:, None, :] - eb[None, :, :]).max(axis=2, initial=0.0)
