@@ -9,12 +9,17 @@ from curricdsl.learn.problem import Assessment, Problem, TrainSettings
 def formative_line(compiled, skill: str, instruction: str | None = None) -> tuple[str, str, str]:
     """(skill, instruction, assessment) of the formative plan's line that trains `skill` (with `instruction`)."""
     lines = [tuple(x) for x in compiled.formative]
-    matches = [x for x in lines if x[0] == skill and (instruction is None or x[1] == instruction)]
+    # a skill answers to its full path (shepherding.driving) or to any trailing part of it (driving)
+    named = lambda x: x[0] == skill or x[0].endswith("." + skill)  # noqa: E731
+    full = sorted({x[0] for x in lines if named(x)})
+    if len(full) > 1:
+        raise UsageError(f"the skill name {skill!r} is ambiguous", hint=f"say one of: {', '.join(full)}")
+    matches = [x for x in lines if named(x) and (instruction is None or x[1] == instruction)]
     if matches:
         return matches[0]
     skills = sorted({x[0] for x in lines})
-    if instruction is not None and any(x[0] == skill for x in lines):
-        names = sorted(x[1] for x in lines if x[0] == skill)
+    if instruction is not None and full:
+        names = sorted(x[1] for x in lines if named(x))
         raise UsageError(f"the formative plan does not train {skill!r} with {instruction!r}",
                          hint=f"instructions for {skill!r}: {', '.join(names)}")
     raise UsageError(f"the formative plan does not train a skill named {skill!r}",
