@@ -40,6 +40,8 @@ def test_settings_are_validated_and_frozen():
     with pytest.raises(ValidationError):
         s.parents = 9
     assert s.model_copy(update={"parents": 9}).parents == 9
+    with pytest.raises(ValidationError):
+        pde.PDESettings(rate_repair="wrap")
     assert all(f.description for f in pde.PDESettings.model_fields.values())
 
 
@@ -217,6 +219,22 @@ def test_children_respect_bounds_switches_and_fixed_entries():
     kids = pde.reproduce(rng, s, 200, bounded, pde.PDESettings(rate_restart=False))
     assert kids[:, :4].min() >= 0 and kids[:, :4].max() <= 1
     assert np.any(kids[:, :4] == 0) or np.any(kids[:, :4] == 1)  # clipping happened
+
+
+def test_a_registered_repair_plugs_in(monkeypatch):
+    calls = []
+
+    def to_middle(rng, x, lower, upper):
+        calls.append(len(x))
+        return np.where((x < lower) | (x > upper), 0.5, x)
+
+    monkeypatch.setitem(op.REPAIRS, "middle", to_middle)
+    g = Genome.vector(4)
+    s = _survivors_with_rates(g, 5, 1.0, 1.0)
+    s[:, g.crossover] = [0.0, 1.0, 0.0, 1.0, 0.5]  # spread rates: some children leave [0, 1]
+    kids = pde.reproduce(np.random.default_rng(13), s, 50, g, pde.PDESettings(rate_repair="middle"))
+    assert calls == [50, 50]  # crossover and mutation rates
+    assert np.any(kids[:, g.crossover] == 0.5)
 
 
 def test_rate_restart_redraws_collapsed_survivor_rates():

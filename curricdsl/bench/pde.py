@@ -6,7 +6,9 @@ genome is the 30 variables plus its two self-adapted rates (no network). Hypervo
 (1.1, 1.1) and IGD against 1000 points of the true front, both measured on the non-dominated points of the
 last evaluated population (as pymoo reports NSGA-II's result). REFERENCE §2 orientation figures (HV, median
 of 10 seeds, 250 generations, population 50): pymoo NSGA-II .861/.526/.721; a plain PDE capped at 40
-survivors .839/.515/.704.
+survivors .839/.515/.704. Our ZDT1/ZDT2 hypervolumes agree with pymoo's own HV indicator; on ZDT3, whose
+f2 goes down to -0.77, the raw hypervolume for (1.1, 1.1) is about 1.32 (pymoo's HV gives the same), so
+REFERENCE's .721 must come from objectives normalised some other way; compare ZDT3 by the ratios.
 """
 
 from __future__ import annotations
@@ -131,12 +133,18 @@ def run(args) -> dict:
                 per["nsga2"] = _summarise(name, front, runs)
         if "nsga2" in per:
             for label in variants:
-                per[label]["hv_ratio_to_nsga2"] = per[label]["hv"] / per["nsga2"]["hv"]
+                per[label]["hv_ratio_to_nsga2"] = _ratio(per[label]["hv"], per["nsga2"]["hv"])
+                per[label]["igd_ratio_to_nsga2"] = _ratio(per[label]["igd"], per["nsga2"]["igd"])
         figures["problems"][name] = per
+        figures.setdefault("true_front_hv", {})[name] = hypervolume_2d(front, REFERENCE_POINT)
     figures["seconds"] = time.perf_counter() - started
     if not args.json:
         _print_table(figures)
     return figures
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else float("nan")  # a tiny budget can leave NSGA-II with no volume at all
 
 
 def _summarise(name: str, front: np.ndarray, runs: list[np.ndarray]) -> dict:
@@ -148,10 +156,11 @@ def _summarise(name: str, front: np.ndarray, runs: list[np.ndarray]) -> dict:
 def _print_table(figures: dict) -> None:
     print(f"ZDT1-3, {N_VAR} variables, population {figures['population']}, {figures['generations']} generations, "
           f"median of {figures['seeds']} seeds; HV reference point {tuple(figures['reference_point'])}")
-    print(f"{'problem':8} {'optimiser':22} {'HV':>7} {'IGD':>8} {'HV/NSGA-II':>11}")
+    print(f"{'problem':8} {'optimiser':22} {'HV':>7} {'IGD':>8} {'HV/NSGA-II':>11} {'IGD/NSGA-II':>12}")
     for name, per in figures["problems"].items():
+        print(f"{name:8} {'(true front)':22} {figures['true_front_hv'][name]:7.3f} {0.0:8.4f}")
         for label, row in per.items():
-            ratio = row.get("hv_ratio_to_nsga2")
-            ratio_text = f"{ratio:11.3f}" if ratio is not None else f"{'':11}"
-            print(f"{name:8} {label:22} {row['hv']:7.3f} {row['igd']:8.4f} {ratio_text}")
+            hv_r, igd_r = row.get("hv_ratio_to_nsga2"), row.get("igd_ratio_to_nsga2")
+            ratios = f"{hv_r:11.3f} {igd_r:12.2f}" if hv_r is not None else ""
+            print(f"{name:8} {label:22} {row['hv']:7.3f} {row['igd']:8.4f} {ratios}")
     print(f"wall time {figures['seconds']:.1f} s")

@@ -60,11 +60,12 @@ class PDESettings(BaseModel):
     child_rates: bool = Field(
         True, description="crossover/mutation of a child use its own new rates (SPDE); False: a1's rates"
     )
-    rate_repair: Literal["clip", "reflect", "redraw"] = Field(
-        "clip", description="how a self-adapted rate outside [0, 1] is brought back (original unknown)"
+    rate_repair: str = Field(
+        "clip", description="how a self-adapted rate outside [0, 1] is brought back (original unknown): a "
+        "name in operators.REPAIRS (clip, reflect, redraw, or one registered there)"
     )
-    bounds_repair: Literal["clip", "reflect", "redraw"] = Field(
-        "clip", description="how a bounded real gene outside its bounds is brought back"
+    bounds_repair: str = Field(
+        "clip", description="how a bounded real gene outside its bounds is brought back (operators.REPAIRS)"
     )
     crowding_scale: bool = Field(
         True, description="thin on objectives normalised to [0, 1] over the candidates (units differ)"
@@ -89,6 +90,9 @@ class PDESettings(BaseModel):
 
     @model_validator(mode="after")
     def _consistent(self):
+        for name in (self.rate_repair, self.bounds_repair):
+            if name not in op.REPAIRS:
+                raise ValueError(f"unknown repair {name!r}; known: {', '.join(op.REPAIRS)}")
         if self.min_survivors > self.parents:
             raise ValueError(f"min_survivors ({self.min_survivors}) must not exceed parents ({self.parents})")
         if self.parents >= self.population:
