@@ -207,7 +207,7 @@ class Plan:
 def module(plan: Plan) -> str:
     """The generated module's source text."""
     body: list[str] = []
-    slots: set[str] = {"t", "L"}
+    slots: set[str] = {"t"}
     helpers: set[str] = set()
 
     def expressions(frames):
@@ -247,7 +247,6 @@ def _header(plan: Plan) -> list[str]:
         "from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG",
         "",
         f'SOURCE_SHA256 = "{_hex(plan.source_hash)}"',
-        "RULES_SIG = types.void(types.float64[::1], types.float64[::1], types.float64[::1])",
         "SELECT_SIG = types.int64(types.float64[::1])",
         f"N_OBS = {sum(width for _, width, _ in _sense_layout(plan))}",
         "TWO_PI = 2.0 * math.pi",
@@ -289,13 +288,12 @@ def _sense_layout(plan: Plan):
 def _observe(plan: Plan, expressions) -> list[str]:
     e = expressions({ir.CUR: "frame", ir.PREV: "frame"})
     lines = [f"@njit({HELPER_OPTIONS})", "def _observe_into(frame, obs, k):",
-             '    """The sensed quantities from obs[k] on; vectors are divided by the field size L."""']
+             '    """The sensed quantities, in the entry\'s order, from obs[k] on (a vector takes two)."""']
     at = 0
     for node, width, comment in _sense_layout(plan):
         lines.append(f"    # {comment}")
         if width == 2:
-            lines += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0] / frame[S_L]",
-                      f"    obs[k + {at + 1}] = x[1] / frame[S_L]"]
+            lines += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0]", f"    obs[k + {at + 1}] = x[1]"]
         else:
             lines.append(f"    obs[k + {at}] = {e.code(node)}")
         at += width
@@ -329,7 +327,8 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
     name = ident(ins.name, "reward_" if not rules else "rules_")
     n = len(ins.rules)
     if rules:
-        lines = [f"@njit(RULES_SIG, {KERNEL_OPTIONS})", f"def {name}(prev, cur, out):",
+        # compiled on first use (reports call it from Python; the rollout never takes it)
+        lines = [f"@njit({KERNEL_OPTIONS})", f"def {name}(prev, cur, out):",
                  f'    """out[k] = the contribution of rule k + 1 of `{ident(ins.name, "i_")[2:]}` ({n} rules)."""']
     else:
         lines = [f"# {ins.kind} {ident(ins.name, 'i_')[2:]}: {n} rule{'' if n == 1 else 's'}",
@@ -340,7 +339,8 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
         lines.append("    total = 0.0")
     for item in ins.items:
         if isinstance(item, ir.LetIR):
-            lines.append(f"    {ident(item.name, 'v_')} = {e.code(item.value)}")
+            lines += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
+                      f"    {ident(item.name, 'v_')} = {e.code(item.value)}"]
             continue
         label = f" ({comment_text(item.label)})" if item.label else ""
         lines.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
