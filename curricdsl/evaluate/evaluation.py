@@ -1,0 +1,53 @@
+"""`evaluate`: plan a curriculum's formative and summative evaluation, run it resumably, write summary.json."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from curricdsl.errors import UsageError
+from curricdsl.evaluate import plan
+from curricdsl.evaluate.executor import run_all
+from curricdsl.evaluate.presets import PRESETS
+from curricdsl.evaluate.summary import summarise
+from curricdsl.report.files import write_atomic
+
+
+def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
+             summative: bool = True, workers: int = 1, log=print) -> dict:
+    from curricdsl import __version__
+    from curricdsl.evaluate.runs import compiled_for
+
+    if preset not in PRESETS:
+        raise UsageError(f"unknown preset {preset!r}", hint=f"choose one of {', '.join(PRESETS)}")
+    p = PRESETS[preset]
+    compiled = compiled_for(str(path))
+    runs = runs or p.runs or int(compiled.strategy.get("runs", 1))
+    seed0 = int(compiled.strategy.get("seed", 0))
+    seeds = list(range(seed0, seed0 + runs))
+    rows, train_jobs, summative_jobs = plan.jobs(compiled, path, out, seeds, p.train_overrides(), p.held_out,
+                                                 formative, summative)
+    _check_same_curriculum(out, compiled.source_hash)
+    meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
+            "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
+            "rows_planned": [r.__dict__ for r in rows]}
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "evaluation.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
+    log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
+        f"{len(summative_jobs)} summative comparisons -> {out}")
+    outcomes = run_all(train_jobs, workers, "training", log)
+    outcomes += run_all(summative_jobs, workers, "summative", log)
+    summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes})
+    write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    return summary
+
+
+def _check_same_curriculum(out: Path, source_hash: str) -> None:
+    """A results directory belongs to one curriculum text: resuming with an edited file would mix results."""
+    meta = out / "evaluation.json"
+    if meta.exists():
+        old = json.loads(meta.read_text()).get("curriculum", {}).get("hash")
+        if old and old != source_hash:
+            raise UsageError(f"{out} holds results of a different version of the curriculum",
+                             hint="choose another --out, or delete the directory to start afresh")

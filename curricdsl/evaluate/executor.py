@@ -1,0 +1,80 @@
+"""Running the jobs of an evaluation: a local process pool over the cores, progress on the terminal."""
+
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+
+from curricdsl.evaluate.runs import run_job
+
+
+def _one_thread_each(threads: int) -> None:
+    import numba
+
+    numba.set_num_threads(threads)
+
+
+def default_workers() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+def run_all(jobs, workers: int, label: str, log=print) -> list[dict]:
+    """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
+
+    One worker runs them in this process with numba's threads over the cores; several workers split the
+    cores between them (numba threads per worker = cores // workers).
+    """
+    if not jobs:
+        return []
+    outcomes: dict[int, dict] = {}
+    with _progress(label, len(jobs)) as tick:
+        if workers <= 1:
+            for k, job in enumerate(jobs):
+                outcomes[k] = run_job(job)
+                tick(outcomes[k], log)
+        else:
+            threads = max(1, default_workers() // workers)
+            # spawn: a forked numba thread pool is not safe to reuse
+            with ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=_one_thread_each,
+                                     initargs=(threads,)) as pool:
+                futures = {pool.submit(run_job, job): k for k, job in enumerate(jobs)}
+                for future in as_completed(futures):
+                    outcomes[futures[future]] = future.result()
+                    tick(outcomes[futures[future]], log)
+    return [outcomes[k] for k in range(len(jobs))]
+
+
+class _progress:
+    """A rich progress bar on a terminal; one line per finished job otherwise."""
+
+    def __init__(self, label: str, total: int):
+        self.label, self.total, self.done, self.bar = label, total, 0, None
+
+    def __enter__(self):
+        if sys.stderr.isatty():
+            from rich.progress import Progress
+
+            self.bar = Progress(transient=False)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=self.total)
+        return self.tick
+
+    def tick(self, outcome: dict, log) -> None:
+        self.done += 1
+        text = f"[{self.done}/{self.total}] {outcome['job']}: {outcome['status']}"
+        if "pass_rate" in outcome:
+            text += f", held-out pass rate {outcome['pass_rate']:.2f}"
+        if outcome["status"] == "failed":
+            text += f" ({outcome['error']})"
+        if self.bar is not None:
+            self.bar.update(self.task, advance=1)
+            self.bar.console.print(text)
+        else:
+            log(text, flush=True)
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+        return False
