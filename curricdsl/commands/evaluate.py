@@ -9,8 +9,9 @@ from curricdsl.errors import UsageError
 
 def add_common(p) -> None:
     p.add_argument("file", help="the .curric file")
-    p.add_argument("--preset", default="quick", choices=("quick", "paper"),
-                   help="quick: minutes, to see everything work; paper: the curriculum's strategy (default quick)")
+    p.add_argument("--preset", default="quick", choices=("smoke", "quick", "paper"),
+                   help="smoke: seconds, checks the pipeline; quick: minutes, to see every table and figure; "
+                   "paper: the curriculum's own strategy (default quick)")
     p.add_argument("--runs", type=int, help="independent runs per trained row (default: the preset's)")
     p.add_argument("--out", default=None, help="results directory (default ./curricc-results/<curriculum>)")
     p.add_argument("--executor", default="local", choices=("local",),
