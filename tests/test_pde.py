@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numba import njit
 from pydantic import ValidationError
 
@@ -435,3 +437,32 @@ def test_diversity_guard_on_a_driving_task():
     off, on = train(False), train(True)
     assert off.distinct < off.survivors
     assert on.distinct == on.survivors >= 3 and on.min_distance > pde.PDESettings().duplicate_eps
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(0, 10_000), st.integers(1, 6), st.integers(1, 6),
+    st.sampled_from(["per_child", "per_element"]), st.sampled_from(sorted(op.REPAIRS)), st.booleans(),
+    st.booleans(),
+)
+def test_children_invariants_under_every_setting(seed, n_in, hidden, step, repair, child_rates, bounded):
+    rng = np.random.default_rng(seed)
+    layout = nw.NetworkLayout(n_in, hidden)
+    g = layout.genome(weight_limit=2.0 if bounded else None)
+    s = pde.PDESettings(population=12, parents=5, step=step, rate_repair=repair, bounds_repair=repair,
+                        child_rates=child_rates)
+    survivors = nw.init_population(rng, layout, 5)
+    survivors[:, g.real] = np.clip(survivors[:, g.real], -2.0, 2.0)
+    before = survivors.copy()
+    state = pde.PDEState(genome=g, settings=s, generation=1, population=survivors, survivors=survivors)
+    pop = pde.ask(rng, state)
+    assert np.array_equal(survivors, before)  # ask leaves the state alone
+    kids = pop[5:]
+    assert kids.shape == (7, layout.size)
+    assert np.all(kids[:, 0] == n_in) and np.all(kids[:, 1] == hidden)
+    assert set(np.unique(kids[:, layout.switches])) <= {0.0, 1.0}
+    rates = kids[:, [layout.crossover_rate, layout.mutation_rate]]
+    assert np.all((rates >= 0) & (rates <= 1))
+    if bounded:
+        assert np.all(np.abs(kids[:, g.real]) <= 2.0)
+    assert np.all(np.isfinite(kids))
