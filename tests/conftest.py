@@ -51,3 +51,13 @@ def run_cli(*args: str, cwd=None, timeout: float = 300) -> subprocess.CompletedP
 @pytest.fixture
 def cli():
     return run_cli
+
+
+@pytest.fixture(scope="session")
+def smoke_evaluation(tmp_path_factory):
+    """The shipped curriculum evaluated once with the smoke preset: every row, one run, a few generations."""
+    from curricdsl.evaluate.evaluation import evaluate
+
+    out = tmp_path_factory.mktemp("smoke") / "shepherding"
+    summary = evaluate(ROOT / "curricula" / "shepherding.curric", out, preset="smoke", log=lambda *a, **k: None)
+    return out, summary

@@ -1,0 +1,72 @@
+"""Formative and summative evaluation: every row planned and filled, resumable, broken runs reported."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from conftest import ROOT
+from curricdsl.evaluate.summary import wilson
+
+
+def test_every_row_of_the_shipped_curriculum_is_evaluated(smoke_evaluation):
+    out, summary = smoke_evaluation
+    rows = {r["key"]: r for r in summary["rows"]}
+    assert set(rows) == {"formative/collect", "formative/drive", "formative/collect_literal",
+                         "formative/drive_quiet", "summative/hierarchy", "summative/concurrent",
+                         "summative/baseline", "summative/expert"}
+    for row in rows.values():
+        assert row["evaluated_runs"] == row["runs"] == 1, row
+        assert 0.0 <= row["ci95"][0] <= row["ci95"][1] <= 1.0
+    assert rows["formative/collect_literal"]["revises"] == "collect"
+    assert rows["summative/expert"]["fitness"] is None and rows["formative/drive"]["fitness"] is not None
+    # Strömbom's expert herds N = 20, n = 12 (n > 0.53 N) in the summative environment
+    assert rows["summative/expert"]["pass_rates"]["1"] >= 2 / 3
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk["rows"] == summary["rows"]
+    run = out / "formative" / "drive" / "seed-1"
+    for name in ("run.json", "history.jsonl", "episodes.npz", "generations.npz", "attribution.npz"):
+        assert (run / name).exists(), name
+    assert (out / "summative" / "seed-1.json").exists()
+
+
+def test_a_second_evaluation_redoes_nothing(smoke_evaluation):
+    from curricdsl.evaluate.evaluation import evaluate
+
+    out, first = smoke_evaluation
+    again = evaluate(ROOT / "curricula" / "shepherding.curric", out, preset="smoke", log=lambda *a, **k: None)
+    assert {o["status"] for o in again["outcomes"]} == {"skipped"}
+    assert again["rows"] == first["rows"]
+
+
+def test_an_edited_curriculum_does_not_mix_with_old_results(smoke_evaluation, tmp_path):
+    from curricdsl.errors import UsageError
+    from curricdsl.evaluate.evaluation import evaluate
+
+    out, _ = smoke_evaluation
+    edited = tmp_path / "shepherding.curric"
+    edited.write_text((ROOT / "curricula" / "shepherding.curric").read_text() + "\n# edited\n")
+    with pytest.raises(UsageError, match="different version"):
+        evaluate(edited, out, preset="smoke", log=lambda *a, **k: None)
+
+
+def test_a_broken_run_is_reported_and_the_others_go_on(cli, tmp_path):
+    out = tmp_path / "broken"
+    res = cli("evaluate", str(ROOT / "tests" / "data" / "broken.curric"), "--preset", "smoke", "--out", str(out))
+    assert res.returncode == 1, res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    rows = {r["key"]: r for r in summary["rows"]}
+    assert rows["formative/drive"]["evaluated_runs"] == 1
+    failed = rows["formative/drive_nan"]["failed"]
+    assert failed and "broken" in failed[0]["error"] and "non-finite" in failed[0]["error"]
+    assert "drive_nan" in res.stdout and "failed" in res.stdout
+
+
+def test_wilson_interval_known_values():
+    lo, hi = wilson(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)
+    lo, hi = wilson(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
+    assert wilson(0, 0) == (0.0, 1.0)
