@@ -57,10 +57,22 @@ class Diagnostic(BaseModel):
         return "\n".join(lines)
 
 
+_LINES_CACHE: dict[int, tuple[str, list[str]]] = {}
+
+
+def _lines_of(source: str) -> list[str]:
+    """source.splitlines(), remembered for the source last rendered (many diagnostics share one file)."""
+    cached = _LINES_CACHE.get(id(source))
+    if cached is None or cached[0] is not source:
+        _LINES_CACHE.clear()
+        cached = _LINES_CACHE[id(source)] = (source, source.splitlines())
+    return cached[1]
+
+
 def _excerpt(source: str | None, span: Span, paint, tone) -> list[str]:
     if source is None:
         return []
-    text_lines = source.splitlines()
+    text_lines = _lines_of(source)
     if not 1 <= span.line <= len(text_lines):
         return []
     line = text_lines[span.line - 1].expandtabs(1)

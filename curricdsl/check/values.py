@@ -140,6 +140,9 @@ def _world(ctx: Context) -> None:
         if value is None:
             continue
         kind = WorldSettings.model_fields[p.name].annotation
+        if not math.isfinite(value):
+            ctx.report(error("E062", f"world parameter `{p.name}` is not a finite number", p.value.span))
+            continue
         if kind is int:
             if value != int(value):
                 ctx.report(error("E061", f"world parameter `{p.name}` must be a whole number, not {value:g}",
@@ -186,6 +189,9 @@ def _range_text(name: str) -> str:
 def _check_range(ctx: Context, expr, what: str, kind: str, low, high, extra: str = "") -> float | None:
     value = _value(ctx, expr)
     if value is None:
+        return None
+    if not math.isfinite(value):
+        ctx.report(error("E062", f"{what} is not a finite number", expr.span, "use a smaller number"))
         return None
     if kind == INT and value != int(value):
         ctx.report(error("E061", f"{what} must be a whole number, not {value:g}", expr.span,

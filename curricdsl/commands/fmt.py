@@ -28,12 +28,12 @@ def run(args) -> int:
         data = read(path)
         try:
             curriculum = parse_bytes(data, path)
+            text = data.decode("utf-8")
+            formatted = print_curriculum(curriculum, text)
         except CurricSyntaxError as exc:
             print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}))
             status = EXIT_FAILURE
             continue
-        text = data.decode("utf-8")
-        formatted = print_curriculum(curriculum, text)
         if formatted == text:
             continue
         if args.check:

@@ -101,6 +101,11 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
     prev = history[-1] if history else parser().options.postlex.previous_of(tok)
     at_end_of_line = kind in ("_NL", "$END")
     if kind == "_INDENT":
+        header = _header_without_colon(lines, tok.line)
+        if header is not None:
+            line, column = header
+            return error("E002", "missing `:` at the end of this line", _span_at(file, line, column),
+                         "a line that opens an indented block ends with `:`")
         return error("E006", "unexpected indentation", _span_at(file, tok.line, 1, max(tok.column - 1, 1)),
                      "only the statements of a block (after a line ending in `:`) and the `when`/`else` lines "
                      "of a rule are indented; line this up with the previous statement")
@@ -132,6 +137,23 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
     if kind == "_NL":
         return error("E001", f"the line ends too early: expected {expected_list(expected)}", _token_span(file, tok))
     return error("E001", f"unexpected {_shown(tok)}; expected {expected_list(expected)}", _token_span(file, tok))
+
+
+_BLOCK_WORDS = {"goal", "analysis", "entry", "assessment", "strategy", "instruction", "formative", "revise",
+                "summative", "skill"}
+
+
+def _header_without_colon(lines: list[str], line: int) -> tuple[int, int] | None:
+    """(line, column after its text) of the line before `line` when it starts a block but lacks its colon."""
+    for number in range(line - 1, 0, -1):
+        text = lines[number - 1].split("#", 1)[0].rstrip() if number <= len(lines) else ""
+        if not text.strip():
+            continue
+        words = text.split()
+        if words[0] in _BLOCK_WORDS and not text.endswith(":"):
+            return number, len(text) + 1
+        return None
+    return None
 
 
 def _after(file: str, tok) -> Span:

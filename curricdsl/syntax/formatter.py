@@ -44,6 +44,8 @@ def _expr(node) -> tuple[str, int]:
 
 
 def number(value: float) -> str:
+    if value == float("inf"):
+        return "1e999"  # what the text said (any literal beyond the float range reads as infinity)
     if value == int(value) and abs(value) < 1e16:
         return str(int(value))
     return repr(value)
@@ -239,14 +241,14 @@ class Printer:
     # 10
     def _summative(self, s: A.Summative, d: int) -> None:
         self.emit(d, f"summative on {s.assessment}:", s)
-        parts = {"hierarchy": s.hierarchy, "concurrent": s.concurrent, "baseline": s.baseline,
-                 "expert": s.expert}
-        done = set()
+        parts = {"hierarchy": [s.hierarchy], "concurrent": [s.concurrent], "baseline": [s.baseline],
+                 "expert": [s.expert]}
+        for extra in s.extra:  # a repeated statement (an error the checker reports) is printed, not dropped
+            parts[{"selector": "hierarchy", "expert_compare": "expert"}.get(extra.kind, extra.kind)].append(extra)
         for key in s.order:
-            node = parts.get(key)
-            if node is None or key in done:
+            if not parts.get(key):
                 continue
-            done.add(key)
+            node = parts[key].pop(0)
             if key == "hierarchy":
                 self.emit(d + 1, f"hierarchy: {selector(node)}", node)
             elif key == "concurrent":
@@ -297,7 +299,19 @@ def _setting(s: A.Setting) -> str:
 
 
 def print_curriculum(c: A.Curriculum, source: str | None = None) -> str:
-    """The canonical text of a curriculum; with its source, comments and blank lines are carried over."""
+    """The canonical text of a curriculum; with its source, comments and blank lines are carried over.
+    Raises CurricSyntaxError (E012) for an expression too deep to print."""
+    try:
+        return _print(c, source)
+    except RecursionError:
+        from curricdsl.diagnostics import error
+        from curricdsl.syntax import CurricSyntaxError
+
+        raise CurricSyntaxError([error("E012", "an expression is nested too deeply to print", c.span,
+                                       "split long expressions with `let` or `def`")]) from None
+
+
+def _print(c: A.Curriculum, source: str | None) -> str:
     p = Printer()
     title = f" {string(c.title)}" if c.title is not None else ""
     p.emit(0, f"curriculum {c.name}{title}", c)
@@ -358,7 +372,7 @@ def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: 
             n, text = pending.pop(0)
             put(pad + text, n)
         if blank_between_sections and line.depth == 0 and index > 0:
-            out.append("")
+            out.append(["", ""])
         put(pad + line.text, line.source, " ".join(tails.get(index, ())))
     for n, text in pending:
         put(text, n)

@@ -1,0 +1,201 @@
+"""The canonical printer: idempotent, meaning-preserving (parse(fmt(x)) == parse(x), spans aside), keeps comments;
+the shipped curricula are in canonical form."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from curricdsl.syntax import parse
+from curricdsl.syntax.ast import to_data
+from curricdsl.syntax.formatter import expr, format_source, print_curriculum, scan_comments
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted((ROOT / "curricula").glob("*.curric"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_shipped_curricula_are_canonical(path):
+    text = path.read_text(encoding="utf-8")
+    assert format_source(text, path.name) == text
+
+
+def test_messy_text_becomes_canonical_and_keeps_comments():
+    messy = """curriculum   x   "t"
+# before the goal
+goal   :
+\tworld strombom( N=10 ,n=9 )   # the world
+\texpert strombom
+const a=((1+2))*3**(-(4))
+instruction i teaches s:
+\taward  a when (a>0) and (not force) else punish (a)
+\tpunish 1
+\t\twhen force
+"""
+    out = format_source(messy)
+    assert out == """curriculum x "t"
+# before the goal
+goal:
+    world strombom(N = 10, n = 9)  # the world
+    expert strombom
+const a = (1 + 2) * 3 ** -4
+instruction i teaches s:
+    award a when a > 0 and not force else punish a
+    punish 1 when force
+"""
+    assert format_source(out) == out
+    assert to_data(parse(out)) == to_data(parse(messy))
+
+
+def test_long_rules_break_before_when_and_else():
+    long_name = "a_really_long_name_for_a_quantity"
+    text = (f"curriculum x\ninstruction i teaches s:\n    award {long_name} + {long_name} when {long_name} > 1 "
+            f"else punish {long_name} * 2\n")
+    out = format_source(text)
+    assert out.splitlines()[2:] == [f"    award {long_name} + {long_name}", f"        when {long_name} > 1",
+                                    f"        else punish {long_name} * 2"]
+    assert format_source(out) == out
+
+
+def test_printing_without_source_separates_sections():
+    c = parse((ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8"))
+    bare = print_curriculum(c)
+    assert "#" not in bare and "\n\ngoal:\n" in bare
+    assert to_data(parse(bare)) == to_data(c)
+
+
+def test_comments_are_all_kept():
+    text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8")
+    assert [t for _, _, t in scan_comments(format_source(text))[0]] == [t for _, _, t in scan_comments(text)[0]]
+
+
+# ---------------------------------------------------------------- generated curricula
+
+NAMES = st.sampled_from(["a", "b", "gcm", "shepherd", "x1", "rate", "start", "t"])
+NUMBERS = st.one_of(st.integers(0, 10_000).map(str), st.sampled_from(["0.5", ".25", "1e-3", "2.50", "1E3"]))
+
+
+def _compound(children):
+    def paren(x):
+        return "(" + x + ")"
+    binop = st.tuples(children, st.sampled_from(["+", "-", "*", "/", "**", "<", ">=", "==", "and", "or"]),
+                      children).map(lambda t: f"{paren(t[0])} {t[1]} {paren(t[2])}")
+    return st.one_of(
+        binop,
+        children.map(lambda x: f"-{paren(x)}"),
+        children.map(lambda x: f"not {paren(x)}"),
+        st.tuples(st.sampled_from(["dist", "prev", "max", "f"]), st.lists(children, min_size=1, max_size=3)).map(
+            lambda t: f"{t[0]}({', '.join(t[1])})"),
+        st.tuples(children, children).map(lambda t: f"({t[0]}, {t[1]})"),
+        children.map(paren),
+    )
+
+
+EXPR = st.recursive(st.one_of(NAMES, NUMBERS), _compound, max_leaves=8)
+
+
+@st.composite
+def rule(draw, depth=0, inline=False):
+    verb = draw(st.sampled_from(["award", "punish"]))
+    amount = draw(EXPR)
+    if not draw(st.booleans()):
+        return f"{verb} {amount}", []
+    cond = draw(EXPR)
+    other = None
+    if depth < 2 and draw(st.booleans()):
+        other, _ = draw(rule(depth + 1, inline=True))
+    if inline or draw(st.booleans()):
+        return f"{verb} {amount} when {cond}" + (f" else {other}" if other else ""), []
+    return f"{verb} {amount}", [f"when {cond}"] + ([f"else {other}"] if other else [])
+
+
+@st.composite
+def instruction(draw, index):
+    lines = [f"instruction i{index} teaches s{index} \"t\":" if draw(st.booleans()) else
+             f"instruction i{index} teaches p.s{index}:"]
+    for k in range(draw(st.integers(1, 4))):
+        if draw(st.booleans()):
+            lines.append(f"    let v{k} = {draw(EXPR)}")
+        head, cont = draw(rule())
+        label = f"r{k}: " if draw(st.booleans()) else ""
+        lines.append(f"    {label}{head}" + ("  # note" if draw(st.booleans()) and not cont else ""))
+        lines += [f"        {c}" for c in cont]
+    return lines
+
+
+@st.composite
+def skill(draw, depth=0):
+    name = draw(st.sampled_from(["s0", "s1", "s2", "reach", "drive"]))
+    measure = f" measure {draw(EXPR)}" if draw(st.booleans()) else ""
+    if depth < 2 and draw(st.booleans()):
+        subs = draw(st.lists(skill(depth + 1), min_size=1, max_size=2))
+        return [f"skill {name}{measure}:"] + ["    " + line for sub in subs for line in sub]
+    return [f"skill {name}{measure}"]
+
+
+@st.composite
+def curriculum_text(draw):
+    sections = []
+    if draw(st.booleans()):
+        params = ", ".join(f"{p} = {draw(EXPR)}" for p in draw(st.lists(NAMES, max_size=2)))
+        sections.append(["goal:", f"    world strombom({params})" if params else "    world strombom",
+                         "    expert strombom"])
+    if draw(st.booleans()):
+        skills = draw(st.lists(skill(), min_size=1, max_size=2))
+        sections.append(["analysis:"] + ["    " + line for s in skills for line in s])
+    if draw(st.booleans()):
+        sections.append(["entry:", f"    sense {draw(EXPR)}, bias", f"    act heading in [0, {draw(EXPR)}]",
+                         "    network hidden <= 20"])
+    if draw(st.booleans()):
+        sections.append([f'objective a.b: "text {draw(st.integers(0, 9))} \\"quoted\\""'])
+    if draw(st.booleans()):
+        sections.append(["assessment e:", f"    start sheep scattered in box(0, 0, {draw(EXPR)}, 1); shepherd at (0, 0)",
+                         f"    steps {draw(NUMBERS)}", f"    pass when {draw(EXPR)}", "    episodes 3",
+                         "    pass rate 0.5"])
+    if draw(st.booleans()):
+        sections.append(["strategy:", f"    learner spann_r population {draw(NUMBERS)} runs 2",
+                         f"    hidden {draw(NUMBERS)} resample fixed"])
+    for k in range(draw(st.integers(0, 2))):
+        sections.append([f"const c{k} = {draw(EXPR)}"])
+        sections.append([f"def f{k}(x, y) = {draw(EXPR)}"])
+    for k in range(draw(st.integers(0, 2))):
+        sections.append(draw(instruction(k)))
+    if draw(st.booleans()):
+        sections.append(["formative:", "    train s0 with i0 on e", "    train a.b with i1 on e episodes 2"])
+    if draw(st.booleans()):
+        head, cont = draw(rule())
+        sections.append(["revise i0 as i9 \"v2\":", f"    add {head}"] + [f"        {c}" for c in cont]
+                        + [f"    replace r0 with {draw(rule(inline=True))[0]}", "    remove 2"])
+    if draw(st.booleans()):
+        sections.append(["summative on e:", f"    hierarchy: s0 when {draw(EXPR)} else a.b",
+                         "    concurrent i0 + i1", "    baseline i0 on e", "    expert"])
+    order = draw(st.permutations(sections))
+    out = ["curriculum generated \"A generated curriculum.\""]
+    for sec in order:
+        if draw(st.booleans()):
+            out.append("")
+        if draw(st.booleans()):
+            out.append("# a comment")
+        out.extend(sec)
+    return "\n".join(out) + "\n"
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(curriculum_text())
+def test_round_trip_on_generated_curricula(text):
+    original = parse(text)
+    once = format_source(text)
+    assert to_data(parse(once)) == to_data(original)
+    assert format_source(once) == once
+
+
+@settings(max_examples=150, deadline=None)
+@given(EXPR)
+def test_expressions_print_with_the_fewest_brackets_that_keep_them(text):
+    tree = parse(f"curriculum x\nconst c = {text}\n").consts[0].value
+    printed = expr(tree)
+    again = parse(f"curriculum x\nconst c = {printed}\n").consts[0].value
+    assert to_data(again) == to_data(tree)
+    assert "((" not in printed or "((" in text.replace(" ", "")  # no doubled brackets the input lacked

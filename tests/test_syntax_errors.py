@@ -1,0 +1,71 @@
+"""Raw parse failures become friendly diagnostics: code, place, message and hint are pinned."""
+
+from __future__ import annotations
+
+import pytest
+
+from curricdsl.syntax import CurricSyntaxError, parse, parse_bytes
+
+HEAD = 'curriculum x "t"\n'
+
+
+def failure(text: str):
+    with pytest.raises(CurricSyntaxError) as info:
+        parse(text, "bad.curric")
+    (d,) = info.value.diagnostics
+    return d
+
+
+@pytest.mark.parametrize("text, code, line, column, words", [
+    (HEAD + "goal\n    world strombom\n", "E002", 2, 5, "missing `:`"),
+    (HEAD + "analysis:\n    skill a\n        skill b measure 1\n", "E002", 3, 12, "missing `:`"),
+    (HEAD + "const a = (1 + 2\n", "E003", 2, 11, "`(` is never closed"),
+    (HEAD + "entry:\n    act heading in [0, 1\n", "E003", 3, 20, "`[` is never closed"),
+    (HEAD + "analysys:\n    skill a measure 1\n", "E004", 2, 1, "unknown section keyword `analysys`"),
+    (HEAD + "entry:\n    sens gcm\n", "E004", 3, 5, "unknown statement keyword `sens`"),
+    (HEAD + "goal:\n\t world strombom\n", "E005", 3, 1, "mix of tabs and spaces"),
+    (HEAD + "goal:\n\tworld strombom\nanalysis:\n    skill a measure 1\n", "E005", 5, 1, "line 3 with tabs"),
+    (HEAD + "  const a = 1\n", "E006", 2, 1, "unexpected indentation"),
+    (HEAD + "goal:\n    world strombom\n  expert strombom\n", "E006", 4, 1, "matches no enclosing block"),
+    (HEAD + "const a = 1 2\n", "E007", 2, 13, "after a complete expression"),
+    (HEAD + "objective a: \"open\n", "E008", 2, 14, "not closed"),
+    ("const a = 1\n", "E010", 1, 1, "starts with `curriculum"),
+    (HEAD + "analysis:\n", "E013", 2, 1, "ends in the middle"),
+    (HEAD + "const a = 1 +\n", "E001", 2, 14, "ends too early"),
+    (HEAD + "const a = 1 $ 2\n", "E001", 2, 13, "unexpected character `$`"),
+    (HEAD + "goal:\n    world strombom\ngoal:\n    expert strombom\n", "E011", 4, 1, "a second `goal`"),
+])
+def test_friendly_syntax_errors(text, code, line, column, words):
+    d = failure(text)
+    assert (d.code, d.span.line, d.span.column) == (code, line, column), d.render(text)
+    assert words in d.message
+    assert d.span.file == "bad.curric"
+
+
+def test_misspelt_keyword_suggests_the_right_one():
+    d = failure(HEAD + "sumative on e:\n    expert\n")
+    assert "did you mean `summative`?" in d.hints
+
+
+def test_second_section_points_at_the_first():
+    d = failure(HEAD + "formative:\n    train a with b on c\nformative:\n    train a with b on c\n")
+    ((what, where),) = d.related
+    assert "first" in what and where.line == 2
+
+
+def test_rendering_shows_the_line_and_a_caret_under_the_span():
+    text = HEAD + "const a = 1 +\n"
+    lines = failure(text).render(text).splitlines()
+    assert lines[0].startswith("bad.curric:2:14: error[E001]: ")
+    assert lines[1].endswith("const a = 1 +")
+    assert lines[2].index("^") == lines[1].index("const") + len("const a = 1 +")
+
+
+def test_bytes_that_are_not_text():
+    with pytest.raises(CurricSyntaxError) as info:
+        parse_bytes(HEAD.encode() + b"const a = \xff\n", "b.curric")
+    (d,) = info.value.diagnostics
+    assert (d.code, d.span.line, d.span.column) == ("E009", 2, 11)
+    with pytest.raises(CurricSyntaxError) as info:
+        parse_bytes(b"\x7fELF\x02\x01\x00\x00", "b.curric")
+    assert info.value.diagnostics[0].code == "E009"
