@@ -24,7 +24,9 @@ Same Generator seed, same calls: identical populations, bit for bit.
 Named choices where the sources are ambiguous (each a PDESettings field): `step` = "per_child" (one N(0,1)
 per child; REFERENCE §2 found it better, and `curricc bench pde` agrees at the paper's 8 parents: median HV
 of 10 seeds on ZDT1/2/3 .831/.495/1.287 per child against .818/.483/1.267 per element; with 40 parents
-per element wins, .830/.512/1.234 against .772/.468/1.184); `child_rates` = True (a child's crossover and
+per element wins, .830/.512/1.234 against .772/.468/1.184; on a driving task in the simulator, population
+50, 100 generations, 6 seeds, per child reached a training fitness of 110-131 in every run, per element
+stalled at 60-75 in three); `child_rates` = True (a child's crossover and
 mutation use its own new rates); the mutation N(0, rate) reads the rate as the standard deviation;
 `rate_repair` = "clip"; `crowding_scale` = True (objectives normalised before crowding); `keep_extremes` =
 True (thinning spares the best point of every objective, so the fittest network survives); when topping up
