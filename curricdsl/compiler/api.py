@@ -11,7 +11,7 @@ from types import ModuleType
 from curricdsl import __version__
 from curricdsl.check import analyse
 from curricdsl.check.values import NotStatic, static_value
-from curricdsl.compiler import build as builder
+from curricdsl.compiler.build import build_root, load, module_name, write
 from curricdsl.compiler import emit, ir
 from curricdsl.diagnostics import render_all
 from curricdsl.errors import UsageError, WorkError
@@ -88,6 +88,7 @@ class CompiledCurriculum:
     formative_settings: list[dict]
     summative: SummativeSpec | None
     actions: dict[str, tuple[float, float]]
+    hidden_limit: int | None  # the entry's `network hidden <= H`, if given
     instructions: dict[str, ir.InstructionIR] = field(repr=False)
     assessments: dict[str, AssessmentSpec] = field(repr=False)
 
@@ -189,9 +190,9 @@ def build(path: str | Path) -> CompiledCurriculum:
     path = Path(path)
     data = read_source(path)
     g = generate(data, str(path))
-    name = builder.module_name(g.curriculum.name, g.code)
-    module_path = builder.write(g.code, name, builder.build_root(path))
-    module = builder.load(name, module_path)
+    name = module_name(g.curriculum.name, g.code)
+    module_path = write(g.code, name, build_root(path))
+    module = load(name, module_path)
     return compiled(g, path, module, module_path)
 
 
@@ -201,7 +202,7 @@ def compiled(g: Generated, path: Path, module: ModuleType, module_path: Path) ->
         source_path=path, source_hash=g.source_hash, module=module, module_path=module_path, curriculum=c,
         world=ctx.world, n_obs=int(module.N_OBS), hierarchy_skills=g.plan.hierarchy_skills,
         strategy=resolve_strategy(ctx), formative=_formative(ctx), formative_settings=_formative_settings(ctx),
-        summative=_summative(ctx, g.plan), actions=_actions(ctx),
+        summative=_summative(ctx, g.plan), actions=_actions(ctx), hidden_limit=_hidden_limit(ctx),
         instructions={ins.name: ins for ins in g.plan.instructions},
         assessments={a.name: assessment_spec(ctx, a) for a in c.assessments},
     )
@@ -302,13 +303,20 @@ def _setting_value(ctx, s: A.Setting):
     return int(value) if s.name in INT_SETTINGS and value == int(value) else value
 
 
-def resolve_strategy(ctx) -> dict:
-    """The strategy's settings over STRATEGY_DEFAULTS; `hidden` defaults to the entry's limit."""
-    out = dict(STRATEGY_DEFAULTS)
+def _hidden_limit(ctx) -> int | None:
     entry = ctx.curriculum.entry
     for limit in entry.limits if entry else ():
         if limit.name == "hidden":
-            out["hidden"] = int(_static(ctx, limit.value, "the network limit `hidden`"))
+            return int(_static(ctx, limit.value, "the network limit `hidden`"))
+    return None
+
+
+def resolve_strategy(ctx) -> dict:
+    """The strategy's settings over STRATEGY_DEFAULTS; `hidden` defaults to the entry's limit."""
+    out = dict(STRATEGY_DEFAULTS)
+    limit = _hidden_limit(ctx)
+    if limit is not None:
+        out["hidden"] = limit
     s = ctx.curriculum.strategy
     if s is not None:
         if s.learner:
