@@ -431,7 +431,8 @@ def test_diversity_guard_on_a_driving_task():
         for _ in range(100):
             pop = pde.ask(rng, state)
             res = rollout(world, batch, observe_paper, nw.spann_policy, pop, goal_progress, goal_reached, n_obs=9)
-            state = pde.tell(state, pop, pde.spann_objectives(res.fitness.mean(axis=1), nw.active_hidden(pop, layout)))
+            objectives = pde.spann_objectives(res.fitness.mean(axis=1), nw.active_hidden(pop, layout))
+            state = pde.tell(state, pop, objectives)
         return pde.survivor_diversity(state)
 
     off, on = train(False), train(True)

@@ -11,8 +11,9 @@ Newton, CEC 2001) and its self-adaptive form SPDE (Abbass, CEC 2002). One genera
    the DE way and repaired.
 
 Diversity guard (REFERENCE §4: the self-adapted rates collapse, survivors become clones): `duplicate_removal`
-drops a survivor whose genotype is within `duplicate_eps` of a better-ranked survivor, and `rate_restart`
-re-draws the survivors' rates from U(0, 1) when their means have collapsed. Both are on by default and can be switched off.
+drops a survivor whose expressed genes are within `duplicate_eps` of a better-ranked survivor's, and
+`rate_restart` re-draws the survivors' rates from U(0, 1) when their means have collapsed. Both are on by
+default and can be switched off; `survivor_diversity(state)` gives the figures to log.
 
     state = pde.init(rng, genome, settings)           # or init(rng, genome, settings, population=...)
     for g in range(G):
