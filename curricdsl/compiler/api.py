@@ -266,8 +266,13 @@ def _hierarchy(c: A.Curriculum, ctx, low: ir.Lowerer, lines):
 
 
 def _skill_name(ctx, ref: A.SkillRef) -> str:
+    """A skill as the formative plan spells it (the first `train` line naming the same skill), else as written."""
     path = ctx.refs.get(id(ref))
-    return ".".join(path) if path else ref.text
+    f = ctx.curriculum.formative
+    for train in f.trains if f else ():
+        if path is not None and ctx.refs.get(id(train.skill)) == path:
+            return train.skill.text
+    return ref.text
 
 
 def source_text(lines: list[str], span: A.Span) -> str:
@@ -425,3 +430,41 @@ def explain_nonfinite(compiled: CompiledCurriculum, name: str, prev_frame, cur_f
     if not math.isfinite(total):
         return f"instruction `{name}`: its rules are finite but sum to {total} at step {step}"
     return f"instruction `{name}`: the reward is finite ({total}) at step {step}"
+
+
+# ---------------------------------------------------------------- `curricc compile --emit json`
+
+
+def summary(g: Generated) -> dict:
+    """What the module holds, as JSON-ready data: kernels, rules with lines, the observation, the settings."""
+    ctx, plan = g.ctx, g.plan
+    kernels = ["observe"] + (["select_hierarchy", "observe_hierarchy"] if plan.hierarchy else [])
+    kernels += [f"{prefix}{ins.name}" for ins in plan.instructions for prefix in ("reward_", "rules_")]
+    kernels += (["reward_concurrent"] if plan.concurrent else []) + [f"passes_{a[0]}" for a in plan.assessments]
+    spec = _summative(ctx, plan)
+    return {
+        "curriculum": g.curriculum.name,
+        "source": plan.path,
+        "source_sha256": g.source_hash,
+        "module": module_name(g.curriculum.name, g.code),
+        "kernels": kernels,
+        "n_obs": sum(2 if node.type == ir.VECTOR else 1 for node, _, _ in plan.senses),
+        "observation": [{"line": line, "text": text, "width": 2 if node.type == ir.VECTOR else 1}
+                        for node, line, text in plan.senses],
+        "hierarchy_skills": list(plan.hierarchy_skills),
+        "instructions": {ins.name: {"kind": ins.kind, "rules": [
+            {"index": r.index, "label": r.label, "line": r.line, "text": r.text} for r in ins.rules]}
+            for ins in plan.instructions},
+        "assessments": {a.name: _spec_data(assessment_spec(ctx, a)) for a in g.curriculum.assessments},
+        "strategy": resolve_strategy(ctx),
+        "formative": [list(x) for x in _formative(ctx)],
+        "summative": None if spec is None else {k: (list(v) if isinstance(v, tuple) else v)
+                                                for k, v in spec.__dict__.items()},
+        "actions": {k: list(v) for k, v in _actions(ctx).items()},
+        "world": ctx.world.model_dump() if ctx.world is not None else None,
+    }
+
+
+def _spec_data(spec: AssessmentSpec) -> dict:
+    return {"sheep": spec.sheep.model_dump(), "shepherd": spec.shepherd.model_dump(), "steps": spec.steps,
+            "episodes": spec.episodes, "pass_rate": spec.pass_rate}

@@ -456,3 +456,38 @@ class Lowerer:
                 rule = rule.else_ if when is not None else None
             items.append(RuleIR(index, item.label, item.span.line, text_of(item), tuple(branches)))
         return InstructionIR(name, kind, tuple(items))
+
+
+# ---------------------------------------------------------------- a readable dump (`curricc compile --emit ir`)
+
+
+def show(node: Node) -> str:
+    """One IR expression as an S-expression with types, e.g. (dist:s (read cur shepherd) (read cur gcm))."""
+    t = {SCALAR: "s", VECTOR: "v", BOOLEAN: "b"}[node.type]
+    if isinstance(node, Const):
+        return repr(node.value)
+    if isinstance(node, Bool):
+        return "true" if node.value else "false"
+    if isinstance(node, Read):
+        return f"({node.frame} {node.name}:{t})"
+    if isinstance(node, Local):
+        return f"(let {node.name}:{t})"
+    head = {Neg: "neg", Not: "not", Pack: "vec"}.get(type(node))
+    if head is None:
+        head = getattr(node, "op", None) or getattr(node, "func", type(node).__name__.lower())
+    return f"({head}:{t} {' '.join(show(c) for c in node.children)})"
+
+
+def show_instruction(ins: InstructionIR) -> list[str]:
+    lines = [f"{ins.kind} {ins.name}"]
+    for item in ins.items:
+        if isinstance(item, LetIR):
+            lines.append(f"  let {item.name} = {show(item.value)}    ; line {item.line}")
+            continue
+        label = f" {item.label}" if item.label else ""
+        lines.append(f"  rule {item.index}{label}    ; line {item.line}")
+        for branch in item.branches:
+            sign = "award" if branch.sign > 0 else "punish"
+            cond = f" when {show(branch.when)}" if branch.when is not None else ""
+            lines.append(f"    {sign} {show(branch.amount)}{cond}")
+    return lines
