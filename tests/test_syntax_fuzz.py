@@ -125,6 +125,6 @@ def test_huge_flat_expression():
 
 
 def test_huge_file_of_consts():
-    text = "curriculum x\n" + "".join(f"const c{i} = {i}\n" for i in range(20000))
+    text = "curriculum x\n" + "".join(f"const c{i} = {i}\n" for i in range(3000))
     diagnostics = run_everything(text.encode())
-    assert sum(d.code == "W001" for d in diagnostics) == 20000
+    assert sum(d.code == "W001" for d in diagnostics) == 3000

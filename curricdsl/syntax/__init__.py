@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import gc
+
 from lark.exceptions import LarkError
 
 from curricdsl.diagnostics import Diagnostic, error
 from curricdsl.syntax import ast
 from curricdsl.syntax.ast import Curriculum, Span
 from curricdsl.syntax.errors import from_lark
-from curricdsl.syntax.parser import parser
-from curricdsl.syntax.transform import Item, ToAst
+from curricdsl.syntax.parser import parse_tokens
+from curricdsl.syntax.transform import Item
 
 __all__ = ["parse", "parse_bytes", "CurricSyntaxError", "ast", "Curriculum", "MAX_NESTING"]
 
@@ -60,15 +62,18 @@ def parse(text: str, path: str = "<string>") -> Curriculum:
         raise CurricSyntaxError(problems)
     source = text if text.endswith("\n") else text + "\n"
     source = source.lstrip("\ufeff")
+    collecting = gc.isenabled()
+    gc.disable()  # the parse allocates many small nodes and no cycles: the cyclic collector only costs time
     try:
-        tree = parser().parse(source)
+        header, *sections = parse_tokens(source, path)
     except LarkError as exc:
         raise CurricSyntaxError([from_lark(exc, path, source)]) from None
-    try:
-        header, *sections = ToAst(path).transform(tree)
     except RecursionError:
         raise CurricSyntaxError([error("E012", "this file is nested too deeply to read", Span(file=path),
                                        "split long expressions with `let` or `def`")]) from None
+    finally:
+        if collecting:
+            gc.enable()
     return assemble(header, sections, path)
 
 

@@ -1,4 +1,4 @@
-"""The one cached lark parser for grammars/curric.lark, and the indentation postlexer it uses."""
+"""The one cached lark parser for grammars/curric.lark (it builds the AST as it parses), and its postlexer."""
 
 from __future__ import annotations
 
@@ -60,15 +60,26 @@ class BadDedent(DedentError):
 @functools.lru_cache(maxsize=1)
 def parser() -> Lark:
     """The LALR parser, built once per process from the grammar shipped in the `grammars` package."""
+    from curricdsl.syntax.transform import ToAst
+
     return Lark(
         grammar_text(),
         parser="lalr",
         lexer="contextual",
         postlex=CurricIndenter(),
-        propagate_positions=True,
+        transformer=ToAst(),  # nodes are built as rules reduce: no parse tree
+        propagate_positions=False,  # spans come from the tokens (keywords are kept)
         maybe_placeholders=True,
         start="start",
     )
+
+
+def parse_tokens(source: str, file: str) -> list:
+    """[header item, *section nodes] of a source text; lark exceptions propagate."""
+    lark = parser()
+    lark.options.transformer.file = file
+    lark.options.transformer.source = source
+    return lark.parse(source)
 
 
 def grammar_text() -> str:

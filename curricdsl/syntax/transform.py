@@ -1,14 +1,19 @@
-"""The lark tree -> AST transformer: one method per grammar rule, building frozen nodes and nothing else."""
+"""Grammar rule -> AST node: one method per rule, run by the LALR parser as it reduces (no parse tree).
+
+Nodes are built with `make` (model_construct without its cost) (the grammar already guarantees their shape), and each node's span
+runs from its first token (a statement's keyword is a named terminal, so it is kept) to its last.
+"""
 
 from __future__ import annotations
 
-from lark import Token, Transformer, v_args
+from lark import Token
 
 from curricdsl.syntax import ast as A
 
-# Positional assessment / summative statements, by tree node name.
 _ASSESS_FIELDS = {"start_stmt": "start", "steps": "steps", "pass_when": "passes", "episodes": "episodes",
                   "pass_rate": "pass_rate"}
+_SUMMATIVE_FIELDS = {"selector": "hierarchy", "concurrent": "concurrent", "baseline": "baseline",
+                     "expert_compare": "expert"}
 
 
 def unquote(token: str) -> str:
@@ -26,336 +31,427 @@ class Item:
         self.tag, self.value, self.span = tag, value, span
 
 
-@v_args(meta=True)
-class ToAst(Transformer):
-    """Builds the AST; `file` is stamped into every span."""
+def _closing(source: str, at: int) -> int | None:
+    """The offset of the `)` matching the `(` at or after `at`, on the same line; None if there is none."""
+    depth = 0
+    for i in range(at, len(source)):
+        ch = source[i]
+        if ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+            if depth == 0:
+                return i
+        elif ch == "\n" or ch == "\\":
+            return None
+    return None
 
-    def __init__(self, file: str):
-        super().__init__(visit_tokens=False)
+
+def _first(value):
+    """(line, column) where a child starts, or None."""
+    if isinstance(value, Token):
+        return (value.line, value.column) if value.line is not None else None
+    if isinstance(value, (A.Node, Item)):
+        s = value.span
+        return (s.line, s.column) if s is not A.NOWHERE else None
+    if isinstance(value, (list, tuple)):
+        for item in value:
+            found = _first(item)
+            if found:
+                return found
+    return None
+
+
+def _last(value):
+    """(end_line, end_column) where a child ends, or None."""
+    if isinstance(value, Token):
+        return (value.end_line, value.end_column) if value.end_line is not None else None
+    if isinstance(value, (A.Node, Item)):
+        s = value.span
+        return (s.end_line, s.end_column) if s is not A.NOWHERE else None
+    if isinstance(value, (list, tuple)):
+        for item in reversed(value):
+            found = _last(item)
+            if found:
+                return found
+    return None
+
+
+_SETATTR = object.__setattr__
+_LAYOUT: dict[type, dict[str, object]] = {}
+_REQUIRED = object()
+
+
+def make(cls, **fields):
+    """A node built from trusted values, without validation (what `model_construct` does, minus its cost)."""
+    layout = _LAYOUT.get(cls)
+    if layout is None:  # every field, in declaration order, with its default (required ones: a marker)
+        layout = _LAYOUT[cls] = {name: _REQUIRED if f.is_required() else f.default
+                                 for name, f in cls.model_fields.items()}
+    obj = cls.__new__(cls)
+    values = dict(layout)
+    values.update(fields)
+    _SETATTR(obj, "__dict__", values)
+    _SETATTR(obj, "__pydantic_fields_set__", set(fields))
+    _SETATTR(obj, "__pydantic_extra__", None)
+    _SETATTR(obj, "__pydantic_private__", None)
+    return obj
+
+
+def _construct(**fields):
+    return make(A.Span, **fields)
+
+
+class ToAst:
+    """The parser's callbacks. `file` is stamped into every span; set it before each parse."""
+
+    def __init__(self, file: str = "<string>"):
         self.file = file
+        self.source = ""  # the text being parsed: a call's span is found to its closing bracket
 
     # ------------------------------------------------------------ spans
-    def sp(self, meta) -> A.Span:
-        if getattr(meta, "empty", True) and not hasattr(meta, "line"):
-            return A.Span(file=self.file)
-        return A.Span(file=self.file, line=meta.line, column=meta.column, end_line=meta.end_line,
-                      end_column=meta.end_column)
+    def sp(self, children) -> A.Span:
+        start, end = _first(children), _last(children)
+        if start is None or end is None:
+            return _construct(file=self.file, line=1, column=1, end_line=1, end_column=1)
+        return _construct(file=self.file, line=start[0], column=start[1], end_line=end[0], end_column=end[1])
 
     def tsp(self, tok: Token) -> A.Span:
-        return A.Span(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
-                      end_column=tok.end_column)
+        return _construct(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
+                          end_column=tok.end_column)
 
     # ------------------------------------------------------------ file
-    def start(self, meta, children):
+    def start(self, children):
         return children  # [header, *sections]; parse() assembles the Curriculum
 
-    def header(self, meta, children):
-        name, title = children
-        return Item("header", (str(name), unquote(title) if title is not None else None), self.sp(meta))
+    def header(self, children):
+        _, name, title = children
+        return Item("header", (str(name), unquote(title) if title is not None else None), self.sp(children))
 
     # ------------------------------------------------------------ 1. goal
-    def goal(self, meta, children):
-        world = next((c for c in children if isinstance(c, A.World)), None)
-        expert = next((c for c in children if isinstance(c, A.Expert)), None)
-        extra = tuple(c for c in children if c is not world and c is not expert)
-        return A.Goal(world=world, expert=expert, extra=extra, span=self.sp(meta))
+    def goal(self, children):
+        stmts = children[1:]
+        world = next((c for c in stmts if isinstance(c, A.World)), None)
+        expert = next((c for c in stmts if isinstance(c, A.Expert)), None)
+        extra = tuple(c for c in stmts if c is not world and c is not expert)
+        return make(A.Goal, world=world, expert=expert, extra=extra, span=self.sp(children))
 
-    def world(self, meta, children):
-        name, params = children
-        return A.World(name=str(name), params=params, name_span=self.tsp(name), span=self.sp(meta))
+    def world(self, children):
+        _, name, params = children
+        return make(A.World, name=str(name), params=params, name_span=self.tsp(name),
+                                       span=self.sp(children))
 
-    def world_params(self, meta, children):
+    def world_params(self, children):
         return tuple(c for c in children if c is not None)
 
-    def param(self, meta, children):
-        return A.Param(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
+    def param(self, children):
+        name, value = children
+        return make(A.Param, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
 
-    def expert(self, meta, children):
-        return A.Expert(name=str(children[0]), name_span=self.tsp(children[0]), span=self.sp(meta))
+    def expert(self, children):
+        _, name = children
+        return make(A.Expert, name=str(name), name_span=self.tsp(name), span=self.sp(children))
 
     # ------------------------------------------------------------ 2. analysis
-    def analysis(self, meta, children):
-        return A.Analysis(skills=tuple(children), span=self.sp(meta))
+    def analysis(self, children):
+        return make(A.Analysis, skills=tuple(children[1:]), span=self.sp(children))
 
-    def leaf_skill(self, meta, children):
-        name, measure = children
-        return A.Skill(name=str(name), measure=measure, name_span=self.tsp(name), span=self.sp(meta))
+    def leaf_skill(self, children):
+        _, name, measure = children
+        return make(A.Skill, name=str(name), measure=measure, subskills=(), composite=False,
+                                       name_span=self.tsp(name), span=self.sp(children))
 
-    def composite_skill(self, meta, children):
-        name, measure, *subs = children
-        return A.Skill(name=str(name), measure=measure, subskills=tuple(subs), composite=True,
-                       name_span=self.tsp(name), span=self.sp(meta))
+    def composite_skill(self, children):
+        _, name, measure, *subs = children
+        return make(A.Skill, name=str(name), measure=measure, subskills=tuple(subs), composite=True,
+                                       name_span=self.tsp(name), span=self.sp(children))
 
-    def measure(self, meta, children):
+    def measure(self, children):
         return children[0]
 
     # ------------------------------------------------------------ 3. entry
-    def entry(self, meta, children):
+    def entry(self, children):
         senses, actions, limits = [], [], []
-        for tag, values in children:
-            {"sense": senses, "act": actions, "network": limits}[tag].extend(values)
-        return A.Entry(senses=tuple(senses), actions=tuple(actions), limits=tuple(limits), span=self.sp(meta))
+        for item in children[1:]:
+            {"sense": senses, "act": actions, "network": limits}[item.tag].extend(item.value)
+        return make(A.Entry, senses=tuple(senses), actions=tuple(actions), limits=tuple(limits),
+                                       span=self.sp(children))
 
-    def sense(self, meta, children):
-        return ("sense", children)
+    def sense(self, children):
+        return Item("sense", children[1:], self.sp(children))
 
-    def act(self, meta, children):
-        return ("act", children)
+    def act(self, children):
+        return Item("act", children[1:], self.sp(children))
 
-    def network(self, meta, children):
-        return ("network", children)
+    def network(self, children):
+        return Item("network", children[1:], self.sp(children))
 
-    def action(self, meta, children):
+    def action(self, children):
         name, low, high = children
-        return A.Action(name=str(name), low=low, high=high, name_span=self.tsp(name), span=self.sp(meta))
+        return make(A.Action, name=str(name), low=low, high=high, name_span=self.tsp(name),
+                                        span=self.sp(children))
 
-    def limit(self, meta, children):
-        return A.Limit(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
+    def limit(self, children):
+        name, value = children
+        return make(A.Limit, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
 
     # ------------------------------------------------------------ 4. objectives
-    def objective(self, meta, children):
-        ref, text = children
-        return A.Objective(skill=ref, text=unquote(text), span=self.sp(meta))
+    def objective(self, children):
+        _, ref, text = children
+        return make(A.Objective, skill=ref, text=unquote(text), span=self.sp(children))
 
-    def skill_ref(self, meta, children):
-        return A.SkillRef(path=tuple(str(c) for c in children), span=self.sp(meta))
+    def skill_ref(self, children):
+        return make(A.SkillRef, path=tuple(str(c) for c in children), span=self.sp(children))
 
     # ------------------------------------------------------------ 5. assessments
-    def assessment(self, meta, children):
-        name, *stmts = children
-        fields, order, extra = {}, [], []
+    def assessment(self, children):
+        _, name, *stmts = children
+        fields, order, repeated = {}, [], []
         for item in stmts:
             key = _ASSESS_FIELDS[item.tag]
             order.append(item.tag)
             if key in fields:
-                extra.append((item.tag, item.span))
+                repeated.append((item.tag, item.span))
                 continue
             fields[key] = item.value
-        return A.Assessment(name=str(name), order=tuple(order), repeated=tuple(extra), name_span=self.tsp(name),
-                            span=self.sp(meta), **fields)
+        return make(A.Assessment, 
+            name=str(name), start=fields.get("start", ()), steps=fields.get("steps"), passes=fields.get("passes"),
+            episodes=fields.get("episodes"), pass_rate=fields.get("pass_rate"), order=tuple(order),
+            repeated=tuple(repeated), name_span=self.tsp(name), span=self.sp(children))
 
-    def start_stmt(self, meta, children):
-        return Item("start_stmt", tuple(children), self.sp(meta))
+    def start_stmt(self, children):
+        return Item("start_stmt", tuple(children[1:]), self.sp(children))
 
-    def _placement(self, meta, how, children, multi=False):
+    def _placement(self, how, children, multi=False):
         entity, *rest = children
         region = rest[0] if how in ("scattered", "clustered", "inside") else None
         points = tuple(rest) if how == "at" else ()
-        return A.Placement(entity=str(entity), how=how, region=region, points=points, multi=multi,
-                           span=self.sp(meta))
+        return make(A.Placement, entity=str(entity), how=how, region=region, points=points, multi=multi,
+                                           span=self.sp(children))
 
-    def scattered(self, meta, children):
-        return self._placement(meta, "scattered", children)
+    def scattered(self, children):
+        return self._placement("scattered", children)
 
-    def clustered(self, meta, children):
-        return self._placement(meta, "clustered", children)
+    def clustered(self, children):
+        return self._placement("clustered", children)
 
-    def inside(self, meta, children):
-        return self._placement(meta, "inside", children)
+    def inside(self, children):
+        return self._placement("inside", children)
 
-    def at_point(self, meta, children):
-        return self._placement(meta, "at", children)
+    def at_point(self, children):
+        return self._placement("at", children)
 
-    def at_points(self, meta, children):
-        return self._placement(meta, "at", children, multi=True)
+    def at_points(self, children):
+        return self._placement("at", children, multi=True)
 
-    def box(self, meta, children):
-        x0, y0, x1, y1 = children
-        return A.Box(x0=x0, y0=y0, x1=x1, y1=y1, span=self.sp(meta))
+    def box(self, children):
+        _, x0, y0, x1, y1 = children
+        return make(A.Box, x0=x0, y0=y0, x1=x1, y1=y1, span=self.sp(children))
 
-    def disc(self, meta, children):
-        cx, cy, r = children
-        return A.Disc(cx=cx, cy=cy, r=r, span=self.sp(meta))
+    def disc(self, children):
+        _, cx, cy, r = children
+        return make(A.Disc, cx=cx, cy=cy, r=r, span=self.sp(children))
 
-    def point(self, meta, children):
-        return A.Point(x=children[0], y=children[1], span=self.sp(meta))
+    def point(self, children):
+        x, y = children
+        return make(A.Point, x=x, y=y, span=self.sp(children))
 
-    def steps(self, meta, children):
-        return Item("steps", children[0], self.sp(meta))
+    def steps(self, children):
+        return Item("steps", children[1], self.sp(children))
 
-    def pass_when(self, meta, children):
-        return Item("pass_when", children[0], self.sp(meta))
+    def pass_when(self, children):
+        return Item("pass_when", children[1], self.sp(children))
 
-    def episodes(self, meta, children):
-        return Item("episodes", children[0], self.sp(meta))
+    def episodes(self, children):
+        return Item("episodes", children[1], self.sp(children))
 
-    def pass_rate(self, meta, children):
-        return Item("pass_rate", children[0], self.sp(meta))
+    def pass_rate(self, children):
+        return Item("pass_rate", children[1], self.sp(children))
 
     # ------------------------------------------------------------ 6. strategy
-    def strategy(self, meta, children):
-        learner, learner_span, settings, lines, learners = None, A.Span(file=self.file), [], [], 0
-        for item in children:
+    def strategy(self, children):
+        learner, learner_span, settings, lines, learners = None, A.NOWHERE, [], [], 0
+        for item in children[1:]:
             if item.tag == "learner":
                 learners += 1
                 if learner is None:
                     learner, learner_span = item.value[0], item.span
             settings.extend(item.value[1])
             lines.append(len(item.value[1]) if item.tag == "settings_line" else -1 - len(item.value[1]))
-        return A.Strategy(learner=learner, learner_span=learner_span, settings=tuple(settings), lines=tuple(lines),
-                          learners=learners, span=self.sp(meta))
+        return make(A.Strategy, learner=learner, learner_span=learner_span, settings=tuple(settings),
+                                          lines=tuple(lines), learners=learners, span=self.sp(children))
 
-    def learner(self, meta, children):
-        name, *settings = children
+    def learner(self, children):
+        _, name, *settings = children
         return Item("learner", (str(name), settings), self.tsp(name))
 
-    def settings_line(self, meta, children):
-        return Item("settings_line", (None, children), self.sp(meta))
+    def settings_line(self, children):
+        return Item("settings_line", (None, children), self.sp(children))
 
-    def setting(self, meta, children):
-        return A.Setting(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]),
-                         span=self.sp(meta))
+    def setting(self, children):
+        name, value = children
+        return make(A.Setting, name=str(name), value=value, name_span=self.tsp(name),
+                                         span=self.sp(children))
 
     # ------------------------------------------------------------ consts and defs
-    def const_decl(self, meta, children):
-        return A.Const(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
+    def const_decl(self, children):
+        _, name, value = children
+        return make(A.Const, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
 
-    def def_decl(self, meta, children):
-        name, *params, body = children
-        return A.Def(name=str(name), params=tuple(str(p) for p in params if p is not None), body=body,
-                     name_span=self.tsp(name), span=self.sp(meta))
+    def def_decl(self, children):
+        _, name, *params, body = children
+        return make(A.Def, name=str(name), params=tuple(str(p) for p in params if p is not None),
+                                     body=body, name_span=self.tsp(name), span=self.sp(children))
 
     # ------------------------------------------------------------ 7. instruction
-    def instruction(self, meta, children):
-        name, ref, title, *body = children
-        return A.Instruction(name=str(name), skill=ref, title=unquote(title) if title is not None else None,
-                             body=tuple(body), name_span=self.tsp(name), span=self.sp(meta))
+    def instruction(self, children):
+        _, name, ref, title, *body = children
+        return make(A.Instruction, name=str(name), skill=ref,
+                                             title=unquote(title) if title is not None else None, body=tuple(body),
+                                             name_span=self.tsp(name), span=self.sp(children))
 
-    def let_stmt(self, meta, children):
-        return A.Let(name=str(children[0]), value=children[1], name_span=self.tsp(children[0]), span=self.sp(meta))
+    def let_stmt(self, children):
+        _, name, value = children
+        return make(A.Let, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
 
-    def rule_stmt(self, meta, children):
+    def rule_stmt(self, children):
         label, rule = children
         if label is None:
             return rule
-        span = A.Span(file=self.file, line=label.line, column=label.column, end_line=rule.span.end_line,
-                      end_column=rule.span.end_column)
-        return rule.model_copy(update={"label": str(label), "span": span})
+        return rule.model_copy(update={"label": str(label), "span": self.sp(children)})
 
-    def rule(self, meta, children):
+    def rule(self, children):
         verb, amount, *guard = children
         when = guard[0] if guard else None
         else_ = guard[1] if len(guard) > 1 else None
         cls = A.Award if verb.type == "AWARD" else A.Punish
-        last = (else_ or when or amount).span
-        span = A.Span(file=self.file, line=verb.line, column=verb.column, end_line=last.end_line,
-                      end_column=last.end_column)
-        return cls(amount=amount, when=when, else_=else_, span=span)
+        return cls.model_construct(amount=amount, when=when, else_=else_, label=None, span=self.sp(children))
 
-    def else_clause(self, meta, children):
+    def else_clause(self, children):
         return children[0]
 
     # ------------------------------------------------------------ 8. formative
-    def formative(self, meta, children):
-        return A.Formative(trains=tuple(children), span=self.sp(meta))
+    def formative(self, children):
+        return make(A.Formative, trains=tuple(children[1:]), span=self.sp(children))
 
-    def train(self, meta, children):
-        ref, instruction, assessment, *settings = children
-        return A.Train(skill=ref, instruction=str(instruction), assessment=str(assessment),
-                       settings=tuple(settings), instruction_span=self.tsp(instruction),
-                       assessment_span=self.tsp(assessment), span=self.sp(meta))
+    def train(self, children):
+        _, ref, instruction, assessment, *settings = children
+        return make(A.Train, skill=ref, instruction=str(instruction), assessment=str(assessment),
+                                       settings=tuple(settings), instruction_span=self.tsp(instruction),
+                                       assessment_span=self.tsp(assessment), span=self.sp(children))
 
     # ------------------------------------------------------------ 9. revision
-    def revision(self, meta, children):
-        base, name, title, *edits = children
-        return A.Revision(base=str(base), name=str(name), title=unquote(title) if title is not None else None,
-                          edits=tuple(edits), base_span=self.tsp(base), name_span=self.tsp(name),
-                          span=self.sp(meta))
+    def revision(self, children):
+        _, base, name, title, *edits = children
+        return make(A.Revision, base=str(base), name=str(name),
+                                          title=unquote(title) if title is not None else None, edits=tuple(edits),
+                                          base_span=self.tsp(base), name_span=self.tsp(name), span=self.sp(children))
 
-    def add(self, meta, children):
-        return A.Add(item=children[0], span=self.sp(meta))
+    def add(self, children):
+        return make(A.Add, item=children[1], span=self.sp(children))
 
-    def replace(self, meta, children):
-        (key, key_span), item = children
-        return A.Replace(key=key, item=item, key_span=key_span, span=self.sp(meta))
+    def replace(self, children):
+        _, (key, key_span), item = children
+        return make(A.Replace, key=key, item=item, key_span=key_span, span=self.sp(children))
 
-    def remove(self, meta, children):
-        key, key_span = children[0]
-        return A.Remove(key=key, key_span=key_span, span=self.sp(meta))
+    def remove(self, children):
+        _, (key, key_span) = children
+        return make(A.Remove, key=key, key_span=key_span, span=self.sp([children[0], Item("key", None, key_span)]))
 
-    def rule_key(self, meta, children):
+    def rule_key(self, children):
         tok = children[0]
         return (int(tok) if tok.type == "INT" else str(tok)), self.tsp(tok)
 
     # ------------------------------------------------------------ 10. summative
-    def summative(self, meta, children):
-        name, *stmts = children
+    def summative(self, children):
+        _, name, *stmts = children
         fields, order, extra = {}, [], []
         for node in stmts:
-            key = {"selector": "hierarchy", "concurrent": "concurrent", "baseline": "baseline",
-                   "expert_compare": "expert"}[node.kind]
+            key = _SUMMATIVE_FIELDS[node.kind]
             order.append(key)
             if key in fields:
                 extra.append(node)
                 continue
             fields[key] = node
-        return A.Summative(assessment=str(name), order=tuple(order), extra=tuple(extra), span=self.sp(meta),
-                           assessment_span=self.tsp(name),
-                           **fields)
+        return make(A.Summative, 
+            assessment=str(name), hierarchy=fields.get("hierarchy"), concurrent=fields.get("concurrent"),
+            baseline=fields.get("baseline"), expert=fields.get("expert"), order=tuple(order), extra=tuple(extra),
+            assessment_span=self.tsp(name), span=self.sp(children))
 
-    def hierarchy(self, meta, children):
-        return children[0]
+    def hierarchy(self, children):
+        return children[1]
 
-    def select_when(self, meta, children):
+    def select_when(self, children):
         ref, when, rest = children
-        return A.Selector(skill=ref, when=when, else_=rest, span=self.sp(meta))
+        return make(A.Selector, skill=ref, when=when, else_=rest, span=self.sp(children))
 
-    def select_skill(self, meta, children):
-        return A.Selector(skill=children[0], span=self.sp(meta))
+    def select_skill(self, children):
+        return make(A.Selector, skill=children[0], when=None, else_=None, span=self.sp(children))
 
-    def concurrent(self, meta, children):
-        *names, assessment = children
-        return A.Concurrent(instructions=tuple(str(n) for n in names),
-                            assessment=str(assessment) if assessment is not None else None,
-                            name_spans=tuple(self.tsp(n) for n in names),
-                            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
-                            span=self.sp(meta))
+    def concurrent(self, children):
+        _, *names, assessment = children
+        return make(A.Concurrent, 
+            instructions=tuple(str(n) for n in names),
+            assessment=str(assessment) if assessment is not None else None,
+            name_spans=tuple(self.tsp(n) for n in names),
+            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE, span=self.sp(children))
 
-    def baseline(self, meta, children):
-        name, assessment = children
-        return A.Baseline(instruction=str(name), assessment=str(assessment) if assessment is not None else None,
-                          instruction_span=self.tsp(name),
-                          assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
-                          span=self.sp(meta))
+    def baseline(self, children):
+        _, name, assessment = children
+        return make(A.Baseline, 
+            instruction=str(name), assessment=str(assessment) if assessment is not None else None,
+            instruction_span=self.tsp(name),
+            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE, span=self.sp(children))
 
-    def expert_cmp(self, meta, children):
-        name = children[0]
-        return A.ExpertCompare(name=str(name) if name is not None else None, span=self.sp(meta))
+    def expert_cmp(self, children):
+        _, name = children
+        return make(A.ExpertCompare, name=str(name) if name is not None else None, span=self.sp(children))
 
     # ------------------------------------------------------------ expressions
-    def number(self, meta, children):
-        return A.Number(value=float(children[0]), span=self.sp(meta))
+    def number(self, children):
+        tok = children[0]
+        return make(A.Number, value=float(tok), span=self.tsp(tok))
 
-    def name(self, meta, children):
-        return A.Name(id=str(children[0]), span=self.sp(meta))
+    def name(self, children):
+        tok = children[0]
+        return make(A.Name, id=str(tok), span=self.tsp(tok))
 
-    def call(self, meta, children):
+    def call(self, children):
         func, *args = children
         args = tuple(a for a in args if a is not None)
-        return A.Call(func=str(func), args=args, func_span=self.tsp(func), span=self.sp(meta))
+        span = self.sp(children)
+        close = _closing(self.source, func.end_pos)
+        if close is not None:  # the span runs to the `)`, which the grammar does not keep
+            span = _construct(file=self.file, line=func.line, column=func.column, end_line=func.line,
+                              end_column=func.end_column + close - func.end_pos + 1)
+        return make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span)
 
-    def vector(self, meta, children):
-        return A.Vector(x=children[0], y=children[1], span=self.sp(meta))
+    def vector(self, children):
+        x, y = children
+        return make(A.Vector, x=x, y=y, span=self.sp(children))
 
-    def neg(self, meta, children):
+    def neg(self, children):
         op, operand = children
         if op == "+":
             return operand
-        return A.Unary(op="-", operand=operand, span=self.sp(meta))
+        return make(A.Unary, op="-", operand=operand, span=self.sp(children))
 
-    def binary(self, meta, children):
+    def binary(self, children):
         left, op, right = children
-        return A.Binary(op=str(op), left=left, right=right, span=self.sp(meta))
+        return make(A.Binary, op=str(op), left=left, right=right, span=self.sp(children))
 
-    def compare(self, meta, children):
+    def compare(self, children):
         left, op, right = children
-        return A.Compare(op=str(op), left=left, right=right, span=self.sp(meta))
+        return make(A.Compare, op=str(op), left=left, right=right, span=self.sp(children))
 
-    def or_(self, meta, children):
-        return A.Logic(op="or", left=children[0], right=children[1], span=self.sp(meta))
+    def or_(self, children):
+        left, right = children
+        return make(A.Logic, op="or", left=left, right=right, span=self.sp(children))
 
-    def and_(self, meta, children):
-        return A.Logic(op="and", left=children[0], right=children[1], span=self.sp(meta))
+    def and_(self, children):
+        left, right = children
+        return make(A.Logic, op="and", left=left, right=right, span=self.sp(children))
 
-    def not_(self, meta, children):
-        return A.Not(operand=children[0], span=self.sp(meta))
+    def not_(self, children):
+        _, operand = children
+        return make(A.Not, operand=operand, span=self.sp(children))

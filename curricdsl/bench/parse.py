@@ -1,0 +1,100 @@
+"""`curricc bench parse`: parse and check time for the shipped curriculum and a generated 5,000-line one."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from importlib import resources
+from pathlib import Path
+
+DESCRIPTION = "parse and check time: the shipped shepherding curriculum and a generated 5,000-line one"
+TARGET_LARGE_S = 0.5  # issue 3: parse + check of the large curriculum
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--lines", type=int, default=5000, help="size of the generated curriculum (default 5000)")
+    parser.add_argument("--repeat", type=int, default=5, help="timed repetitions; the median is reported")
+
+
+def shipped_text() -> str:
+    path = Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
+    return path.read_text(encoding="utf-8")
+
+
+def generated_curriculum(lines: int = 5000) -> str:
+    """A valid curriculum of about `lines` lines: the shipped one's header and shared sections, then as many
+    skills, objectives, assessments, instructions (copies of Algorithm 1) and formative lines as it takes."""
+    out = ['curriculum generated "A generated curriculum for the parse benchmark."', "", "goal:",
+           "    world strombom(N = 20, n = 12)", "    expert strombom", "", "entry:",
+           "    sense (shepherd - gcm) / L, (shepherd - furthest) / L, (gcm - goal) / L, bias",
+           "    act heading in [0, 2 * pi], speed in [0, 1]", "    network hidden <= 20", "", "strategy:",
+           "    learner spann_r population 50 generations 250 parents 8 runs 10", "    hidden 20 episodes 8", "",
+           "const dtheta = pi / 8", "const delta = 3 * r_a", "const bonus = 20", "def C(t) = bonus * (T - t)", ""]
+    per_skill = 26
+    count = max(1, (lines - len(out) - 8) // per_skill)
+    analysis, formative, body = ["analysis:"], ["formative:"], []
+    for k in range(count):
+        analysis.append(f"    skill s{k} measure dist(shepherd, collect_point) + {k}")
+        formative.append(f"    train s{k} with i{k} on e{k}")
+        body += [f'objective s{k}: "Skill {k}: moves to the collecting point without disrupting the flock."', "",
+                 f"assessment e{k}:", f"    start sheep scattered in box(75, 75, 150, 150); shepherd at ({k % 50}, 0)",
+                 "    steps 500", "    pass when furthest_dist <= f_N", "    episodes 20", "    pass rate 0.5", "",
+                 f'instruction i{k} teaches s{k} "A copy of Algorithm 1.":',
+                 "    done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N",
+                 "    let aim = angle(heading(shepherd), prev(bearing(shepherd, collect_point)))",
+                 "    heading: award dtheta - aim when aim <= dtheta else punish aim",
+                 "    let approach = dist(prev(shepherd), collect_point) - dist(shepherd, collect_point)",
+                 "    approach: award approach when approach > 0 else punish -approach",
+                 "    disrupt: punish 0.1 when dist(shepherd, collect_point) > delta and force",
+                 "    arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta",
+                 "    let push_angle = angle(bearing(shepherd, furthest), bearing(furthest, gcm))",
+                 "    push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle",
+                 "    let regroup = -change(furthest_dist)",
+                 "    regroup: award 2 * regroup when regroup > 0 else punish 2 * -regroup",
+                 f"    pressure: award 0.5 when dist(shepherd, furthest) <= r_s + {k % 7}", ""]
+    return "\n".join(out + analysis + [""] + body + formative) + "\n"
+
+
+def _time(fn, repeat: int) -> float:
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def _measure(text: str, repeat: int) -> dict:
+    from curricdsl.check import check
+    from curricdsl.syntax import parse
+
+    curriculum = parse(text, "bench.curric")
+    diagnostics = check(curriculum)
+    parse_s = _time(lambda: parse(text, "bench.curric"), repeat)
+    check_s = _time(lambda: check(curriculum), repeat)
+    return {"lines": text.count("\n"), "tokens_per_line": None, "parse_s": parse_s, "check_s": check_s,
+            "total_s": parse_s + check_s, "errors": sum(d.is_error for d in diagnostics),
+            "lines_per_s": text.count("\n") / (parse_s + check_s)}
+
+
+def run(args) -> dict:
+    from curricdsl.syntax.parser import parser
+
+    start = time.perf_counter()
+    parser()
+    build_s = time.perf_counter() - start
+    shipped = _measure(shipped_text(), args.repeat)
+    large = _measure(generated_curriculum(args.lines), max(1, args.repeat // 2))
+    for figures in (shipped, large):
+        figures.pop("tokens_per_line")
+    figures = {"parser_build_s": build_s, "shipped": shipped, "large": large, "large_target_s": TARGET_LARGE_S,
+               "large_within_target": large["total_s"] <= TARGET_LARGE_S}
+    if not args.json:
+        print(f"parser build (once per process): {build_s * 1000:8.1f} ms")
+        print(f"{'curriculum':<22}{'lines':>7}{'parse ms':>11}{'check ms':>11}{'total ms':>11}{'lines/s':>10}")
+        for name, f in (("shepherding.curric", shipped), ("generated", large)):
+            print(f"{name:<22}{f['lines']:>7}{f['parse_s'] * 1e3:>11.1f}{f['check_s'] * 1e3:>11.1f}"
+                  f"{f['total_s'] * 1e3:>11.1f}{f['lines_per_s']:>10.0f}")
+        verdict = "within" if figures["large_within_target"] else "over"
+        print(f"large curriculum: {large['total_s']:.3f} s, {verdict} the {TARGET_LARGE_S} s target")
+    return figures
