@@ -153,13 +153,10 @@ def random_pairs(count: int, seed: int = 7):
 
 
 @pytest.fixture(scope="module")
-def compiled(tmp_path_factory):
-    import os
-
+def compiled():
     from curricdsl.compiler import build
 
-    os.environ.setdefault("CURRICC_BUILD_DIR", str(tmp_path_factory.mktemp("build")))
-    return build(SHEPHERDING)
+    return build(SHEPHERDING)  # the default build dir beside the curriculum: warm across sessions
 
 
 @pytest.fixture(scope="module")
