@@ -14,26 +14,21 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _numba_cache_dir() -> str:
-    """A numba cache directory keyed by the hash of every kernel source.
+    """A numba cache directory keyed by the hash of the hand-written kernel sources.
 
     numba's cache checks only the timestamp of the file that holds a cached function, not of the kernels
     it calls in other files, so an edited sim/world.py could leave a stale rollout in __pycache__. Keying
     the cache by all sources makes every test session run the code as it is now.
     """
     digest = hashlib.sha256()
-    for path in sorted([*ROOT.glob("sim/*.py"), *ROOT.glob("curricdsl/**/*.py")]):
+    for path in sorted([*ROOT.glob("sim/*.py"), *ROOT.glob("curricdsl/learn/*.py")]):
         digest.update(path.read_bytes())
     return str(ROOT / ".pytest_cache" / f"numba-{digest.hexdigest()[:16]}")
 
 
 def _use_fresh_numba_cache() -> None:
-    wanted = Path(_numba_cache_dir())
-    for old in wanted.parent.glob("numba-*"):
-        if old != wanted:
-            import shutil
-
-            shutil.rmtree(old, ignore_errors=True)
-    os.environ.setdefault("NUMBA_CACHE_DIR", str(wanted))
+    # old cache directories are left alone: another test session may be using one right now
+    os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
 
 
 _use_fresh_numba_cache()

@@ -1,0 +1,67 @@
+"""`curricc train` as a user runs it: one line per generation, Ctrl-C checkpoints, --resume finishes the same."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from conftest import ROOT
+
+TUTORIAL = str(ROOT / "curricula" / "tutorial.curric")
+ARGS = ["--skill", "driving", "--runs", "1", "--generations", "12", "--population", "12", "--episodes", "2"]
+
+
+def _curricc(*args):
+    return [sys.executable, "-m", "curricdsl", *args]
+
+
+def _best(run_dir):
+    with np.load(run_dir / "best_networks.npz") as data:
+        return data["final"]
+
+
+def test_interrupt_then_resume_equals_an_uninterrupted_run(tmp_path, cli):
+    whole = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "whole"))
+    assert whole.returncode == 0, whole.stderr
+    assert whole.stdout.count(" gen ") == 12  # one line per generation off a terminal
+    run = tmp_path / "cut" / "tutorial" / "driving-drive" / "seed-0"
+    proc = subprocess.Popen(_curricc("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut")),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None:
+        history = run / "history.jsonl"
+        if history.exists() and len(history.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.05)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:  # it finished before the signal landed: nothing to resume, still a valid run
+        return
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "--resume" in err
+    done = json.loads((run / "run.json").read_text())["generations_done"]
+    assert 3 <= done < 12
+    again = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut"))
+    assert again.returncode == 2 and "--resume" in again.stderr  # an unfinished run is not silently restarted
+    resumed = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut"), "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    np.testing.assert_array_equal(_best(run), _best(tmp_path / "whole" / "tutorial" / "driving-drive" / "seed-0"))
+    finished = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut"), "--resume")
+    assert "already finished" in finished.stdout
+
+
+def test_train_errors_are_one_line(cli, tmp_path):
+    missing = cli("train", str(tmp_path / "nope.curric"), "--skill", "driving")
+    assert missing.returncode == 2 and "no such file" in missing.stderr
+    wrong = cli("train", TUTORIAL, "--skill", "flying", "--out", str(tmp_path))
+    assert wrong.returncode == 2 and "flying" in wrong.stderr and "driving" in wrong.stderr
+    bad = cli("train", TUTORIAL, "--skill", "driving", "--population", "2", "--out", str(tmp_path))
+    assert bad.returncode == 2 and "population" in bad.stderr
+    for res in (missing, wrong, bad):
+        assert "Traceback" not in res.stderr
