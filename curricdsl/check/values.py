@@ -32,6 +32,13 @@ NETWORK_LIMITS = {"hidden": (INT, 1, 1_000)}
 ACTION_RANGES = {"heading": (0.0, 2 * math.pi, "[0, 2*pi]"), "speed": (0.0, 1.0, "[0, 1]")}
 
 
+def _n(value: float) -> str:
+    """A number for a message: whole numbers in full, others short."""
+    if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return f"{value:g}"
+
+
 class NotStatic(Exception):
     """The expression has no value before a run (already reported, or a run-time name)."""
 
@@ -39,7 +46,10 @@ class NotStatic(Exception):
 def values(ctx: Context) -> None:
     _world(ctx)
     for const in ctx.curriculum.consts:
-        _value(ctx, const.value)
+        if const.name not in ctx.static:
+            value = _value(ctx, const.value)
+            if value is not None and const.name in ctx.consts and ctx.consts[const.name] is const:
+                ctx.static[const.name] = value
     _entry(ctx)
     for a in ctx.curriculum.assessments:
         _assessment(ctx, a)
@@ -67,7 +77,7 @@ def static_value(ctx: Context, expr, active: frozenset = frozenset()) -> float:
         try:
             return _ARITH[expr.op](left, right)
         except (ZeroDivisionError, OverflowError, ValueError):
-            ctx.report(error("E062", f"`{expr.op}` has no value here ({left:g} {expr.op} {right:g})", expr.span,
+            ctx.report(error("E062", f"`{expr.op}` has no value here ({_n(left)} {expr.op} {_n(right)})", expr.span,
                              "check the numbers: division by zero or an overflow"))
             raise NotStatic from None
     if isinstance(expr, A.Call) and expr.func in _FUNCS and len(expr.args) >= 1:
@@ -145,7 +155,7 @@ def _world(ctx: Context) -> None:
             continue
         if kind is int:
             if value != int(value):
-                ctx.report(error("E061", f"world parameter `{p.name}` must be a whole number, not {value:g}",
+                ctx.report(error("E061", f"world parameter `{p.name}` must be a whole number, not {_n(value)}",
                                  p.value.span))
                 continue
             value = int(value)
@@ -194,12 +204,12 @@ def _check_range(ctx: Context, expr, what: str, kind: str, low, high, extra: str
         ctx.report(error("E062", f"{what} is not a finite number", expr.span, "use a smaller number"))
         return None
     if kind == INT and value != int(value):
-        ctx.report(error("E061", f"{what} must be a whole number, not {value:g}", expr.span,
+        ctx.report(error("E061", f"{what} must be a whole number, not {_n(value)}", expr.span,
                          f"valid: a whole number from {low} to {high}"))
         return None
     if not low <= value <= high:
-        ctx.report(error("E060", f"{what} = {value:g} is out of range: it must be from {low:g} to {high:g}{extra}",
-                         expr.span, f"valid range: [{low:g}, {high:g}]"))
+        ctx.report(error("E060", f"{what} = {_n(value)} is out of range: it must be from {_n(low)} to {_n(high)}{extra}",
+                         expr.span, f"valid range: [{_n(low)}, {_n(high)}]"))
         return None
     return value
 
@@ -213,13 +223,13 @@ def _entry(ctx: Context) -> None:
         if low is None or high is None:
             continue
         if low >= high:
-            ctx.report(error("E060", f"the range of `{action.name}` is empty: [{low:g}, {high:g}]", action.span,
+            ctx.report(error("E060", f"the range of `{action.name}` is empty: [{_n(low)}, {_n(high)}]", action.span,
                              "write the lower bound first"))
             continue
         if action.name in ACTION_RANGES:
             lo, hi, text = ACTION_RANGES[action.name]
             if low < lo - 1e-9 or high > hi + 1e-9:
-                ctx.report(error("E060", f"`{action.name}` can only range within {text}, not [{low:g}, {high:g}]",
+                ctx.report(error("E060", f"`{action.name}` can only range within {text}, not [{_n(low)}, {_n(high)}]",
                                  action.span, f"write `{action.name} in {text}` or a range inside it"))
     for limit in entry.limits:
         if limit.name in NETWORK_LIMITS:
@@ -235,7 +245,7 @@ def _assessment(ctx: Context, a: A.Assessment) -> None:
     if a.pass_rate is not None:
         value = _value(ctx, a.pass_rate)
         if value is not None and not 0 < value <= 1:
-            ctx.report(error("E060", f"the pass rate of `{a.name}` = {value:g} is out of range: it must be in (0, 1]",
+            ctx.report(error("E060", f"the pass rate of `{a.name}` = {_n(value)} is out of range: it must be in (0, 1]",
                              a.pass_rate.span, "a fraction of the episodes, e.g. `pass rate 0.8` for 80%"))
     for p in a.start:
         _region(ctx, p.region)
@@ -245,12 +255,12 @@ def _region(ctx: Context, region) -> None:
     if isinstance(region, A.Box):
         x0, y0, x1, y1 = (_value(ctx, e) for e in (region.x0, region.y0, region.x1, region.y1))
         if None not in (x0, y0, x1, y1) and (x0 >= x1 or y0 >= y1):
-            ctx.report(error("E060", f"box({x0:g}, {y0:g}, {x1:g}, {y1:g}) is empty", region.span,
+            ctx.report(error("E060", f"box({_n(x0)}, {_n(y0)}, {_n(x1)}, {_n(y1)}) is empty", region.span,
                              "write box(x0, y0, x1, y1) with x0 < x1 and y0 < y1"))
     elif isinstance(region, A.Disc):
         r = _value(ctx, region.r)
         if r is not None and r <= 0:
-            ctx.report(error("E060", f"a disc's radius must be positive, not {r:g}", region.r.span))
+            ctx.report(error("E060", f"a disc's radius must be positive, not {_n(r)}", region.r.span))
 
 
 def _settings(ctx: Context, settings, inherited: dict | None = None) -> dict:
@@ -280,8 +290,8 @@ def _settings(ctx: Context, settings, inherited: dict | None = None) -> dict:
     if "parents" in found and "population" in found and found["parents"] > found["population"]:
         where = seen.get("parents") or seen.get("population")
         if where is not None:
-            ctx.report(error("E060", f"`parents` = {found['parents']:g} is out of range: it must be from 3 to the "
-                                     f"population ({found['population']:g})", where.value.span,
+            ctx.report(error("E060", f"`parents` = {_n(found['parents'])} is out of range: it must be from 3 to the "
+                                     f"population ({_n(found['population'])})", where.value.span,
                              "keep fewer parents than networks"))
     return found
 
@@ -296,6 +306,6 @@ def _hidden_fits(ctx: Context, settings: dict) -> None:
     most = _value(ctx, limit.value)
     if most is not None and hidden > most:
         where = next(s for s in strategy.settings if s.name == "hidden")
-        ctx.report(error("E060", f"`hidden` = {hidden:g} is out of range: the entry allows at most {most:g} hidden "
-                                 "units", where.value.span, f"valid range: [1, {most:g}]",
+        ctx.report(error("E060", f"`hidden` = {_n(hidden)} is out of range: the entry allows at most {_n(most)} hidden "
+                                 "units", where.value.span, f"valid range: [1, {_n(most)}]",
                          related=[("the entry's limit", limit.span)]))

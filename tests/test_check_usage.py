@@ -1,0 +1,49 @@
+"""Warnings: unused const, def, let and instruction; skills without objectives; objectives never assessed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from curricdsl.check import check
+from curricdsl.syntax import parse
+
+ROOT = Path(__file__).resolve().parents[1]
+TUTORIAL = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+
+
+def warnings(text: str) -> list[tuple[str, str]]:
+    return [(d.code, d.message.split("`")[1]) for d in check(parse(text)) if not d.is_error]
+
+
+def test_warnings_do_not_make_errors():
+    text = TUTORIAL.replace("const bonus = 10", "const bonus = 10\nconst spare = 1\ndef twice(x) = 2 * x")
+    diagnostics = check(parse(text))
+    assert diagnostics and all(d.severity == "warning" for d in diagnostics)
+    assert warnings(text) == [("W001", "spare"), ("W002", "twice")]
+
+
+def test_used_through_a_def_or_a_const_counts_as_used():
+    text = TUTORIAL.replace("const bonus = 10", "const base = 5\nconst bonus = 2 * base\ndef twice(x) = 2 * x\n"
+                                                "def quad(x) = twice(twice(x))").replace(
+        "award approach\n", "award quad(approach)\n")
+    assert warnings(text) == []
+
+
+def test_unused_instruction_and_let():
+    text = TUTORIAL + "\ninstruction idle teaches driving:\n    let unused = 1\n    award 1 when force\n"
+    assert warnings(text) == [("W003", "idle"), ("W006", "unused")]
+
+
+def test_revision_used_in_formative_uses_nothing_extra():
+    text = TUTORIAL + '\nrevise drive as drive_v2:\n    remove done\n'
+    assert warnings(text) == [("W003", "drive_v2")]
+    text = text.replace("    train driving with drive on drive_env\n",
+                        "    train driving with drive on drive_env\n    train driving with drive_v2 on drive_env\n")
+    assert warnings(text) == []
+
+
+def test_objectives_and_their_assessment():
+    two = TUTORIAL.replace("    skill driving measure dist(gcm, goal)",
+                           "    skill driving measure dist(gcm, goal)\n    skill collecting measure furthest_dist")
+    assert warnings(two) == [("W004", "collecting")]
+    assert warnings(two + '\nobjective collecting: "Gathers."\n') == [("W005", "collecting")]

@@ -1,0 +1,78 @@
+"""`curricc check` and `curricc fmt` as subprocesses: output forms and exit statuses 0, 1, 2."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = [str(ROOT / "curricula" / "shepherding.curric"), str(ROOT / "curricula" / "tutorial.curric")]
+GOLDEN = ROOT / "tests" / "golden" / "diagnostics"
+
+
+def curricc(*args, cwd=None):
+    env = {k: v for k, v in os.environ.items() if k != "CURRICC_DEBUG"}
+    return subprocess.run([sys.executable, "-m", "curricdsl", *args], capture_output=True, text=True, cwd=cwd,
+                          env=env, timeout=120)
+
+
+def test_clean_curricula_exit_0():
+    result = curricc("check", *SHIPPED)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "2 files checked: 0 errors, 0 warnings" in result.stderr
+
+
+def test_warnings_alone_exit_0_errors_exit_1():
+    warn = curricc("check", str(GOLDEN / "W001_unused_const.curric"))
+    assert warn.returncode == 0 and "warning[W001]" in warn.stdout
+    bad = curricc("check", str(GOLDEN / "E020_unknown_name.curric"), *SHIPPED)
+    assert bad.returncode == 1
+    first = bad.stdout.splitlines()[0]
+    assert first.endswith("error[E020]: unknown name `gmc` in a sensed quantity")
+    assert first.startswith(str(GOLDEN / "E020_unknown_name.curric") + ":14:34: ")
+    assert "did you mean `gcm`?" in bad.stdout and "\x1b[" not in bad.stdout  # no colour off a terminal
+
+
+def test_colour_when_asked():
+    result = curricc("check", "--colour", "always", str(GOLDEN / "E020_unknown_name.curric"))
+    assert "\x1b[31m" in result.stdout and result.returncode == 1
+
+
+def test_json_for_editors():
+    result = curricc("check", "--format", "json", str(GOLDEN / "E024_duplicate_const.curric"))
+    assert result.returncode == 1
+    (d,) = json.loads(result.stdout)
+    assert d["code"] == "E024" and d["severity"] == "error"
+    assert (d["span"]["line"], d["span"]["column"]) == (32, 7)
+    assert d["related"][0]["span"]["line"] == 31 and d["hints"]
+
+
+def test_syntax_errors_and_binary_files_exit_1_without_traceback():
+    for name in ("E002_missing_colon_goal.curric", "E009_binary_file.curric", "E009_not_utf8.curric"):
+        result = curricc("check", str(GOLDEN / name))
+        assert result.returncode == 1 and "Traceback" not in result.stderr + result.stdout
+        assert f"error[{name[:4]}]" in result.stdout
+
+
+def test_unreadable_files_exit_2(tmp_path):
+    missing = curricc("check", str(tmp_path / "nope.curric"))
+    assert missing.returncode == 2 and "no such file" in missing.stderr
+    folder = curricc("check", str(tmp_path))
+    assert folder.returncode == 2 and "directory" in folder.stderr
+
+
+def test_fmt_check_and_rewrite(tmp_path):
+    assert curricc("fmt", "--check", *SHIPPED).returncode == 0
+    messy = tmp_path / "messy.curric"
+    messy.write_text((ROOT / "curricula" / "tutorial.curric").read_text().replace("    steps 400", "    steps   400"))
+    check = curricc("fmt", "--check", "--diff", str(messy))
+    assert check.returncode == 1 and "+    steps 400" in check.stdout
+    assert curricc("fmt", str(messy)).returncode == 0
+    assert messy.read_text() == (ROOT / "curricula" / "tutorial.curric").read_text()
+    broken = tmp_path / "broken.curric"
+    broken.write_text("curriculum x\ngoal\n")
+    result = curricc("fmt", str(broken))
+    assert result.returncode == 1 and "error[E002]" in result.stdout and broken.read_text() == "curriculum x\ngoal\n"
