@@ -149,8 +149,14 @@ def _indentation(text: str, path: str) -> list[Diagnostic]:
 
 
 def _nesting(text: str, path: str) -> list[Diagnostic]:
-    depth, line, column, in_string, comment = 0, 1, 0, False, False
-    for ch in text:
+    if text.count("(") + text.count("[") <= MAX_NESTING:  # too few brackets to nest too deeply: skip the scan
+        return []
+    lines = text.splitlines(True)
+    first = next((i for i, line in enumerate(lines) if line.count("(") + line.count("[") > MAX_NESTING), None)
+    if first is None:  # brackets never span lines, so only a line with many of them can nest too deeply
+        return []
+    depth, line, column, in_string, comment = 0, first + 1, 0, False, False
+    for ch in "".join(lines[first:]):
         column += 1
         if ch == "\n":
             line, column, in_string, comment, depth = line + 1, 0, False, False, 0

@@ -44,8 +44,24 @@ Expressions (a closed set)
     Vector(x, y)
 
 ``prev(x)`` is x evaluated on the previous frame, for any sub-expression x (at t = 0 it is x);
-``change(x)`` is ``x - prev(x)``. ``heading(e)`` is the entity's heading quantity (``Quantity.heading``).
-Types of checked expressions: ``curricdsl.check.analyse(c).types[id(expr)]`` in {"scalar","vector","boolean"}.
+``change(x)`` is ``x - prev(x)``. ``heading(e)`` is the entity's heading quantity (``Quantity.heading``;
+``heading(shepherd)`` reads ``shepherd_heading``, the heading commanded this step). Names resolve, innermost
+first: def parameters, earlier lets of the instruction, the vocabulary (sim.vocabulary.BY_NAME), consts, ``pi``.
+
+Besides ``span``, declarations carry ``name_span`` (the name's token), and references carry the span of the
+name they refer to (``Train.instruction_span``, ``Revision.base_span``, ``Call.func_span``, ...).
+
+What the checker adds (``ctx = curricdsl.check.analyse(curriculum)``; use it only when ctx has no errors):
+    ctx.types[id(expr)]  "scalar" | "vector" | "boolean" for every checked expression node
+    ctx.static[name]     the value of every const (consts may use world parameters: ``3 * r_a``)
+    ctx.world            the validated sim.settings.WorldSettings of the goal's world
+    ctx.bodies[name]     the rules and lets of every instruction and revision (revisions applied)
+    ctx.teaches[name]    the skill path an instruction or revision teaches
+    ctx.refs[id(ref)]    the skill path a SkillRef resolves to
+    ctx.skills[path]     every skill by its path, e.g. ("shepherding", "collecting", "reach")
+Rule semantics: a step's reward is the sum over an instruction's rules of +amount (Award) or -amount (Punish)
+for the first rule of each else-chain whose ``when`` holds (a rule without ``when`` always holds).
+The summative hierarchy uses, for each skill, the network of the first formative ``train`` line of that skill.
 """
 
 from __future__ import annotations
