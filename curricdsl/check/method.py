@@ -90,7 +90,7 @@ def _entry(ctx: Context) -> None:
             ctx.report(error("E024", f"action `{action.name}` is given twice", action.name_span,
                              related=[("the first one", seen[action.name].name_span)]))
         seen[action.name] = action
-    if entry.actions and not set(seen) & set(ACTIONS) >= {"heading"}:
+    if entry.actions and "heading" not in seen:
         ctx.report(error("E047", "the entry does not act on `heading`: the shepherd could not steer", entry.span,
                          "add `act heading in [0, 2*pi], speed in [0, 1]`"))
     for limit in entry.limits:
@@ -186,8 +186,6 @@ def _summative(ctx: Context) -> None:
             ctx.report(error("E043", f"the hierarchy uses skill `{'.'.join(path)}`, which no formative `train` "
                                      "line trains", selector.skill.span,
                              f"add `train {'.'.join(path)} with INSTRUCTION on ASSESSMENT` to the formative"))
-        if selector.when is None and selector.else_ is None and selector is s.hierarchy:
-            pass  # a single skill: a hierarchy of one
         selector = selector.else_
     if s.concurrent is not None and len(s.concurrent.instructions) < 2:
         ctx.report(error("E054", "a concurrent combination needs two or more instructions", s.concurrent.span,

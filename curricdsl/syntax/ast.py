@@ -315,7 +315,7 @@ class Strategy(Node):
     learner: str | None = None
     learner_span: Span = NOWHERE
     settings: tuple[Setting, ...] = ()
-    lines: tuple[int, ...] = ()  # how many settings each source line carries (first: the learner line)
+    lines: tuple[int, ...] = ()  # per source line, its settings: k on a settings line, -1-k on a learner line
     learners: int = 0  # number of learner lines (more than one is an error)
 
 

@@ -172,14 +172,11 @@ class Printer:
     def _strategy(self, s: A.Strategy, d: int) -> None:
         self.emit(d, "strategy:", s)
         settings = list(s.settings)
-        learner_done = False
         for count in s.lines:
-            if count < 0:  # the learner line and its settings
+            if count < 0:  # a learner line and its settings (a second learner line is an error: shown as the first)
                 n = -1 - count
                 taken, settings = settings[:n], settings[n:]
-                name = s.learner if not learner_done else s.learner
-                learner_done = True
-                text = " ".join([f"learner {name}"] + [_setting(x) for x in taken])
+                text = " ".join([f"learner {s.learner}"] + [_setting(x) for x in taken])
                 self.emit(d + 1, text, s.learner_span.line)
             else:
                 taken, settings = settings[:count], settings[count:]
@@ -290,9 +287,7 @@ def _placement(p: A.Placement) -> str:
 
 
 def _setting(s: A.Setting) -> str:
-    text, prec = _expr(s.value)
-    # a setting value is an expression followed by the next key: a value starting with `-`/`(` is safe
-    return f"{s.name} {text}"
+    return f"{s.name} {expr(s.value)}"
 
 
 # ---------------------------------------------------------------- the whole file
