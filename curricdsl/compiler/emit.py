@@ -100,15 +100,25 @@ class Expressions:
         self.frames = frames  # IR frame -> the kernel's argument name
         self.helpers: set[str] = set()
         self.slots: set[str] = set()
+        self.temps: dict[ir.Node, str] = {}  # shared sub-expressions already held in a local
 
     def code(self, node: ir.Node) -> str:
         return self._code(node)[0]
+
+    def define(self, node: ir.Node) -> str:
+        """`_eK = <code>` for a shared sub-expression; later uses print `_eK`."""
+        name = f"_e{len(self.temps) + 1}"
+        line = f"{name} = {self.code(node)}"
+        self.temps[node] = name
+        return line
 
     def _wrap(self, node, least: int) -> str:
         text, prec = self._code(node)
         return text if prec >= least else f"({text})"
 
     def _code(self, node) -> tuple[str, int]:
+        if self.temps and node in self.temps:
+            return self.temps[node], ATOM
         method = getattr(self, "_" + type(node).__name__.lower(), None)
         if method is None:
             raise ir.CompileError(f"the emitter has no rule for {type(node).__name__}")
@@ -337,7 +347,9 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
     lines += ["    if cur[S_t] <= 0.0:", "        prev = cur  # at t = 0, prev(x) is x"]
     if not rules:
         lines.append("    total = 0.0")
-    for item in ins.items:
+    shared = _shared(ins.items)
+    for i, item in enumerate(ins.items):
+        lines += [f"    {e.define(node)}" for node in shared.get(i, ())]
         if isinstance(item, ir.LetIR):
             lines += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
                       f"    {ident(item.name, 'v_')} = {e.code(item.value)}"]
@@ -347,6 +359,51 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
         lines += _rule(item, e, rules)
     lines.append("    return total" if not rules else "    return")
     return lines + ["", ""]
+
+
+CSE_LIMIT = 5000  # kernels larger than this (in IR nodes) are emitted without sharing
+
+
+def _item_roots(item) -> list[ir.Node]:
+    if isinstance(item, ir.LetIR):
+        return [item.value]
+    return [n for b in item.branches for n in (b.when, b.amount) if n is not None]
+
+
+def _shared(items) -> dict[int, list[ir.Node]]:
+    """Sub-expressions with a call in them that an instruction computes more than once: item index -> the
+    ones to compute (once, into a local) just before that item, smallest first. All expressions are pure and
+    IEEE (nothing raises), so computing one before the branch that needs it changes no value."""
+    roots = [(i, root) for i, item in enumerate(items) for root in _item_roots(item)]
+    if sum(ir.size(root) for _, root in roots) > CSE_LIMIT:
+        return {}
+    costly: dict[ir.Node, bool] = {}
+
+    def worth(node) -> bool:
+        if node not in costly:
+            costly[node] = isinstance(node, (ir.Call, ir.Arith, ir.Neg)) and (
+                isinstance(node, ir.Call) or any(worth(c) for c in node.children))
+        return costly[node]
+
+    counts: dict[ir.Node, int] = {}
+    first: dict[ir.Node, int] = {}
+    for i, root in roots:
+        for node in ir.walk(root):
+            if worth(node):
+                counts[node] = counts.get(node, 0) + 1
+                first.setdefault(node, i)
+    chosen = []
+    for node in sorted((n for n, c in counts.items() if c >= 2), key=lambda n: -ir.size(n)):
+        if counts[node] < 2:
+            continue
+        chosen.append(node)
+        for inner in list(ir.walk(node))[1:]:  # inside the shared one, its parts are computed once
+            if inner in counts:
+                counts[inner] -= counts[node] - 1
+    out: dict[int, list[ir.Node]] = {}
+    for node in sorted(chosen, key=lambda n: (first[n], ir.size(n))):
+        out.setdefault(first[node], []).append(node)
+    return out
 
 
 def _rule(rule: ir.RuleIR, e: Expressions, rules: bool) -> list[str]:

@@ -131,19 +131,20 @@ def reward_collect(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
     # let approach, line 108
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
     # rule 3 (approach), line 109: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 111: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         total -= 0.1
     # rule 5 (arrive), line 113: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    if _e1 <= 3.0 * cur[S_r_a]:
+        total += 3.0 * cur[S_r_a] - _e1
     # let push_angle, line 117
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
     # rule 6 (push), line 118: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -180,8 +181,9 @@ def rules_collect(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
     # let approach, line 108
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
     # rule 3 (approach), line 109: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -189,12 +191,12 @@ def rules_collect(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 111: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         out[3] = -0.1
     # rule 5 (arrive), line 113: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    if _e1 <= 3.0 * cur[S_r_a]:
+        out[4] = 3.0 * cur[S_r_a] - _e1
     # let push_angle, line 117
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
     # rule 6 (push), line 118: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -223,8 +225,10 @@ def reward_drive(prev, cur):
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
     total = 0.0
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
     # rule 1 (done), line 128: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius] and _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) > cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
         total += 20.0 * (cur[S_T] - cur[S_t])
     # let aim, line 129
     v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
@@ -233,19 +237,20 @@ def reward_drive(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
+    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # let approach, line 132
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
     # rule 3 (approach), line 133: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 134: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e3 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         total -= 0.1
     # rule 5 (arrive), line 135: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    if _e3 <= 3.0 * cur[S_r_a]:
+        total += 3.0 * cur[S_r_a] - _e3
     # let push_angle, line 139
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
     # rule 6 (push), line 140: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -254,7 +259,7 @@ def reward_drive(prev, cur):
     else:
         total -= v_push_angle
     # let deliver, line 141
-    v_deliver = -(_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    v_deliver = -(_e1 - _e2)
     # rule 7 (deliver), line 142: deliver: award 2 * deliver when deliver > 0 else punish away_flock * -deliver
     if v_deliver > 0.0:
         total += 2.0 * v_deliver
@@ -271,9 +276,11 @@ def rules_drive(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `drive` (8 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
     # rule 1 (done), line 128: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
     out[0] = 0.0
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius] and _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) > cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
         out[0] = 20.0 * (cur[S_T] - cur[S_t])
     # let aim, line 129
     v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
@@ -282,8 +289,9 @@ def rules_drive(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
+    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # let approach, line 132
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
     # rule 3 (approach), line 133: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -291,12 +299,12 @@ def rules_drive(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 134: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
     out[3] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e3 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         out[3] = -0.1
     # rule 5 (arrive), line 135: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[4] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    if _e3 <= 3.0 * cur[S_r_a]:
+        out[4] = 3.0 * cur[S_r_a] - _e3
     # let push_angle, line 139
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
     # rule 6 (push), line 140: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -305,7 +313,7 @@ def rules_drive(prev, cur, out):
     else:
         out[5] = -v_push_angle
     # let deliver, line 141
-    v_deliver = -(_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    v_deliver = -(_e1 - _e2)
     # rule 7 (deliver), line 142: deliver: award 2 * deliver when deliver > 0 else punish away_flock * -deliver
     if v_deliver > 0.0:
         out[6] = 2.0 * v_deliver
@@ -333,8 +341,9 @@ def reward_eq1(prev, cur):
         total += 1.0
     else:
         total -= 1.0
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1]))
     # rule 3, line 154: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
+    if _e1 < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
         total += 1.0
     else:
         total -= 1.0
@@ -343,14 +352,15 @@ def reward_eq1(prev, cur):
         total += 1.0
     else:
         total -= 1.0
+    _e2 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
     # rule 5, line 156: award 1 when change(dist(gcm, goal)) < 0 else punish 1
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
+    if _e2 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
         total += 1.0
     else:
         total -= 1.0
     # rule 6, line 157: punish 4 * (dist(shepherd, gcm) + dist(gcm, goal) + furthest_dist) when t == T
     if cur[S_t] == cur[S_T]:
-        total -= 4.0 * (_dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) + _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) + cur[S_furthest_dist])
+        total -= 4.0 * (_e1 + _e2 + cur[S_furthest_dist])
     return total
 
 
@@ -368,8 +378,9 @@ def rules_eq1(prev, cur, out):
         out[1] = 1.0
     else:
         out[1] = -1.0
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1]))
     # rule 3, line 154: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
+    if _e1 < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
         out[2] = 1.0
     else:
         out[2] = -1.0
@@ -378,15 +389,16 @@ def rules_eq1(prev, cur, out):
         out[3] = 1.0
     else:
         out[3] = -1.0
+    _e2 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
     # rule 5, line 156: award 1 when change(dist(gcm, goal)) < 0 else punish 1
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
+    if _e2 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
         out[4] = 1.0
     else:
         out[4] = -1.0
     # rule 6, line 157: punish 4 * (dist(shepherd, gcm) + dist(gcm, goal) + furthest_dist) when t == T
     out[5] = 0.0
     if cur[S_t] == cur[S_T]:
-        out[5] = -(4.0 * (_dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) + _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) + cur[S_furthest_dist]))
+        out[5] = -(4.0 * (_e1 + _e2 + cur[S_furthest_dist]))
     return
 
 
@@ -407,19 +419,20 @@ def reward_collect_literal(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
     # let approach, line 108
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
     # rule 3 (approach), line 170: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 2.0 * -v_approach
     # rule 4 (disrupt), line 111: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         total -= 0.1
     # rule 5 (arrive), line 113: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    if _e1 <= 3.0 * cur[S_r_a]:
+        total += 3.0 * cur[S_r_a] - _e1
     # let push_angle, line 117
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
     # rule 6 (push), line 118: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -456,8 +469,9 @@ def rules_collect_literal(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
+    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
     # let approach, line 108
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
     # rule 3 (approach), line 170: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -465,12 +479,12 @@ def rules_collect_literal(prev, cur, out):
         out[2] = -(2.0 * -v_approach)
     # rule 4 (disrupt), line 111: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
         out[3] = -0.1
     # rule 5 (arrive), line 113: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    if _e1 <= 3.0 * cur[S_r_a]:
+        out[4] = 3.0 * cur[S_r_a] - _e1
     # let push_angle, line 117
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
     # rule 6 (push), line 118: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -499,8 +513,10 @@ def reward_drive_quiet(prev, cur):
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
     total = 0.0
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
     # rule 1 (done), line 128: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius] and _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) > cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
         total += 20.0 * (cur[S_T] - cur[S_t])
     # let aim, line 129
     v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
@@ -509,16 +525,17 @@ def reward_drive_quiet(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
+    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # let approach, line 132
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
     # rule 3 (approach), line 133: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (arrive), line 135: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    if _e3 <= 3.0 * cur[S_r_a]:
+        total += 3.0 * cur[S_r_a] - _e3
     # let push_angle, line 139
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
     # rule 5 (push), line 140: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -527,7 +544,7 @@ def reward_drive_quiet(prev, cur):
     else:
         total -= v_push_angle
     # let deliver, line 141
-    v_deliver = -(_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    v_deliver = -(_e1 - _e2)
     # rule 6 (deliver), line 142: deliver: award 2 * deliver when deliver > 0 else punish away_flock * -deliver
     if v_deliver > 0.0:
         total += 2.0 * v_deliver
@@ -544,9 +561,11 @@ def rules_drive_quiet(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `drive_quiet` (7 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
     # rule 1 (done), line 128: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
     out[0] = 0.0
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius] and _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) > cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
         out[0] = 20.0 * (cur[S_T] - cur[S_t])
     # let aim, line 129
     v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
@@ -555,8 +574,9 @@ def rules_drive_quiet(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
+    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # let approach, line 132
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
     # rule 3 (approach), line 133: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -564,8 +584,8 @@ def rules_drive_quiet(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (arrive), line 135: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[3] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) <= 3.0 * cur[S_r_a]:
-        out[3] = 3.0 * cur[S_r_a] - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    if _e3 <= 3.0 * cur[S_r_a]:
+        out[3] = 3.0 * cur[S_r_a] - _e3
     # let push_angle, line 139
     v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
     # rule 5 (push), line 140: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -574,7 +594,7 @@ def rules_drive_quiet(prev, cur, out):
     else:
         out[4] = -v_push_angle
     # let deliver, line 141
-    v_deliver = -(_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    v_deliver = -(_e1 - _e2)
     # rule 6 (deliver), line 142: deliver: award 2 * deliver when deliver > 0 else punish away_flock * -deliver
     if v_deliver > 0.0:
         out[5] = 2.0 * v_deliver

@@ -76,10 +76,11 @@ def reward_drive(prev, cur):
     v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # rule 1 (approach), line 36: approach: award approach
     total += v_approach
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
-    total += -2.0 * (_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    total += -2.0 * (_e1 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius]:
         total += 10.0 * (cur[S_T] - cur[S_t])
     return total
 
@@ -93,11 +94,12 @@ def rules_drive(prev, cur, out):
     v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
     # rule 1 (approach), line 36: approach: award approach
     out[0] = v_approach
+    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
-    out[1] = -2.0 * (_dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    out[1] = -2.0 * (_e1 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
     out[2] = 0.0
-    if _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])) <= cur[S_goal_radius]:
+    if _e1 <= cur[S_goal_radius]:
         out[2] = 10.0 * (cur[S_T] - cur[S_t])
     return
 
