@@ -1,0 +1,37 @@
+"""`report(DIR)`: read an evaluation directory, build the document once, write the HTML page and the Markdown
+twin (DIR/report/report.md beside its figures), every file atomically."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from curricdsl.report import html, markdown, sections
+from curricdsl.report.files import write_atomic
+from curricdsl.report.load import load
+
+
+@dataclass(frozen=True)
+class Written:
+    html: Path
+    markdown: Path
+    files: tuple[Path, ...]  # the figures beside report.md
+    missing: int  # pieces shown as missing
+
+
+def report(directory: Path, html_path: Path | None = None, log=lambda message: None) -> Written:
+    """Build the report of the evaluation in `directory`; UsageError when it is not one."""
+    from curricdsl.report.document import Missing
+
+    evaluation = load(Path(directory))
+    doc = sections.build(evaluation, log)
+    out_dir = Path(directory) / "report"
+    html_path = Path(html_path) if html_path is not None else out_dir / "report.html"
+    written = []
+    for name, data in markdown.files(doc).items():
+        write_atomic(out_dir / name, data)
+        written.append(out_dir / name)
+    md_path = out_dir / "report.md"
+    write_atomic(md_path, markdown.render(doc))
+    write_atomic(html_path, html.render(doc))
+    return Written(html_path, md_path, tuple(written), sum(isinstance(b, Missing) for b in doc.blocks))

@@ -1,0 +1,208 @@
+"""The report's content, section by section, as document blocks: the results table, one section per row, the
+revisions beside their originals, the settings, the compiled code, and the provenance."""
+
+from __future__ import annotations
+
+from curricdsl.report import figures as F
+from curricdsl.report import tables as T
+from curricdsl.report.animation import generations_gif
+from curricdsl.report.code import Compiled, reward_function, regenerate
+from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
+from curricdsl.report.load import Evaluation, Row
+
+KIND_TEXT = {
+    "formative": "formative: the skill trained alone with its instruction on its assessment",
+    "hierarchy": "summative: the formatively trained skill networks, switched by the curriculum's selector",
+    "concurrent": "summative: one network trained on the summed instructions",
+    "baseline": "summative: one network trained on the baseline reward",
+    "expert": "summative: Strömbom's hand-written heuristic",
+}
+
+
+def image(fig, name: str, caption: str, missing: str):
+    if fig is None:
+        return Missing(missing)
+    return Image(name, F.png(fig), caption)
+
+
+def world_of(evaluation: Evaluation) -> dict | None:
+    return next((r.settings.get("world") for row in evaluation.rows for r in row.runs
+                 if r.settings and r.settings.get("world")), None)
+
+
+def blue_entity(row: Row) -> str:
+    """The paper's Figure 3: the furthest sheep for collecting, the GCM for driving (and the summative task)."""
+    skill = (row.summary.get("skill") or "").split(".")[-1]
+    return "furthest" if row.kind == "formative" and "collect" in skill else "gcm"
+
+
+def build(evaluation: Evaluation, log=lambda message: None) -> Document:
+    cur = evaluation.summary.get("curriculum") or {}
+    doc = Document(f"Evaluation of {cur.get('name', 'a curriculum')}")
+    compiled = regenerate(evaluation.source, str(cur.get("path") or "curriculum.curric"))
+    world = world_of(evaluation)
+    results(doc, evaluation)
+    for row in evaluation.rows:
+        log(f"row {row.key}")
+        row_section(doc, evaluation, row, compiled, world)
+    revisions(doc, evaluation, compiled)
+    settings(doc, evaluation)
+    code(doc, evaluation, compiled)
+    doc.add(Heading(2, "Versions, seeds and hashes", "provenance"), T.provenance(evaluation))
+    return doc
+
+
+def results(doc: Document, evaluation: Evaluation) -> None:
+    s = evaluation.summary
+    cur, preset = s.get("curriculum") or {}, s.get("preset") or {}
+    doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({cur.get('path', '?')}), preset `{preset.get('name', '?')}`, "
+                 f"{len(evaluation.seeds)} run(s) per trained row (seeds {', '.join(map(str, evaluation.seeds))}). "
+                 "Built from the evaluation directory alone; nothing was re-run."))
+    doc.add(Heading(2, "Results (the paper's Table 1)", "results"))
+    formative = [r.summary for r in evaluation.rows if r.kind == "formative"]
+    summative = [r.summary for r in evaluation.rows if r.kind != "formative"]
+    if formative:
+        doc.add(Heading(3, "Formative: each skill trained alone"), T.table1(formative))
+    if summative:
+        doc.add(Heading(3, "Summative: the composed behaviour on the summative assessment"),
+                T.table1(summative, "Summative variants, in the paper's Table 1 layout (fitness: of the "
+                         "training runs; the hierarchy and the expert are not trained)."))
+    doc.add(T.summative_variants(evaluation))
+    failed = [(r.label, f) for r in evaluation.rows for f in r.summary.get("failed") or []]
+    for label, f in failed:
+        doc.add(Missing(f"{label}, seed {f.get('seed', '?')}: the run failed: {f.get('error', '?')}"))
+    doc.add(image(F.overview(s.get("rows") or []), "overview.png",
+                  "Success rate of every row with its 95% interval, and the final best fitness of every run "
+                  "(the paper's Figure 2, bottom).", "overview: summary.json has no rows"))
+
+
+def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world) -> None:
+    s = row.summary
+    doc.add(Heading(2, s["label"], row.anchor))
+    facts = [KIND_TEXT.get(row.kind, row.kind)]
+    if s.get("skill"):
+        facts.append(f"skill `{s['skill']}`")
+    if row.instruction and row.kind != "concurrent":
+        facts.append(f"instruction `{row.instruction}`" + (f" (revises `{s['revises']}`)" if s.get("revises") else ""))
+    facts.append(f"assessment `{s.get('assessment', '?')}`")
+    doc.add(Para("; ".join(facts) + "."), T.table1([s], "This row in the Table 1 layout."),
+            T.runs_table(row, evaluation))
+    label = s["label"]
+    if row.kind not in ("hierarchy", "expert"):
+        doc.add(image(F.fitness_curves(label, [r.history for r in row.runs]), f"{row.anchor}-fitness.png",
+                      "Population fitness per generation: min, mean and max (the paper's Figure 2, top).",
+                      "fitness curves: no history.jsonl in any run of this row"))
+        doc.add(image(F.pareto_fronts(label, [(r.seed, r.front) for r in row.runs]), f"{row.anchor}-front.png",
+                      "The final Pareto front of every run: fitness against active hidden units.",
+                      "Pareto front: no front.npz in any run of this row"))
+    blue = blue_entity(row)
+    doc.add(image(F.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",
+                  f"Footprint of the shepherd (red) and of the {'furthest sheep' if blue == 'furthest' else 'GCM'} "
+                  "(blue) over every run's held-out episodes (the paper's Figure 3); log-scaled visit counts.",
+                  "footprint: no episodes.npz in any run of this row"))
+    if row.kind not in ("hierarchy", "expert"):
+        generations(doc, row, world)
+        attribution(doc, row)
+        if row.instruction and row.kind != "concurrent":
+            body = reward_function(compiled.code, row.instruction)
+            doc.add(Code(body, f"compiled reward of `{row.instruction}`", "python") if body else
+                    Missing(f"compiled reward of `{row.instruction}`: {compiled.error or 'not in the module'}"))
+
+
+def generations(doc: Document, row: Row, world) -> None:
+    first = row.first
+    gens = first.generations if first else None
+    if gens is None:
+        doc.add(Missing("trajectories of the recorded generations: no generations.npz in the first run "
+                        f"(seed {first.seed if first else '?'})"))
+        return
+    still = F.trajectories(row.label, gens, world)
+    gif = generations_gif(row.label, gens, world)
+    caption = (f"The best network of each recorded generation of seed {first.seed}, on held-out episode 0: "
+               "shepherd in red, sheep in blue, the goal dashed green.")
+    still_image = Image(f"{row.anchor}-generations.png", F.png(still), caption) if still is not None else None
+    if gif is None:
+        doc.add(still_image or Missing("trajectories: generations.npz holds no generation"))
+    else:
+        doc.add(Animation(f"{row.anchor}-generations.gif", gif, still_image, caption))
+
+
+def attribution(doc: Document, row: Row) -> None:
+    first = row.first
+    att = first.attribution if first else None
+    if att is None:
+        why = "the concurrent reward is a sum of instructions" if row.kind == "concurrent" else \
+            f"no attribution.npz in the first run (seed {first.seed if first else '?'})"
+        doc.add(Missing(f"reward attribution: {why}"))
+        return
+    doc.add(image(F.attribution(row.label, att), f"{row.anchor}-attribution.png",
+                  "Each rule's reward over held-out episode 0 of the final best network: where the fitness comes "
+                  "from.", "reward attribution: attribution.npz holds no rules"))
+    per_rule = att["per_rule"]
+    totals = per_rule.sum(axis=0) if per_rule.ndim == 2 else []
+    body = tuple((str(int(i)), str(lab), str(int(line)), str(text), T.number(tot))
+                 for i, lab, line, text, tot in zip(att["index"], att["label"], att["line"], att["text"], totals))
+    doc.add(Table(("rule", "label", "line", "source", "reward over the episode"), body,
+                  f"The rules of `{row.instruction}` and their share of the episode's reward "
+                  f"({per_rule.shape[0]} steps).", numeric=(0, 2, 4)))
+
+
+def revisions(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None:
+    pairs = evaluation.revision_pairs()
+    if not pairs:
+        return
+    doc.add(Heading(2, "Revisions beside their originals", "revisions"),
+            Para("The paper's step 9: each revision of an instruction trained on the same assessment as its "
+                 "original, with the same seeds."))
+    for original, revision in pairs:
+        o, r = original.instruction, revision.instruction
+        doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"),
+                T.table1([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
+        doc.add(image(F.revision_curves(o, [x.history for x in original.runs], r, [x.history for x in revision.runs]),
+                      f"{revision.anchor}-vs-{original.anchor}.png", f"Best (solid) and mean (dashed) population "
+                      f"fitness per generation of `{o}` (grey) and `{r}` (purple).",
+                      "revision curves: neither row has a fitness history"))
+        doc.add(rule_diff(compiled, o, r))
+
+
+def rule_diff(compiled: Compiled, original: str, revision: str):
+    a, b = compiled.rules.get(original), compiled.rules.get(revision)
+    if a is None or b is None:
+        return Missing(f"rules of `{original}` and `{revision}`: {compiled.error or 'not in the compiled module'}")
+    by_label = {rule.label or f"rule {rule.index}": rule for rule in a}
+    body, labels = [], []
+    for rule in b:
+        labels.append(rule.label or f"rule {rule.index}")
+    for label in list(by_label) + [x for x in labels if x not in by_label]:
+        old = by_label.get(label)
+        new = next((x for x in b if (x.label or f"rule {x.index}") == label), None)
+        change = "same" if old and new and old.text == new.text else "added" if old is None else \
+            "removed" if new is None else "changed"
+        body.append((label, f"line {old.line}: {old.text}" if old else "-", f"line {new.line}: {new.text}" if new else "-",
+                     change))
+    return Table(("rule", original, revision, "change"), tuple(body), "The rules side by side, matched by label.",
+                 classes=tuple("revision" if row[3] != "same" else "" for row in body))
+
+
+def settings(doc: Document, evaluation: Evaluation) -> None:
+    doc.add(Heading(2, "Settings", "settings"),
+            Para("Generated from the settings models (each field's description) with the values resolved in "
+                 "these runs' settings.json; where rows differ, each value names its rows."))
+    doc.add(Heading(3, "Learner (SPANN-R)"), T.strategy_table(evaluation))
+    doc.add(Heading(3, "World"), T.world_table(evaluation))
+    doc.add(Heading(3, "Assessments"), T.assessment_table(evaluation))
+    preset = T.preset_table(evaluation)
+    if preset is not None:
+        doc.add(Heading(3, "Preset"), preset)
+
+
+def code(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None:
+    doc.add(Heading(2, "The compiled reward code", "code"))
+    if compiled.code is None:
+        doc.add(Missing(f"generated module: {compiled.error}"))
+    else:
+        doc.add(Para("The module `curricc` generates from the stored curriculum (regenerated as text, not run): "
+                     "the curriculum line above each rule."),
+                Code(compiled.code, f"generated module ({len(compiled.code.splitlines())} lines)", "python"))
+    if evaluation.source is not None:
+        doc.add(Code(evaluation.source, "the curriculum as evaluated (curriculum.curric)", "text"))
