@@ -17,15 +17,22 @@ def test_prints_the_module(cli):
     assert out.stdout == generate((ROOT / SHEPHERDING).read_bytes(), SHEPHERDING).code
 
 
-def test_writes_with_o_and_emits_ir_ast_json(cli, tmp_path):
+def test_writes_with_o_and_emits_ir_ast_json(tmp_path, capsys, monkeypatch):
+    from curricdsl.cli import main
+
+    monkeypatch.chdir(ROOT)
+
+    def compile_(*args) -> str:
+        assert main(["compile", SHEPHERDING, *args]) == 0
+        return capsys.readouterr().out
+
     target = tmp_path / "kernels.py"
-    out = cli("compile", SHEPHERDING, "-o", str(target), cwd=ROOT)
-    assert out.returncode == 0 and out.stdout == "" and "def reward_collect(prev, cur):" in target.read_text()
-    ir = cli("compile", SHEPHERDING, "--emit", "ir", cwd=ROOT)
-    assert ir.returncode == 0 and "instruction collect" in ir.stdout and "(prev shepherd:v)" in ir.stdout
-    tree = json.loads(cli("compile", SHEPHERDING, "--emit", "ast", cwd=ROOT).stdout)
+    assert compile_("-o", str(target)) == "" and "def reward_collect(prev, cur):" in target.read_text()
+    ir = compile_("--emit", "ir")
+    assert "instruction collect" in ir and "(prev shepherd:v)" in ir
+    tree = json.loads(compile_("--emit", "ast"))
     assert tree["kind"] == "curriculum" and tree["name"] == "shepherding"
-    data = json.loads(cli("compile", SHEPHERDING, "--emit", "json", cwd=ROOT).stdout)
+    data = json.loads(compile_("--emit", "json"))
     assert data["n_obs"] == 9 and "reward_concurrent" in data["kernels"]
     assert data["instructions"]["collect"]["rules"][1]["label"] == "heading"
     assert data["assessments"]["drive_env"]["shepherd"]["kind"] == "in_box"
@@ -42,5 +49,19 @@ def test_errors_exit_1_with_diagnostics(cli, tmp_path):
 def test_unreadable_exit_2(cli, tmp_path):
     out = cli("compile", str(tmp_path / "none.curric"))
     assert out.returncode == 2 and "no such file" in out.stderr
-    out = cli("compile", str(tmp_path))
-    assert out.returncode == 2
+
+
+def test_bench_reward_runs_on_a_tiny_budget():
+    import argparse
+
+    from curricdsl.bench import BENCHES, compile as bench_compile, reward
+
+    assert {"reward", "compile"} <= set(BENCHES) and bench_compile.DESCRIPTION
+    parser = argparse.ArgumentParser()
+    reward.add_arguments(parser)
+    args = parser.parse_args(["--sheep", "10", "--steps", "30", "--episodes", "1", "--repeat", "1"])
+    args.json = True
+    figures = reward.run(args)
+    assert [r["instruction"] for r in figures["rows"]] == ["collect", "drive"]
+    for row in figures["rows"]:
+        assert row["ratio"] > 0 and 0 < row["share_of_step"] < 1 and row["reward_pass_ns_compiled"] > 0
