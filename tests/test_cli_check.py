@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from curricdsl.cli import main  # in-process runs where a subprocess would add only start-up time
+
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = [str(ROOT / "curricula" / "shepherding.curric"), str(ROOT / "curricula" / "tutorial.curric")]
 GOLDEN = ROOT / "tests" / "golden" / "diagnostics"
@@ -36,9 +38,9 @@ def test_warnings_alone_exit_0_errors_exit_1():
     assert "did you mean `gcm`?" in bad.stdout and "\x1b[" not in bad.stdout  # no colour off a terminal
 
 
-def test_colour_when_asked():
-    result = curricc("check", "--colour", "always", str(GOLDEN / "E020_unknown_name.curric"))
-    assert "\x1b[31m" in result.stdout and result.returncode == 1
+def test_colour_when_asked(capsys):
+    assert main(["check", "--colour", "always", str(GOLDEN / "E020_unknown_name.curric")]) == 1
+    assert "\x1b[31m" in capsys.readouterr().out
 
 
 def test_json_for_editors():
@@ -51,28 +53,33 @@ def test_json_for_editors():
 
 
 def test_syntax_errors_and_binary_files_exit_1_without_traceback():
-    for name in ("E002_missing_colon_goal.curric", "E009_binary_file.curric", "E009_not_utf8.curric"):
-        result = curricc("check", str(GOLDEN / name))
-        assert result.returncode == 1 and "Traceback" not in result.stderr + result.stdout
-        assert f"error[{name[:4]}]" in result.stdout
+    names = ("E002_missing_colon_goal.curric", "E009_binary_file.curric", "E009_not_utf8.curric")
+    result = curricc("check", *(str(GOLDEN / name) for name in names))
+    assert result.returncode == 1 and "Traceback" not in result.stderr + result.stdout
+    for name in names:
+        assert f"{name}:" in result.stdout and f"error[{name[:4]}]" in result.stdout
 
 
 def test_unreadable_files_exit_2(tmp_path):
     missing = curricc("check", str(tmp_path / "nope.curric"))
     assert missing.returncode == 2 and "no such file" in missing.stderr
-    folder = curricc("check", str(tmp_path))
-    assert folder.returncode == 2 and "directory" in folder.stderr
 
 
-def test_fmt_check_and_rewrite(tmp_path):
-    assert curricc("fmt", "--check", *SHIPPED).returncode == 0
+def test_a_directory_is_unreadable_in_process(tmp_path, capsys):
+    assert main(["check", str(tmp_path)]) == 2
+    assert "directory" in capsys.readouterr().err
+
+
+def test_fmt_check_and_rewrite(tmp_path, capsys):
+    assert main(["fmt", "--check", *SHIPPED]) == 0
     messy = tmp_path / "messy.curric"
     messy.write_text((ROOT / "curricula" / "tutorial.curric").read_text().replace("    steps 400", "    steps   400"))
-    check = curricc("fmt", "--check", "--diff", str(messy))
-    assert check.returncode == 1 and "+    steps 400" in check.stdout
-    assert curricc("fmt", str(messy)).returncode == 0
+    assert main(["fmt", "--check", "--diff", str(messy)]) == 1
+    assert "+    steps 400" in capsys.readouterr().out
+    assert main(["fmt", str(messy)]) == 0
     assert messy.read_text() == (ROOT / "curricula" / "tutorial.curric").read_text()
     broken = tmp_path / "broken.curric"
     broken.write_text("curriculum x\ngoal\n")
-    result = curricc("fmt", str(broken))
-    assert result.returncode == 1 and "error[E002]" in result.stdout and broken.read_text() == "curriculum x\ngoal\n"
+    capsys.readouterr()
+    assert main(["fmt", str(broken)]) == 1
+    assert "error[E002]" in capsys.readouterr().out and broken.read_text() == "curriculum x\ngoal\n"
