@@ -164,8 +164,8 @@ def load(path: Path) -> Evaluation:
     path = Path(path)
     summary_path = path / "summary.json"
     if not summary_path.is_file():
-        raise UsageError(f"{path} is not an evaluation directory (no summary.json)",
-                         hint="make one with `curricc evaluate FILE --out DIR`")
+        raise UsageError(f"{path} is not an evaluation directory (no summary.json; `curricc evaluate FILE "
+                         "--out DIR` makes one)")
     try:
         summary = json.loads(summary_path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
