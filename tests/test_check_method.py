@@ -73,3 +73,10 @@ def test_revisions_must_name_existing_instructions_and_rules():
 def test_the_summative_expert_must_be_the_goals():
     text = SHEPHERDING.replace("    expert strombom\n\n# ----", "\n# ----", 1)
     assert "E027" in codes(text)
+
+
+def test_revision_cycles_are_reported_not_followed_forever():
+    text = SHEPHERDING + "\nrevise r2 as r1:\n    remove 1\nrevise r1 as r2:\n    remove 1\n" \
+                         "revise r1 as r3:\n    remove 1\n"
+    found = codes(text)
+    assert "E022" in found

@@ -98,8 +98,9 @@ def _skill_refs(ctx: Context) -> None:
     for ins in c.instructions:
         ctx.teaches[ins.name] = _resolve(ctx, ins.skill, "instruction")
     for rev in c.revisions:
-        base = ctx.instructions.get(rev.base)
-        while isinstance(base, A.Revision) and base is not rev:
+        base, seen = ctx.instructions.get(rev.base), {rev.name}
+        while isinstance(base, A.Revision) and base.name not in seen:  # follow revisions back to an instruction
+            seen.add(base.name)
             base = ctx.instructions.get(base.base)
         ctx.teaches[rev.name] = ctx.teaches.get(base.name) if isinstance(base, A.Instruction) else None
     if c.formative is not None:

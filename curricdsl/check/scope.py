@@ -48,9 +48,6 @@ class Scope:
     sense: bool = False  # `bias` is visible
     def_name: str | None = None
 
-    def vocabulary_visible(self) -> bool:
-        return not self.static
-
 
 def vocabulary_kind(name: str) -> str | None:
     q = BY_NAME.get(name)
