@@ -3,7 +3,8 @@
 cold: a fresh NUMBA_CACHE_DIR and a fresh build directory, so parse, check, generate and numba's JIT of every
 kernel the rollout takes all run (target < 10 s); `all_kernels` also compiles the lazily compiled per-rule
 kernels. warm: a new process with both caches in place (target < 1.5 s). Figures are wall times inside the
-child from before `import curricdsl.compiler` to the kernels ready, and of the whole child process.
+child from before `import curricdsl.compiler` to the kernels ready, of the whole child process, and the child's
+CPU time (the steadier figure on a loaded machine).
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ f = np.zeros(FRAME_SIZE)
 for name in c.instructions:
     c.reward_rules(name)(f, f, np.zeros(max(len(c.rules(name)), 1)))
 t3 = time.perf_counter()
-print(json.dumps({"import_s": t1 - t0, "build_s": t2 - t0, "all_kernels_s": t3 - t0}))
+print(json.dumps({"import_s": t1 - t0, "build_s": t2 - t0, "all_kernels_s": t3 - t0,
+                  "cpu_s": time.process_time()}))
 """
 
 
@@ -65,11 +67,11 @@ def run(args) -> dict:
         from rich.table import Table
 
         table = Table(title=f"curricc bench compile: {Path(path).name} (seconds, each in a new process)")
-        for col in ("", "import", "build (rollout kernels)", "+ per-rule kernels", "whole process"):
+        for col in ("", "import", "build (rollout kernels)", "+ per-rule kernels", "whole process", "process CPU"):
             table.add_column(col, justify="right")
         for label, f in (("cold", cold), ("warm", warm)):
             table.add_row(label, f"{f['import_s']:.2f}", f"{f['build_s']:.2f}", f"{f['all_kernels_s']:.2f}",
-                          f"{f['process_s']:.2f}")
+                          f"{f['process_s']:.2f}", f"{f['cpu_s']:.2f}")
         Console().print(table)
         print("targets: cold < 10 s, warm < 1.5 s (build)")
     return figures

@@ -9,8 +9,9 @@ writes it to the build directory keyed by content hash and imports it. ``Compile
 
 - ``source_path``, ``source_hash`` (sha256 hex of the file's bytes), ``module``, ``module_path``;
   ``curriculum`` (the AST); ``world`` (sim.settings.WorldSettings from ``world strombom(...)``).
-- ``observe``: OBSERVE_SIG kernel writing the entry's sensed quantities in order (a vector takes two inputs,
-  divided by the field size L; ``bias`` is 1.0); ``n_obs``: how many inputs.
+- ``observe``: OBSERVE_SIG kernel writing the entry's sensed quantities in order, exactly as written (a vector
+  takes two inputs; ``bias`` is 1.0; scaling such as ``(shepherd - gcm) / L`` is the curriculum's, the shipped
+  ones divide by the field size L); ``n_obs``: how many inputs.
 - ``observe_hierarchy``: OBSERVE_SIG kernel, obs[0] = the summative hierarchy's choice as a float index into
   ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 1 inputs); ``select_hierarchy``:
   int64(frame) kernel of the index itself. None / () without a hierarchy.
