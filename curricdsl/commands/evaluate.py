@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from curricdsl.errors import UsageError
+import sys
+
+from curricdsl.errors import EXIT_INTERRUPTED, UsageError
 
 
 def add_common(p) -> None:
@@ -50,8 +52,13 @@ def run(args) -> int:
 
     path, out = resolve(args)
     both = not (args.formative or args.summative)
-    summary = evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
-                       summative=both or args.summative, workers=args.workers or 1)
+    try:
+        summary = evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
+                           summative=both or args.summative, workers=args.workers or 1)
+    except KeyboardInterrupt:
+        print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
+              "command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
     print_summary(summary)
     print(f"wrote {out / 'summary.json'}")
     failed = [o for o in summary["outcomes"] if o["status"] == "failed"]

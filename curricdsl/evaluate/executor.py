@@ -37,12 +37,20 @@ def run_all(jobs, workers: int, label: str, log=print) -> list[dict]:
         else:
             threads = max(1, default_workers() // workers)
             # spawn: a forked numba thread pool is not safe to reuse
-            with ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=_one_thread_each,
-                                     initargs=(threads,)) as pool:
+            pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=_one_thread_each,
+                                       initargs=(threads,))
+            try:
                 futures = {pool.submit(run_job, job): k for k, job in enumerate(jobs)}
                 for future in as_completed(futures):
                     outcomes[futures[future]] = future.result()
                     tick(outcomes[futures[future]], log)
+            except KeyboardInterrupt:
+                # the runs checkpoint every generation: drop the queue, stop the workers, resume later
+                pool.shutdown(wait=False, cancel_futures=True)
+                for process in list(getattr(pool, "_processes", {}).values()):
+                    process.terminate()
+                raise
+            pool.shutdown(wait=True)
     return [outcomes[k] for k in range(len(jobs))]
 
 

@@ -95,8 +95,9 @@ def jobs(compiled, path: Path, out: Path, seeds: list[int], overrides: dict, hel
     all_rows = rows(compiled, formative=True, summative=summative)
     shown = [r for r in all_rows if formative or r.kind != "formative" or _in_hierarchy(compiled, r, summative)]
     items = tuple(sorted(overrides.items()))
+    # seed by seed, so that an evaluation cut short holds whole seeds: every row with the same number of runs
     train = [Job("train", str(path), str(out), s, row=r, overrides=items, held_out=held_out, record=(k == 0))
-             for r in shown if r.trained for k, s in enumerate(seeds)]
+             for k, s in enumerate(seeds) for r in shown if r.trained]
     final = [Job("summative", str(path), str(out), s, held_out=held_out) for s in seeds] if summative and \
         compiled.summative is not None else []
     return shown, train, final
