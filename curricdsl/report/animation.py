@@ -27,12 +27,20 @@ def _writer():
 
     class BlitWriter(PillowWriter):
         """PillowWriter grabbing the canvas as blitted: only the moving artists are drawn per frame (a full
-        redraw per frame, mostly text, took ten times longer)."""
+        redraw per frame, mostly text, took ten times longer), and every frame mapped onto the first frame's
+        palette (Pillow's per-frame median cut was most of the rest)."""
+
+        palette = None
 
         def grab_frame(self, **savefig_kwargs):
             canvas = self.fig.canvas
             im = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
-            self._frames.append(im.convert("RGB"))
+            im = im.convert("RGB")
+            if self.palette is None:
+                self.palette = im.quantize(colors=96, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+                self._frames.append(self.palette)
+            else:
+                self._frames.append(im.quantize(palette=self.palette, dither=Image.Dither.NONE))
 
     return BlitWriter(fps=FPS)
 
@@ -44,9 +52,9 @@ def generations_gif(label: str, gens: dict | None, world: dict | None, frames: i
     plt = pyplot()
     count = len(gens["generations"])
     steps = [int(s) for s in gens["steps"]]
-    fig, axes = generation_panels(count)
-    fig.set_dpi(DPI)
     box = generations_box(gens, world)
+    fig, axes = generation_panels(count, box)
+    fig.set_dpi(DPI)
     moving = []  # (axes, sheep, trail, shepherd, clock) per panel
     for k, ax in enumerate(axes):
         _goal(ax, world)
@@ -56,7 +64,7 @@ def generations_gif(label: str, gens: dict | None, world: dict | None, frames: i
         ax.set_title(generation_title(gens, k), fontsize=9)
         ax.tick_params(labelsize=7)
         artists = (ax.scatter(gens["sheep"][k, 0, :, 0], gens["sheep"][k, 0, :, 1], s=8, color=SHEEP),
-                   ax.plot([], [], color=SHEPHERD, lw=1, alpha=0.6)[0],
+                   ax.plot([], [], color=SHEPHERD, lw=1.1)[0],
                    ax.plot([], [], marker="o", color=SHEPHERD, ms=5, ls="none")[0],
                    ax.text(0.98, 0.97, "", transform=ax.transAxes, fontsize=8, ha="right", va="top"))
         for a in artists:

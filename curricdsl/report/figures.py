@@ -239,12 +239,14 @@ def footprint(label: str, episodes: list[dict], blue: str, world: dict | None, b
 # ---------------------------------------------------------------- trajectories of recorded generations
 
 
-def generation_panels(count: int):
+def generation_panels(count: int, box):
+    """A grid of `count` panels, three a row, each shaped like `box` (x0, x1, y0, y1)."""
     plt = pyplot()
     cols = min(count, 3)
     rows = (count + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.6 * rows + 0.4), constrained_layout=True,
-                             squeeze=False)
+    ratio = min(max((box[3] - box[2]) / max(box[1] - box[0], 1e-9), 0.4), 1.5)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, (3.6 * ratio + 0.7) * rows + 0.4),
+                             constrained_layout=True, squeeze=False)
     for ax in axes.flat[count:]:
         ax.set_visible(False)
     return fig, list(axes.flat[:count])
@@ -273,8 +275,8 @@ def trajectories(label: str, gens: dict | None, world: dict | None):
     from matplotlib.lines import Line2D
 
     count = len(gens["generations"])
-    fig, axes = generation_panels(count)
     box = generations_box(gens, world)
+    fig, axes = generation_panels(count, box)
     for k, ax in enumerate(axes):
         steps = int(gens["steps"][k])
         sheep, shepherd = gens["sheep"][k, : steps + 1], gens["shepherd"][k, : steps + 1]
