@@ -20,17 +20,15 @@ class CurricIndenter(Indenter):
     tab_len = 8
 
     def process(self, stream):
-        self.recent: list[Token] = []  # the last two tokens handed to the parser, for error messages
+        self.before = self.last = None  # the last two tokens handed to the parser, for error messages
         for token in super().process(stream):
-            self.recent = [self.recent[-1], token] if self.recent else [token]
+            self.before, self.last = self.last, token
             yield token
 
     def previous_of(self, token) -> Token | None:
         """The token handed to the parser before `token` (None at the start of the file)."""
-        recent = getattr(self, "recent", [])
-        if recent and recent[-1] is token:
-            return recent[0] if len(recent) > 1 else None
-        return recent[-1] if recent else None
+        last = getattr(self, "last", None)
+        return getattr(self, "before", None) if last is token else last
 
     def handle_NL(self, token: Token):
         yield token

@@ -116,6 +116,11 @@ class ToAst:
             return _construct(file=self.file, line=1, column=1, end_line=1, end_column=1)
         return _construct(file=self.file, line=start[0], column=start[1], end_line=end[0], end_column=end[1])
 
+    def between(self, first: A.Span, last: A.Span) -> A.Span:
+        """From the start of one span to the end of another (both known to be real)."""
+        return _construct(file=self.file, line=first.line, column=first.column, end_line=last.end_line,
+                          end_column=last.end_column)
+
     def tsp(self, tok: Token) -> A.Span:
         return _construct(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
                           end_column=tok.end_column)
@@ -438,19 +443,19 @@ class ToAst:
 
     def binary(self, children):
         left, op, right = children
-        return make(A.Binary, op=str(op), left=left, right=right, span=self.sp(children))
+        return make(A.Binary, op=str(op), left=left, right=right, span=self.between(left.span, right.span))
 
     def compare(self, children):
         left, op, right = children
-        return make(A.Compare, op=str(op), left=left, right=right, span=self.sp(children))
+        return make(A.Compare, op=str(op), left=left, right=right, span=self.between(left.span, right.span))
 
     def or_(self, children):
         left, right = children
-        return make(A.Logic, op="or", left=left, right=right, span=self.sp(children))
+        return make(A.Logic, op="or", left=left, right=right, span=self.between(left.span, right.span))
 
     def and_(self, children):
         left, right = children
-        return make(A.Logic, op="and", left=left, right=right, span=self.sp(children))
+        return make(A.Logic, op="and", left=left, right=right, span=self.between(left.span, right.span))
 
     def not_(self, children):
         _, operand = children
