@@ -13,7 +13,7 @@ import pytest
 from curricdsl.compiler import CompileError, api, build, emit, explain_nonfinite, generate
 from curricdsl.errors import UsageError, WorkError
 from sim.starts import Clustered, Scattered, ShepherdAt, ShepherdInBox
-from sim.vocabulary import BY_NAME, FRAME_SIZE, S_FN, S_FURTHEST_DIST, S_L, S_T
+from sim.vocabulary import BY_NAME, FRAME_SIZE, S_FN, S_FURTHEST_DIST, S_L
 
 ROOT = Path(__file__).resolve().parent.parent
 SHEPHERDING = ROOT / "curricula" / "shepherding.curric"
