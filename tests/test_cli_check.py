@@ -83,3 +83,16 @@ def test_fmt_check_and_rewrite(tmp_path, capsys):
     capsys.readouterr()
     assert main(["fmt", str(broken)]) == 1
     assert "error[E002]" in capsys.readouterr().out and broken.read_text() == "curriculum x\ngoal\n"
+
+
+def test_bench_parse_reports_figures_for_a_clean_generated_curriculum(capsys):
+    from curricdsl.bench.parse import generated_curriculum
+    from curricdsl.check import check
+    from curricdsl.syntax import parse
+
+    text = generated_curriculum(600)
+    assert abs(text.count("\n") - 600) < 40 and check(parse(text)) == []
+    assert main(["bench", "parse", "--json", "--repeat", "1", "--lines", "300"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    assert figures["large"]["errors"] == 0 and figures["shipped"]["errors"] == 0
+    assert 0 < figures["large"]["parse_s"] and figures["large"]["lines"] > 250
