@@ -289,6 +289,8 @@ def test_builds_are_keyed_by_content(tmp_path, monkeypatch):
     path.write_text(text)
     one = build(path)
     assert one.module_path.parent == tmp_path / "build" and build(path).module is one.module
+    if one.summative is None:  # no summative: no hierarchy, no concurrent reward
+        assert one.observe_hierarchy is None and one.hierarchy_skills == () and one.concurrent_reward is None
     stamp = one.module_path.stat().st_mtime_ns
     path.write_text(text.replace("steps 400", "steps 399") if "steps 400" in text else text + "\n# changed\n")
     two = build(path)
