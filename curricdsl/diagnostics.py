@@ -82,11 +82,9 @@ def _excerpt(source: str | None, span: Span, paint, tone) -> list[str]:
     else:
         offset = 0
     start = max(span.column - 1 - offset, 0)
-    if span.end_line == span.line and span.end_column > span.column:
-        width = max(1, min(span.end_column - span.column, len(line) - start))
-    else:
-        width = max(1, len(line) - start) if start < len(line) else 1
-        width = min(width, 1) if span.end_line != span.line and start >= len(line) else width
+    room = max(len(line) - start, 1)  # a caret past the end of the line still shows
+    width = span.end_column - span.column if span.end_line == span.line else room  # multi-line: to the end
+    width = min(max(width, 1), room)
     marker = "^" + "~" * (width - 1)
     gutter = f"{span.line:>4} | "
     return [f"{gutter}{line}", " " * len(gutter) + " " * start + paint(marker, tone)]
@@ -105,14 +103,18 @@ def sort_key(d: Diagnostic) -> tuple:
     return (d.span.file, d.span.line, d.span.column, d.code)
 
 
+def _diagnostic(severity: Severity, code: str, message: str, span: Span, hints, related) -> Diagnostic:
+    # built from our own checked values: construct without validation (a big file can have thousands)
+    return Diagnostic.model_construct(code=code, severity=severity, message=message, span=span,
+                                      hints=tuple(h for h in hints if h), related=tuple(related))
+
+
 def error(code: str, message: str, span: Span, *hints: str, related=()) -> Diagnostic:
-    return Diagnostic(code=code, severity="error", message=message, span=span, hints=tuple(h for h in hints if h),
-                      related=tuple(related))
+    return _diagnostic("error", code, message, span, hints, related)
 
 
 def warning(code: str, message: str, span: Span, *hints: str, related=()) -> Diagnostic:
-    return Diagnostic(code=code, severity="warning", message=message, span=span,
-                      hints=tuple(h for h in hints if h), related=tuple(related))
+    return _diagnostic("warning", code, message, span, hints, related)
 
 
 def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:

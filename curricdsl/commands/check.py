@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import sys
 
 from curricdsl.check import check as check_curriculum
-from curricdsl.diagnostics import render_all
+from curricdsl.diagnostics import render_all, to_json
 from curricdsl.errors import EXIT_FAILURE, EXIT_OK, UsageError
 from curricdsl.syntax import CurricSyntaxError, parse_bytes
 
@@ -51,7 +50,7 @@ def run(args) -> int:
         sources[path] = data.decode("utf-8", errors="replace")
         found.extend(diagnose(path, data))
     if args.format == "json":
-        print(json.dumps([d.to_json() for d in found], indent=2))
+        print(to_json(found))
     else:
         colour = args.colour == "always" or (args.colour == "auto" and sys.stdout.isatty())
         if found:

@@ -72,20 +72,25 @@ def _vdiv(v, s):
 @njit(error_model="numpy")
 def _observe_into(frame, obs, k):
     """The sensed quantities, in the entry's order, from obs[k] on (a vector takes two)."""
-    # line 32: shepherd - gcm) / L
-    x = _vdiv(_vsub((frame[S_shepherd], frame[S_shepherd + 1]), (frame[S_gcm], frame[S_gcm + 1])), frame[S_L])
+    frame_shepherd = (frame[S_shepherd], frame[S_shepherd + 1])
+    frame_gcm = (frame[S_gcm], frame[S_gcm + 1])
+    frame_furthest = (frame[S_furthest], frame[S_furthest + 1])
+    frame_goal = (frame[S_goal], frame[S_goal + 1])
+    frame_L = frame[S_L]
+    # line 32: (shepherd - gcm) / L
+    x = _vdiv(_vsub(frame_shepherd, frame_gcm), frame_L)
     obs[k + 0] = x[0]
     obs[k + 1] = x[1]
-    # line 32: shepherd - furthest) / L
-    x = _vdiv(_vsub((frame[S_shepherd], frame[S_shepherd + 1]), (frame[S_furthest], frame[S_furthest + 1])), frame[S_L])
+    # line 32: (shepherd - furthest) / L
+    x = _vdiv(_vsub(frame_shepherd, frame_furthest), frame_L)
     obs[k + 2] = x[0]
     obs[k + 3] = x[1]
-    # line 32: shepherd - goal) / L
-    x = _vdiv(_vsub((frame[S_shepherd], frame[S_shepherd + 1]), (frame[S_goal], frame[S_goal + 1])), frame[S_L])
+    # line 32: (shepherd - goal) / L
+    x = _vdiv(_vsub(frame_shepherd, frame_goal), frame_L)
     obs[k + 4] = x[0]
     obs[k + 5] = x[1]
-    # line 32: gcm - goal) / L
-    x = _vdiv(_vsub((frame[S_gcm], frame[S_gcm + 1]), (frame[S_goal], frame[S_goal + 1])), frame[S_L])
+    # line 32: (gcm - goal) / L
+    x = _vdiv(_vsub(frame_gcm, frame_goal), frame_L)
     obs[k + 6] = x[0]
     obs[k + 7] = x[1]
     # line 32: bias
@@ -102,7 +107,9 @@ def observe(frame, obs):
 @njit(SELECT_SIG, cache=True, error_model="numpy")
 def select_hierarchy(frame):
     """The index into hierarchy_skills of the skill the hierarchy selects for this frame."""
-    if frame[S_furthest_dist] > frame[S_f_N]:
+    frame_furthest_dist = frame[S_furthest_dist]
+    frame_f_N = frame[S_f_N]
+    if frame_furthest_dist > frame_f_N:
         return 0  # collecting
     return 1  # driving
 
@@ -120,47 +127,62 @@ def reward_collect(prev, cur):
     """The reward of one step under `collect`: the sum of its 8 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_furthest_dist = prev[S_furthest_dist]
+    prev_collect_point = (prev[S_collect_point], prev[S_collect_point + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest = (cur[S_furthest], cur[S_furthest + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_collect_point = (cur[S_collect_point], cur[S_collect_point + 1])
+    cur_f_N = cur[S_f_N]
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
     total = 0.0
     # rule 1 (done), line 102: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
-    if cur[S_furthest_dist] <= cur[S_f_N] and prev[S_furthest_dist] > cur[S_f_N]:
-        total += 20.0 * (cur[S_T] - cur[S_t])
+    if cur_furthest_dist <= cur_f_N and prev_furthest_dist > cur_f_N:
+        total += 20.0 * (cur_T - cur_t)
     # let aim, line 105
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_collect_point], prev[S_collect_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_collect_point))
     # rule 2 (heading), line 106: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
+    v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 111: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 113: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur_r_a and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 115: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _e1 <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _e1
+    if _e1 <= 3.0 * cur_r_a:
+        total += 3.0 * cur_r_a - _e1
     # let push_angle, line 119
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 120: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         total += 0.39269908169872414 - v_push_angle
     else:
         total -= v_push_angle
     # let regroup, line 122
-    v_regroup = -(cur[S_furthest_dist] - prev[S_furthest_dist])
+    v_regroup = -(cur_furthest_dist - prev_furthest_dist)
     # rule 7 (regroup), line 123: regroup: award 2 * regroup when regroup > 0 else punish away_flock * -regroup
     if v_regroup > 0.0:
         total += 2.0 * v_regroup
     else:
         total -= 2.0 * -v_regroup
     # rule 8 (pressure), line 125: pressure: award force_award when dist(shepherd, furthest) <= r_s
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_furthest) <= cur_r_s:
         total += 0.5
     return total
 
@@ -170,20 +192,35 @@ def rules_collect(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `collect` (8 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_furthest_dist = prev[S_furthest_dist]
+    prev_collect_point = (prev[S_collect_point], prev[S_collect_point + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest = (cur[S_furthest], cur[S_furthest + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_collect_point = (cur[S_collect_point], cur[S_collect_point + 1])
+    cur_f_N = cur[S_f_N]
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
     # rule 1 (done), line 102: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
     out[0] = 0.0
-    if cur[S_furthest_dist] <= cur[S_f_N] and prev[S_furthest_dist] > cur[S_f_N]:
-        out[0] = 20.0 * (cur[S_T] - cur[S_t])
+    if cur_furthest_dist <= cur_f_N and prev_furthest_dist > cur_f_N:
+        out[0] = 20.0 * (cur_T - cur_t)
     # let aim, line 105
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_collect_point], prev[S_collect_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_collect_point))
     # rule 2 (heading), line 106: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
+    v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 111: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -191,21 +228,21 @@ def rules_collect(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 113: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur_r_a and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 115: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _e1 <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _e1
+    if _e1 <= 3.0 * cur_r_a:
+        out[4] = 3.0 * cur_r_a - _e1
     # let push_angle, line 119
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 120: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         out[5] = 0.39269908169872414 - v_push_angle
     else:
         out[5] = -v_push_angle
     # let regroup, line 122
-    v_regroup = -(cur[S_furthest_dist] - prev[S_furthest_dist])
+    v_regroup = -(cur_furthest_dist - prev_furthest_dist)
     # rule 7 (regroup), line 123: regroup: award 2 * regroup when regroup > 0 else punish away_flock * -regroup
     if v_regroup > 0.0:
         out[6] = 2.0 * v_regroup
@@ -213,7 +250,7 @@ def rules_collect(prev, cur, out):
         out[6] = -(2.0 * -v_regroup)
     # rule 8 (pressure), line 125: pressure: award force_award when dist(shepherd, furthest) <= r_s
     out[7] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_furthest) <= cur_r_s:
         out[7] = 0.5
     return
 
@@ -224,35 +261,50 @@ def reward_drive(prev, cur):
     """The reward of one step under `drive`: the sum of its 8 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_drive_point = (prev[S_drive_point], prev[S_drive_point + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
+    cur_goal_radius = cur[S_goal_radius]
     total = 0.0
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
-    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
+    _e1 = _dist(cur_gcm, cur_goal)
+    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
-    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
-        total += 20.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
+        total += 20.0 * (cur_T - cur_t)
     # let aim, line 131
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_drive_point))
     # rule 2 (heading), line 132: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 136: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
-    if _e3 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e3 > 3.0 * cur_r_a and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 137: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _e3 <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _e3
+    if _e3 <= 3.0 * cur_r_a:
+        total += 3.0 * cur_r_a - _e3
     # let push_angle, line 141
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 6 (push), line 142: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         total += 0.39269908169872414 - v_push_angle
@@ -266,7 +318,7 @@ def reward_drive(prev, cur):
     else:
         total -= 2.0 * -v_deliver
     # rule 8 (pressure), line 145: pressure: award force_award when dist(shepherd, gcm) <= r_s
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_gcm) <= cur_r_s:
         total += 0.5
     return total
 
@@ -276,22 +328,37 @@ def rules_drive(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `drive` (8 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
-    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_drive_point = (prev[S_drive_point], prev[S_drive_point + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
+    cur_goal_radius = cur[S_goal_radius]
+    _e1 = _dist(cur_gcm, cur_goal)
+    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
     out[0] = 0.0
-    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
-        out[0] = 20.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
+        out[0] = 20.0 * (cur_T - cur_t)
     # let aim, line 131
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_drive_point))
     # rule 2 (heading), line 132: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -299,14 +366,14 @@ def rules_drive(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 136: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
     out[3] = 0.0
-    if _e3 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e3 > 3.0 * cur_r_a and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 137: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[4] = 0.0
-    if _e3 <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _e3
+    if _e3 <= 3.0 * cur_r_a:
+        out[4] = 3.0 * cur_r_a - _e3
     # let push_angle, line 141
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 6 (push), line 142: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         out[5] = 0.39269908169872414 - v_push_angle
@@ -321,7 +388,7 @@ def rules_drive(prev, cur, out):
         out[6] = -(2.0 * -v_deliver)
     # rule 8 (pressure), line 145: pressure: award force_award when dist(shepherd, gcm) <= r_s
     out[7] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_gcm) <= cur_r_s:
         out[7] = 0.5
     return
 
@@ -332,35 +399,47 @@ def reward_eq1(prev, cur):
     """The reward of one step under `eq1`: the sum of its 6 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    prev_spread = prev[S_spread]
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_spread = cur[S_spread]
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
     total = 0.0
     # rule 1, line 154: award tau when t == 1
-    if cur[S_t] == 1.0:
+    if cur_t == 1.0:
         total += 0.0
     # rule 2, line 155: award 1 when dist(shepherd, drive_point) < dist(prev(shepherd), drive_point) else punish 1
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])):
+    if _dist(cur_shepherd, cur_drive_point) < _dist(prev_shepherd, cur_drive_point):
         total += 1.0
     else:
         total -= 1.0
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1]))
+    _e1 = _dist(cur_shepherd, cur_gcm)
     # rule 3, line 156: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
-    if _e1 < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
+    if _e1 < _dist(prev_shepherd, cur_gcm):
         total += 1.0
     else:
         total -= 1.0
     # rule 4, line 157: award 1 when change(spread) < 0 else punish 1
-    if cur[S_spread] - prev[S_spread] < 0.0:
+    if cur_spread - prev_spread < 0.0:
         total += 1.0
     else:
         total -= 1.0
-    _e2 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist(cur_gcm, cur_goal)
     # rule 5, line 158: award 1 when change(dist(gcm, goal)) < 0 else punish 1
-    if _e2 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
+    if _e2 - _dist(prev_gcm, prev_goal) < 0.0:
         total += 1.0
     else:
         total -= 1.0
     # rule 6, line 159: punish 4 * (dist(shepherd, gcm) + dist(gcm, goal) + furthest_dist) when t == T
-    if cur[S_t] == cur[S_T]:
-        total -= 4.0 * (_e1 + _e2 + cur[S_furthest_dist])
+    if cur_t == cur_T:
+        total -= 4.0 * (_e1 + _e2 + cur_furthest_dist)
     return total
 
 
@@ -369,36 +448,48 @@ def rules_eq1(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `eq1` (6 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    prev_spread = prev[S_spread]
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_spread = cur[S_spread]
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
     # rule 1, line 154: award tau when t == 1
     out[0] = 0.0
-    if cur[S_t] == 1.0:
+    if cur_t == 1.0:
         out[0] = 0.0
     # rule 2, line 155: award 1 when dist(shepherd, drive_point) < dist(prev(shepherd), drive_point) else punish 1
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])):
+    if _dist(cur_shepherd, cur_drive_point) < _dist(prev_shepherd, cur_drive_point):
         out[1] = 1.0
     else:
         out[1] = -1.0
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1]))
+    _e1 = _dist(cur_shepherd, cur_gcm)
     # rule 3, line 156: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
-    if _e1 < _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])):
+    if _e1 < _dist(prev_shepherd, cur_gcm):
         out[2] = 1.0
     else:
         out[2] = -1.0
     # rule 4, line 157: award 1 when change(spread) < 0 else punish 1
-    if cur[S_spread] - prev[S_spread] < 0.0:
+    if cur_spread - prev_spread < 0.0:
         out[3] = 1.0
     else:
         out[3] = -1.0
-    _e2 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e2 = _dist(cur_gcm, cur_goal)
     # rule 5, line 158: award 1 when change(dist(gcm, goal)) < 0 else punish 1
-    if _e2 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])) < 0.0:
+    if _e2 - _dist(prev_gcm, prev_goal) < 0.0:
         out[4] = 1.0
     else:
         out[4] = -1.0
     # rule 6, line 159: punish 4 * (dist(shepherd, gcm) + dist(gcm, goal) + furthest_dist) when t == T
     out[5] = 0.0
-    if cur[S_t] == cur[S_T]:
-        out[5] = -(4.0 * (_e1 + _e2 + cur[S_furthest_dist]))
+    if cur_t == cur_T:
+        out[5] = -(4.0 * (_e1 + _e2 + cur_furthest_dist))
     return
 
 
@@ -408,47 +499,62 @@ def reward_collect_literal(prev, cur):
     """The reward of one step under `collect_literal`: the sum of its 8 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_furthest_dist = prev[S_furthest_dist]
+    prev_collect_point = (prev[S_collect_point], prev[S_collect_point + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest = (cur[S_furthest], cur[S_furthest + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_collect_point = (cur[S_collect_point], cur[S_collect_point + 1])
+    cur_f_N = cur[S_f_N]
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
     total = 0.0
     # rule 1 (done), line 102: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
-    if cur[S_furthest_dist] <= cur[S_f_N] and prev[S_furthest_dist] > cur[S_f_N]:
-        total += 20.0 * (cur[S_T] - cur[S_t])
+    if cur_furthest_dist <= cur_f_N and prev_furthest_dist > cur_f_N:
+        total += 20.0 * (cur_T - cur_t)
     # let aim, line 105
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_collect_point], prev[S_collect_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_collect_point))
     # rule 2 (heading), line 106: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
+    v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 172: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 2.0 * -v_approach
     # rule 4 (disrupt), line 113: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur_r_a and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 115: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _e1 <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _e1
+    if _e1 <= 3.0 * cur_r_a:
+        total += 3.0 * cur_r_a - _e1
     # let push_angle, line 119
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 120: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         total += 0.39269908169872414 - v_push_angle
     else:
         total -= v_push_angle
     # let regroup, line 122
-    v_regroup = -(cur[S_furthest_dist] - prev[S_furthest_dist])
+    v_regroup = -(cur_furthest_dist - prev_furthest_dist)
     # rule 7 (regroup), line 173: regroup: award 2 * regroup when regroup > 0 else punish 4 * -regroup
     if v_regroup > 0.0:
         total += 2.0 * v_regroup
     else:
         total -= 4.0 * -v_regroup
     # rule 8 (pressure), line 125: pressure: award force_award when dist(shepherd, furthest) <= r_s
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_furthest) <= cur_r_s:
         total += 0.5
     return total
 
@@ -458,20 +564,35 @@ def rules_collect_literal(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `collect_literal` (8 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_furthest_dist = prev[S_furthest_dist]
+    prev_collect_point = (prev[S_collect_point], prev[S_collect_point + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_furthest = (cur[S_furthest], cur[S_furthest + 1])
+    cur_furthest_dist = cur[S_furthest_dist]
+    cur_collect_point = (cur[S_collect_point], cur[S_collect_point + 1])
+    cur_f_N = cur[S_f_N]
+    cur_force = cur[S_force] > 0.5
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
     # rule 1 (done), line 102: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
     out[0] = 0.0
-    if cur[S_furthest_dist] <= cur[S_f_N] and prev[S_furthest_dist] > cur[S_f_N]:
-        out[0] = 20.0 * (cur[S_T] - cur[S_t])
+    if cur_furthest_dist <= cur_f_N and prev_furthest_dist > cur_f_N:
+        out[0] = 20.0 * (cur_T - cur_t)
     # let aim, line 105
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_collect_point], prev[S_collect_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_collect_point))
     # rule 2 (heading), line 106: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e1 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1]))
+    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_collect_point], cur[S_collect_point + 1])) - _e1
+    v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 172: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -479,21 +600,21 @@ def rules_collect_literal(prev, cur, out):
         out[2] = -(2.0 * -v_approach)
     # rule 4 (disrupt), line 113: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _e1 > 3.0 * cur[S_r_a] and (cur[S_force] > 0.5):
+    if _e1 > 3.0 * cur_r_a and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 115: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _e1 <= 3.0 * cur[S_r_a]:
-        out[4] = 3.0 * cur[S_r_a] - _e1
+    if _e1 <= 3.0 * cur_r_a:
+        out[4] = 3.0 * cur_r_a - _e1
     # let push_angle, line 119
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])), _bearing((cur[S_furthest], cur[S_furthest + 1]), (cur[S_gcm], cur[S_gcm + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 120: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         out[5] = 0.39269908169872414 - v_push_angle
     else:
         out[5] = -v_push_angle
     # let regroup, line 122
-    v_regroup = -(cur[S_furthest_dist] - prev[S_furthest_dist])
+    v_regroup = -(cur_furthest_dist - prev_furthest_dist)
     # rule 7 (regroup), line 173: regroup: award 2 * regroup when regroup > 0 else punish 4 * -regroup
     if v_regroup > 0.0:
         out[6] = 2.0 * v_regroup
@@ -501,7 +622,7 @@ def rules_collect_literal(prev, cur, out):
         out[6] = -(4.0 * -v_regroup)
     # rule 8 (pressure), line 125: pressure: award force_award when dist(shepherd, furthest) <= r_s
     out[7] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_furthest], cur[S_furthest + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_furthest) <= cur_r_s:
         out[7] = 0.5
     return
 
@@ -512,32 +633,46 @@ def reward_drive_quiet(prev, cur):
     """The reward of one step under `drive_quiet`: the sum of its 7 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_drive_point = (prev[S_drive_point], prev[S_drive_point + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
+    cur_goal_radius = cur[S_goal_radius]
     total = 0.0
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
-    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
+    _e1 = _dist(cur_gcm, cur_goal)
+    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
-    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
-        total += 20.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
+        total += 20.0 * (cur_T - cur_t)
     # let aim, line 131
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_drive_point))
     # rule 2 (heading), line 132: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         total += v_approach
     else:
         total -= 1.0 * -v_approach
     # rule 4 (arrive), line 137: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _e3 <= 3.0 * cur[S_r_a]:
-        total += 3.0 * cur[S_r_a] - _e3
+    if _e3 <= 3.0 * cur_r_a:
+        total += 3.0 * cur_r_a - _e3
     # let push_angle, line 141
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 5 (push), line 142: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         total += 0.39269908169872414 - v_push_angle
@@ -551,7 +686,7 @@ def reward_drive_quiet(prev, cur):
     else:
         total -= 2.0 * -v_deliver
     # rule 7 (pressure), line 145: pressure: award force_award when dist(shepherd, gcm) <= r_s
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_gcm) <= cur_r_s:
         total += 0.5
     return total
 
@@ -561,22 +696,36 @@ def rules_drive_quiet(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `drive_quiet` (7 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
-    _e2 = _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1]))
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_drive_point = (prev[S_drive_point], prev[S_drive_point + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_shepherd_heading = cur[S_shepherd_heading]
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_r_a = cur[S_r_a]
+    cur_r_s = cur[S_r_s]
+    cur_goal_radius = cur[S_goal_radius]
+    _e1 = _dist(cur_gcm, cur_goal)
+    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
     out[0] = 0.0
-    if _e1 <= cur[S_goal_radius] and _e2 > cur[S_goal_radius]:
-        out[0] = 20.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
+        out[0] = 20.0 * (cur_T - cur_t)
     # let aim, line 131
-    v_aim = _angle(cur[S_shepherd_heading], _bearing((prev[S_shepherd], prev[S_shepherd + 1]), (prev[S_drive_point], prev[S_drive_point + 1])))
+    v_aim = _angle(cur_shepherd_heading, _bearing(prev_shepherd, prev_drive_point))
     # rule 2 (heading), line 132: heading: award dtheta - aim when aim <= dtheta else punish aim
     if v_aim <= 0.39269908169872414:
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e3 = _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _e3
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
         out[2] = v_approach
@@ -584,10 +733,10 @@ def rules_drive_quiet(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (arrive), line 137: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[3] = 0.0
-    if _e3 <= 3.0 * cur[S_r_a]:
-        out[3] = 3.0 * cur[S_r_a] - _e3
+    if _e3 <= 3.0 * cur_r_a:
+        out[3] = 3.0 * cur_r_a - _e3
     # let push_angle, line 141
-    v_push_angle = _angle(_bearing((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])), _bearing((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1])))
+    v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 5 (push), line 142: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
     if v_push_angle <= 0.39269908169872414:
         out[4] = 0.39269908169872414 - v_push_angle
@@ -602,7 +751,7 @@ def rules_drive_quiet(prev, cur, out):
         out[5] = -(2.0 * -v_deliver)
     # rule 7 (pressure), line 145: pressure: award force_award when dist(shepherd, gcm) <= r_s
     out[6] = 0.0
-    if _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_gcm], cur[S_gcm + 1])) <= cur[S_r_s]:
+    if _dist(cur_shepherd, cur_gcm) <= cur_r_s:
         out[6] = 0.5
     return
 
@@ -618,18 +767,28 @@ def reward_concurrent(prev, cur):
 @njit(PASSES_SIG, cache=True, error_model="numpy")
 def passes_collect_env(frame):
     """The pass criterion of assessment `collect_env` on the current frame."""
-    return frame[S_furthest_dist] <= frame[S_f_N]
+    frame_furthest_dist = frame[S_furthest_dist]
+    frame_f_N = frame[S_f_N]
+    return frame_furthest_dist <= frame_f_N
 
 
 # assessment drive_env, line 60: pass when dist(gcm, goal) <= goal_radius
 @njit(PASSES_SIG, cache=True, error_model="numpy")
 def passes_drive_env(frame):
     """The pass criterion of assessment `drive_env` on the current frame."""
-    return _dist((frame[S_gcm], frame[S_gcm + 1]), (frame[S_goal], frame[S_goal + 1])) <= frame[S_goal_radius]
+    frame_gcm = (frame[S_gcm], frame[S_gcm + 1])
+    frame_goal = (frame[S_goal], frame[S_goal + 1])
+    frame_goal_radius = frame[S_goal_radius]
+    return _dist(frame_gcm, frame_goal) <= frame_goal_radius
 
 
 # assessment shepherd_env, line 68: pass when dist(gcm, goal) <= goal_radius and furthest_dist <= f_N
 @njit(PASSES_SIG, cache=True, error_model="numpy")
 def passes_shepherd_env(frame):
     """The pass criterion of assessment `shepherd_env` on the current frame."""
-    return _dist((frame[S_gcm], frame[S_gcm + 1]), (frame[S_goal], frame[S_goal + 1])) <= frame[S_goal_radius] and frame[S_furthest_dist] <= frame[S_f_N]
+    frame_gcm = (frame[S_gcm], frame[S_gcm + 1])
+    frame_furthest_dist = frame[S_furthest_dist]
+    frame_goal = (frame[S_goal], frame[S_goal + 1])
+    frame_f_N = frame[S_f_N]
+    frame_goal_radius = frame[S_goal_radius]
+    return _dist(frame_gcm, frame_goal) <= frame_goal_radius and frame_furthest_dist <= frame_f_N

@@ -47,12 +47,16 @@ def _vdiv(v, s):
 @njit(error_model="numpy")
 def _observe_into(frame, obs, k):
     """The sensed quantities, in the entry's order, from obs[k] on (a vector takes two)."""
-    # line 14: shepherd - gcm) / L
-    x = _vdiv(_vsub((frame[S_shepherd], frame[S_shepherd + 1]), (frame[S_gcm], frame[S_gcm + 1])), frame[S_L])
+    frame_shepherd = (frame[S_shepherd], frame[S_shepherd + 1])
+    frame_gcm = (frame[S_gcm], frame[S_gcm + 1])
+    frame_goal = (frame[S_goal], frame[S_goal + 1])
+    frame_L = frame[S_L]
+    # line 14: (shepherd - gcm) / L
+    x = _vdiv(_vsub(frame_shepherd, frame_gcm), frame_L)
     obs[k + 0] = x[0]
     obs[k + 1] = x[1]
-    # line 14: gcm - goal) / L
-    x = _vdiv(_vsub((frame[S_gcm], frame[S_gcm + 1]), (frame[S_goal], frame[S_goal + 1])), frame[S_L])
+    # line 14: (gcm - goal) / L
+    x = _vdiv(_vsub(frame_gcm, frame_goal), frame_L)
     obs[k + 2] = x[0]
     obs[k + 3] = x[1]
     # line 14: bias
@@ -71,17 +75,27 @@ def reward_drive(prev, cur):
     """The reward of one step under `drive`: the sum of its 3 rules."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_goal_radius = cur[S_goal_radius]
     total = 0.0
     # let approach, line 35
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _dist(cur_shepherd, cur_drive_point)
     # rule 1 (approach), line 36: approach: award approach
     total += v_approach
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e1 = _dist(cur_gcm, cur_goal)
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
-    total += -2.0 * (_e1 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    total += -2.0 * (_e1 - _dist(prev_gcm, prev_goal))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
-    if _e1 <= cur[S_goal_radius]:
-        total += 10.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius:
+        total += 10.0 * (cur_T - cur_t)
     return total
 
 
@@ -90,17 +104,27 @@ def rules_drive(prev, cur, out):
     """out[k] = the contribution of rule k + 1 of `drive` (3 rules)."""
     if cur[S_t] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
+    prev_shepherd = (prev[S_shepherd], prev[S_shepherd + 1])
+    prev_gcm = (prev[S_gcm], prev[S_gcm + 1])
+    prev_goal = (prev[S_goal], prev[S_goal + 1])
+    cur_shepherd = (cur[S_shepherd], cur[S_shepherd + 1])
+    cur_gcm = (cur[S_gcm], cur[S_gcm + 1])
+    cur_drive_point = (cur[S_drive_point], cur[S_drive_point + 1])
+    cur_goal = (cur[S_goal], cur[S_goal + 1])
+    cur_t = cur[S_t]
+    cur_T = cur[S_T]
+    cur_goal_radius = cur[S_goal_radius]
     # let approach, line 35
-    v_approach = _dist((prev[S_shepherd], prev[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1])) - _dist((cur[S_shepherd], cur[S_shepherd + 1]), (cur[S_drive_point], cur[S_drive_point + 1]))
+    v_approach = _dist(prev_shepherd, cur_drive_point) - _dist(cur_shepherd, cur_drive_point)
     # rule 1 (approach), line 36: approach: award approach
     out[0] = v_approach
-    _e1 = _dist((cur[S_gcm], cur[S_gcm + 1]), (cur[S_goal], cur[S_goal + 1]))
+    _e1 = _dist(cur_gcm, cur_goal)
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
-    out[1] = -2.0 * (_e1 - _dist((prev[S_gcm], prev[S_gcm + 1]), (prev[S_goal], prev[S_goal + 1])))
+    out[1] = -2.0 * (_e1 - _dist(prev_gcm, prev_goal))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
     out[2] = 0.0
-    if _e1 <= cur[S_goal_radius]:
-        out[2] = 10.0 * (cur[S_T] - cur[S_t])
+    if _e1 <= cur_goal_radius:
+        out[2] = 10.0 * (cur_T - cur_t)
     return
 
 
@@ -108,4 +132,7 @@ def rules_drive(prev, cur, out):
 @njit(PASSES_SIG, cache=True, error_model="numpy")
 def passes_drive_env(frame):
     """The pass criterion of assessment `drive_env` on the current frame."""
-    return _dist((frame[S_gcm], frame[S_gcm + 1]), (frame[S_goal], frame[S_goal + 1])) <= frame[S_goal_radius]
+    frame_gcm = (frame[S_gcm], frame[S_gcm + 1])
+    frame_goal = (frame[S_goal], frame[S_goal + 1])
+    frame_goal_radius = frame[S_goal_radius]
+    return _dist(frame_gcm, frame_goal) <= frame_goal_radius
