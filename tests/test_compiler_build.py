@@ -102,7 +102,7 @@ def _names_are_safe(code: str) -> None:
         "from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG"]
     for node in ast.walk(tree):
         if isinstance(node, ast.Name):
-            assert node.id in ALLOWED_NAMES or re.fullmatch(r"(S_|v_|_)[A-Za-z0-9_]+|reward_\w+", node.id), node.id
+            assert node.id in ALLOWED_NAMES or re.fullmatch(r"(S_|v_|_|cur_|prev_|frame_)[A-Za-z0-9_]+|reward_\w+", node.id), node.id
         if isinstance(node, ast.Attribute):
             assert ast.unparse(node.value) in ("math", "types"), ast.unparse(node)
         if isinstance(node, ast.Constant) and isinstance(node.value, str):
@@ -121,7 +121,7 @@ def test_hostile_names_and_text_never_become_code(odd):
     assert "v_lambda = " in code
     header = code.splitlines()[4]
     assert "\\u2028import os" in header and "\"hi\" __import__" in header  # escaped, inside the comment
-    assert "math.inf < frame[S_t]" in code  # 1e309 is inf, printed as math.inf
+    assert "math.inf < frame_t" in code  # 1e309 is inf, printed as math.inf
 
 
 def test_shipped_module_names_are_safe():

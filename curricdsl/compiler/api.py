@@ -215,7 +215,7 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
     low = ir.Lowerer(ctx.consts, ctx.defs)
 
     def text_of(node) -> str:
-        return source_text(lines, node.span)
+        return source_text(lines, node.span, node)
 
     senses = tuple((low.expr(e, ir.Env(sense=True)), e.span.line, text_of(e))
                    for e in (c.entry.senses if c.entry else ()))
@@ -262,7 +262,7 @@ def _hierarchy(c: A.Curriculum, ctx, low: ir.Lowerer, lines):
         cond = low.expr(selector.when) if selector.when is not None else None
         entries.append((skills.index(skill), cond, skill))
         selector = selector.else_ if selector.when is not None else None
-    return tuple(entries), tuple(skills), s.hierarchy.span.line, source_text(lines, s.hierarchy.span)
+    return tuple(entries), tuple(skills), s.hierarchy.span.line, source_text(lines, s.hierarchy.span, s.hierarchy)
 
 
 def _skill_name(ctx, ref: A.SkillRef) -> str:
@@ -275,8 +275,32 @@ def _skill_name(ctx, ref: A.SkillRef) -> str:
     return ref.text
 
 
-def source_text(lines: list[str], span: A.Span) -> str:
-    """The source text of a span on one line, comments dropped and whitespace collapsed."""
+def source_text(lines: list[str], span: A.Span, node=None) -> str:
+    """The source text of a span on one line, comments dropped and whitespace collapsed; the canonical
+    printing of `node` instead when the span's text is not balanced (a span can leave out an opening bracket)."""
+    text = _span_text(lines, span)
+    if node is not None and (not text or not _balanced(text)):
+        from curricdsl.syntax import formatter
+
+        if isinstance(node, A.Rule):
+            label = f"{node.label}: " if node.label else ""
+            return label + formatter.rule_inline(node)
+        if isinstance(node, A.Selector):
+            return formatter.selector(node)
+        return formatter.expr(node)
+    return text
+
+
+def _balanced(text: str) -> bool:
+    depth = 0
+    for ch in text:
+        depth += {"(": 1, "[": 1, ")": -1, "]": -1}.get(ch, 0)
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+def _span_text(lines: list[str], span: A.Span) -> str:
     if span.line < 1 or span.line > len(lines):
         return ""
     last = min(max(span.end_line, span.line), len(lines))

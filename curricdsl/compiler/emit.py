@@ -101,6 +101,7 @@ class Expressions:
         self.helpers: set[str] = set()
         self.slots: set[str] = set()
         self.temps: dict[ir.Node, str] = {}  # shared sub-expressions already held in a local
+        self.reads: dict[tuple[str, str], ir.Read] = {}  # (frame argument, quantity) -> a read of it
 
     def code(self, node: ir.Node) -> str:
         return self._code(node)[0]
@@ -143,13 +144,27 @@ class Expressions:
 
     def _read(self, node: ir.Read):
         frame = self.frames[node.frame]
-        slot = ident(node.name, "S_")
         self.slots.add(node.name)
-        if node.type == ir.VECTOR:
-            return f"({frame}[{slot}], {frame}[{slot} + 1])", ATOM
-        if node.type == ir.BOOLEAN:
-            return f"({frame}[{slot}] > 0.5)", ATOM
-        return f"{frame}[{slot}]", ATOM
+        self.reads.setdefault((frame, node.name), node)
+        return ident(node.name, f"{frame}_"), ATOM
+
+    def prologue(self) -> list[str]:
+        """The frame reads the kernel's expressions use, as named locals, in vocabulary order."""
+        lines = []
+        for frame in ("prev", "cur", "frame"):
+            for q in VOCABULARY:
+                node = self.reads.get((frame, q.name))
+                if node is None:
+                    continue
+                local, slot = ident(q.name, f"{frame}_"), ident(q.name, "S_")
+                if node.type == ir.VECTOR:
+                    value = f"({frame}[{slot}], {frame}[{slot} + 1])"
+                elif node.type == ir.BOOLEAN:
+                    value = f"{frame}[{slot}] > 0.5"
+                else:
+                    value = f"{frame}[{slot}]"
+                lines.append(f"    {local} = {value}")
+        return lines
 
     def _local(self, node: ir.Local):
         return ident(node.name, "v_"), ATOM
@@ -299,14 +314,15 @@ def _observe(plan: Plan, expressions) -> list[str]:
     e = expressions({ir.CUR: "frame", ir.PREV: "frame"})
     lines = [f"@njit({HELPER_OPTIONS})", "def _observe_into(frame, obs, k):",
              '    """The sensed quantities, in the entry\'s order, from obs[k] on (a vector takes two)."""']
-    at = 0
+    at, body = 0, []
     for node, width, comment in _sense_layout(plan):
-        lines.append(f"    # {comment}")
+        body.append(f"    # {comment}")
         if width == 2:
-            lines += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0]", f"    obs[k + {at + 1}] = x[1]"]
+            body += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0]", f"    obs[k + {at + 1}] = x[1]"]
         else:
-            lines.append(f"    obs[k + {at}] = {e.code(node)}")
+            body.append(f"    obs[k + {at}] = {e.code(node)}")
         at += width
+    lines += e.prologue() + body
     lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe(frame, obs):",
               '    """The network inputs for the current frame: N_OBS numbers."""', "    _observe_into(frame, obs, 0)",
               "", ""]
@@ -319,14 +335,16 @@ def _selector(plan: Plan, e: Expressions) -> list[str]:
     lines = [f"# summative hierarchy, line {int(plan.hierarchy_line)}: {comment_text(plan.hierarchy_text)}",
              f"@njit(SELECT_SIG, {KERNEL_OPTIONS})", "def select_hierarchy(frame):",
              '    """The index into hierarchy_skills of the skill the hierarchy selects for this frame."""']
+    body = []
     for index, cond, skill in plan.hierarchy:
         note = f"  # {comment_text(skill)}"
         if cond is None:
-            lines.append(f"    return {int(index)}{note}")
+            body.append(f"    return {int(index)}{note}")
             break
-        lines += [f"    if {e.code(cond)}:", f"        return {int(index)}{note}"]
+        body += [f"    if {e.code(cond)}:", f"        return {int(index)}{note}"]
     else:
-        lines.append(f"    return {int(plan.hierarchy[-1][0])}")
+        body.append(f"    return {int(plan.hierarchy[-1][0])}")
+    lines += e.prologue() + body
     lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe_hierarchy(frame, obs):",
               '    """obs[0]: the selected skill\'s index; obs[1:]: the observation."""',
               "    obs[0] = float(select_hierarchy(frame))", "    _observe_into(frame, obs, 1)", "", ""]
@@ -345,20 +363,19 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
                  f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", f"def {name}(prev, cur):",
                  f'    """The reward of one step under `{ident(ins.name, "i_")[2:]}`: the sum of its {n} rules."""']
     lines += ["    if cur[S_t] <= 0.0:", "        prev = cur  # at t = 0, prev(x) is x"]
-    if not rules:
-        lines.append("    total = 0.0")
+    body = [] if rules else ["    total = 0.0"]
     shared = _shared(ins.items)
     for i, item in enumerate(ins.items):
-        lines += [f"    {e.define(node)}" for node in shared.get(i, ())]
+        body += [f"    {e.define(node)}" for node in shared.get(i, ())]
         if isinstance(item, ir.LetIR):
-            lines += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
-                      f"    {ident(item.name, 'v_')} = {e.code(item.value)}"]
+            body += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
+                     f"    {ident(item.name, 'v_')} = {e.code(item.value)}"]
             continue
         label = f" ({comment_text(item.label)})" if item.label else ""
-        lines.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
-        lines += _rule(item, e, rules)
-    lines.append("    return total" if not rules else "    return")
-    return lines + ["", ""]
+        body.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
+        body += _rule(item, e, rules)
+    body.append("    return total" if not rules else "    return")
+    return lines + e.prologue() + body + ["", ""]
 
 
 CSE_LIMIT = 5000  # kernels larger than this (in IR nodes) are emitted without sharing
@@ -440,9 +457,14 @@ def _concurrent(plan: Plan) -> list[str]:
             f"    return {parts}", "", ""]
 
 
+def _returning(e: Expressions, node: ir.Node) -> list[str]:
+    value = e.code(node)
+    return e.prologue() + [f"    return {value}"]
+
+
 def _passes(name: str, test: ir.Node, line: int, text: str, e: Expressions) -> list[str]:
     fn = ident(name, "passes_")
     return [f"# assessment {ident(name, 'a_')[2:]}, line {int(line)}: pass when {comment_text(text)}",
             f"@njit(PASSES_SIG, {KERNEL_OPTIONS})", f"def {fn}(frame):",
             f'    """The pass criterion of assessment `{ident(name, "a_")[2:]}` on the current frame."""',
-            f"    return {e.code(test)}", "", ""]
+            *_returning(e, test), "", ""]
