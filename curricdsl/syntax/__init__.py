@@ -11,7 +11,7 @@ from curricdsl.syntax import ast
 from curricdsl.syntax.ast import Curriculum, Span
 from curricdsl.syntax.errors import from_lark
 from curricdsl.syntax.parser import parse_tokens
-from curricdsl.syntax.transform import Item
+from curricdsl.syntax.transform import Item, make
 
 __all__ = ["parse", "parse_bytes", "CurricSyntaxError", "ast", "Curriculum", "MAX_NESTING"]
 
@@ -99,7 +99,7 @@ def assemble(header: Item, sections: list, path: str) -> Curriculum:
     name, title = header.value
     for key in _MANY.values():
         fields[key] = tuple(fields[key])
-    return Curriculum(name=name, title=title, body=tuple(sections), span=header.span, **fields)
+    return make(Curriculum, name=name, title=title, body=tuple(sections), span=header.span, **fields)
 
 
 def _head(node) -> Span:

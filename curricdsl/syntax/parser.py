@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import threading
 from importlib import resources
 
 from lark import Lark, Token
@@ -20,10 +21,20 @@ class CurricIndenter(Indenter):
     tab_len = 8
 
     def process(self, stream):
-        self.before = self.last = None  # the last two tokens handed to the parser, for error messages
-        for token in super().process(stream):
-            self.before, self.last = self.last, token
-            yield token
+        """Indenter.process in one generator, remembering the last two tokens handed on (for error messages)."""
+        self.paren_level, self.indent_level = 0, [0]
+        self.before = self.last = None
+        for token in stream:
+            if token.type == "_NL":
+                for produced in self.handle_NL(token):
+                    self.before, self.last = self.last, produced
+                    yield produced
+            else:
+                self.before, self.last = self.last, token
+                yield token
+        while len(self.indent_level) > 1:
+            self.indent_level.pop()
+            yield Token(self.DEDENT_type, "")
 
     def previous_of(self, token) -> Token | None:
         """The token handed to the parser before `token` (None at the start of the file)."""
@@ -72,12 +83,16 @@ def parser() -> Lark:
     )
 
 
+_LOCK = threading.Lock()  # the one parser keeps per-parse state (file, source, indentation): one parse at a time
+
+
 def parse_tokens(source: str, file: str) -> list:
     """[header item, *section nodes] of a source text; lark exceptions propagate."""
     lark = parser()
-    lark.options.transformer.file = file
-    lark.options.transformer.source = source
-    return lark.parse(source)
+    with _LOCK:
+        lark.options.transformer.file = file
+        lark.options.transformer.source = source
+        return lark.parse(source)
 
 
 def grammar_text() -> str:
