@@ -2,7 +2,8 @@
 
 Two figures per instruction (collect = Algorithm 1, drive = Algorithm 2 of the shipped curriculum):
 - ratio: rollout time with the compiled reward + pass test over the time with hand-written numba kernels of
-  the same readings (target <= 1.05); best of repeats, one thread, every step run (no stop on pass);
+  the same readings (target <= 1.05); least thread CPU time of interleaved repeats, one thread, every step
+  run (no stop on pass);
 - share: the time of one reward + pass call (through the same first-class function types the rollout uses,
   on the frames of a recorded episode) over the time of one rollout step, at N = 40 (target <= 10%).
 """
@@ -134,11 +135,13 @@ def _score_frames(reward, passes, frames, reps):
 
 
 def _best(fn, repeat: int) -> float:
+    """Least CPU time of this thread over `repeat` calls: everything here runs on the calling thread, and
+    thread time leaves out the time other processes hold the core (the machine is shared)."""
     best = math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.thread_time() - t0)
     return best
 
 
@@ -160,9 +163,12 @@ def _measure(compiled, instruction, assessment, hand_reward, hand_passes, args) 
 
     run(reward, passes), run(hand_reward, hand_passes)  # load or compile outside the timing
     t_compiled = t_hand = math.inf
-    for _ in range(args.repeat):  # interleaved, so drifting machine load hits both alike
-        t_compiled = min(t_compiled, _best(lambda: run(reward, passes), 1))
-        t_hand = min(t_hand, _best(lambda: run(hand_reward, hand_passes), 1))
+    for k in range(args.repeat):  # interleaved in alternating order, so drifting load hits both alike
+        for which in ((0, 1) if k % 2 == 0 else (1, 0)):
+            if which == 0:
+                t_compiled = min(t_compiled, _best(lambda: run(reward, passes), 1))
+            else:
+                t_hand = min(t_hand, _best(lambda: run(hand_reward, hand_passes), 1))
     frames = np.ascontiguousarray(run(reward, passes, record=True).frames[0])
     reps = max(1, 200_000 // frames.shape[0])
     _score_frames(reward, passes, frames, 1)
@@ -193,7 +199,7 @@ def run(args) -> dict:
         from rich.table import Table
 
         table = Table(title=f"curricc bench reward (N = {args.sheep}, {args.steps} steps x {args.episodes} "
-                            "episodes, one thread, best of repeats)")
+                            "episodes, one thread, least thread CPU time of repeats)")
         for col in ("instruction", "µs/step", "rollout ratio", "reward+pass ns", "hand ns", "kernel ratio",
                     "share of step"):
             table.add_column(col, justify="right")
