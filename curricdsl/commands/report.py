@@ -13,6 +13,8 @@ def add_parser(sub) -> None:
                        "evaluate`, without re-running anything. Missing runs are shown as missing.")
     p.add_argument("dir", help="the evaluation directory (holds summary.json)")
     p.add_argument("-o", "--output", default=None, help="the HTML file (default DIR/report/report.html)")
+    p.add_argument("--no-animation", action="store_true",
+                   help="show the recorded generations as a still figure only, without the GIF (faster)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
 
@@ -24,7 +26,8 @@ def run(args) -> int:
         if not args.quiet:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
-    written = report(Path(args.dir), Path(args.output) if args.output else None, log=log)
+    written = report(Path(args.dir), Path(args.output) if args.output else None, log=log,
+                     animate=not args.no_animation)
     print(f"wrote {written.html}")
     print(f"wrote {written.markdown} and {len(written.files)} figures beside it")
     if written.missing:

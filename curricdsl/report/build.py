@@ -19,12 +19,13 @@ class Written:
     missing: int  # pieces shown as missing
 
 
-def report(directory: Path, html_path: Path | None = None, log=lambda message: None) -> Written:
-    """Build the report of the evaluation in `directory`; UsageError when it is not one."""
+def report(directory: Path, html_path: Path | None = None, log=lambda message: None, animate: bool = True) -> Written:
+    """Build the report of the evaluation in `directory`; UsageError when it is not one. Without `animate`,
+    the recorded generations are a still figure only (faster)."""
     from curricdsl.report.document import Missing
 
     evaluation = load(Path(directory))
-    doc = sections.build(evaluation, log)
+    doc = sections.build(evaluation, log, animate)
     out_dir = Path(directory) / "report"
     html_path = Path(html_path) if html_path is not None else out_dir / "report.html"
     written = []

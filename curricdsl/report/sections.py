@@ -36,7 +36,7 @@ def blue_entity(row: Row) -> str:
     return "furthest" if row.kind == "formative" and "collect" in skill else "gcm"
 
 
-def build(evaluation: Evaluation, log=lambda message: None) -> Document:
+def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True) -> Document:
     cur = evaluation.summary.get("curriculum") or {}
     doc = Document(f"Evaluation of {cur.get('name', 'a curriculum')}")
     compiled = regenerate(evaluation.source, str(cur.get("path") or "curriculum.curric"))
@@ -44,7 +44,7 @@ def build(evaluation: Evaluation, log=lambda message: None) -> Document:
     results(doc, evaluation)
     for row in evaluation.rows:
         log(f"row {row.key}")
-        row_section(doc, evaluation, row, compiled, world)
+        row_section(doc, evaluation, row, compiled, world, animate)
     revisions(doc, evaluation, compiled)
     settings(doc, evaluation)
     code(doc, evaluation, compiled)
@@ -76,7 +76,7 @@ def results(doc: Document, evaluation: Evaluation) -> None:
                   "(the paper's Figure 2, bottom).", "overview: summary.json has no rows"))
 
 
-def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world) -> None:
+def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world, animate: bool) -> None:
     s = row.summary
     doc.add(Heading(2, s["label"], row.anchor))
     facts = [KIND_TEXT.get(row.kind, row.kind)]
@@ -101,7 +101,7 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
                   "(blue) over every run's held-out episodes (the paper's Figure 3); log-scaled visit counts.",
                   "footprint: no episodes.npz in any run of this row"))
     if row.kind not in ("hierarchy", "expert"):
-        generations(doc, row, world)
+        generations(doc, row, world, animate)
         attribution(doc, row)
         if row.instruction and row.kind != "concurrent":
             body = reward_function(compiled.code, row.instruction)
@@ -109,7 +109,7 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
                     Missing(f"compiled reward of `{row.instruction}`: {compiled.error or 'not in the module'}"))
 
 
-def generations(doc: Document, row: Row, world) -> None:
+def generations(doc: Document, row: Row, world, animate: bool = True) -> None:
     first = row.first
     gens = first.generations if first else None
     if gens is None:
@@ -117,7 +117,7 @@ def generations(doc: Document, row: Row, world) -> None:
                         f"(seed {first.seed if first else '?'})"))
         return
     still = F.trajectories(row.label, gens, world)
-    gif = generations_gif(row.label, gens, world)
+    gif = generations_gif(row.label, gens, world) if animate else None
     caption = (f"The best network of each recorded generation of seed {first.seed}, on held-out episode 0: "
                "shepherd in red, sheep in blue, the goal dashed green.")
     still_image = Image(f"{row.anchor}-generations.png", F.png(still), caption) if still is not None else None
