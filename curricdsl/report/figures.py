@@ -76,6 +76,7 @@ def fitness_curves(label: str, histories: list[list[dict]]):
     ax.set_title(f"{label}: fitness per generation\n"
                  + (f"median over {runs} runs, shaded: range over runs" if runs > 1 else "one run"), fontsize=10)
     ax.set_xlabel("generation")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylabel("fitness (reward summed over an episode,\nmean over training episodes)", fontsize=9)
     ax.axhline(0, color="0.6", lw=0.8)
     ax.grid(alpha=0.3)
@@ -100,6 +101,7 @@ def revision_curves(original_label: str, original: list[list[dict]], revision_la
     ax.set_title(f"{revision_label} beside {original_label}: fitness per generation\n"
                  "median over runs, shaded: range over runs", fontsize=10)
     ax.set_xlabel("generation")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylabel("fitness")
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
