@@ -196,3 +196,43 @@ def test_walk_visits_every_expression_node():
     c = parse(SHEPHERDING)
     names = {n.id for n in c.walk() if isinstance(n, A.Name)}
     assert {"shepherd", "collect_point", "furthest_dist", "goal_radius", "bias"} <= names
+
+
+def _balanced(text: str) -> bool:
+    depth = 0
+    for ch in text:
+        depth += ch in "(["
+        depth -= ch in ")]"
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+def test_expression_spans_cover_their_brackets():
+    text = ("curriculum x\nconst a = (1 + 2) * (3)\nconst b = -(x) + (not (y)) ** ((2))\n"
+            "const c = dist((1, 2), ((3), (4 + 5))) and (p or (q))\n"
+            "assessment e:\n    start sheep in box(0, 0, (1), 2); shepherd at ((1), (2))\n")
+    lines = text.splitlines()
+    c = parse(text)
+    nodes = [n for n in c.walk() if isinstance(n, tuple(A.EXPRESSIONS) + (A.Box, A.Point))]
+    assert len(nodes) > 30
+    for node in nodes:
+        s = node.span
+        assert s.line == s.end_line
+        piece = lines[s.line - 1][s.column - 1:s.end_column - 1]
+        assert _balanced(piece), (type(node).__name__, piece)
+    assert lines[1][c.consts[0].value.span.column - 1:] == "(1 + 2) * (3)"
+
+
+def test_spans_of_the_shipped_curriculum_are_balanced():
+    lines = SHEPHERDING.splitlines()
+    for node in parse(SHEPHERDING).walk():
+        s = node.span
+        if isinstance(node, A.EXPRESSIONS) and s.line == s.end_line:
+            assert _balanced(lines[s.line - 1][s.column - 1:s.end_column - 1]), node
+
+
+def test_statement_spans_cover_closing_brackets():
+    text = "curriculum x\nconst k = (1 + 2)\ninstruction i teaches s:\n    award (k) when (force)  # c\n"
+    c = parse(text)
+    assert (c.consts[0].span.end_column, c.instructions[0].body[0].span.end_column) == (18, 27)

@@ -92,6 +92,7 @@ def parse_tokens(source: str, file: str) -> list:
     with _LOCK:
         lark.options.transformer.file = file
         lark.options.transformer.source = source
+        lark.options.transformer._starts = None
         return lark.parse(source)
 
 

@@ -1,10 +1,13 @@
 """Grammar rule -> AST node: one method per rule, run by the LALR parser as it reduces (no parse tree).
 
-Nodes are built with `make` (model_construct without its cost) (the grammar already guarantees their shape), and each node's span
-runs from its first token (a statement's keyword is a named terminal, so it is kept) to its last.
+Nodes are built with `make` (model_construct without its cost: the grammar guarantees their shape). A node's
+span runs from its first token (a statement's keyword is a named terminal, so it is kept) to its last, widened
+over the brackets the grammar drops: `dist(a, b)`, `(x, y)`, `(a + b) * c` and `award (k)` cover their brackets.
 """
 
 from __future__ import annotations
+
+import bisect
 
 from lark import Token
 
@@ -31,19 +34,33 @@ class Item:
         self.tag, self.value, self.span = tag, value, span
 
 
-def _closing(source: str, at: int) -> int | None:
-    """The offset of the `)` matching the `(` at or after `at`, on the same line; None if there is none."""
+def _closing(source: str, at: int, opener: str = "(", closer: str = ")") -> int | None:
+    """The offset of the closer matching the first opener at or after `at`, on the same line; else None."""
     depth = 0
     for i in range(at, len(source)):
         ch = source[i]
-        if ch == "(":
+        if ch == opener:
             depth += 1
-        elif ch == ")":
+        elif ch == closer:
             depth -= 1
             if depth == 0:
                 return i
         elif ch == "\n" or ch == "\\":
             return None
+    return None
+
+
+def _skip(source: str, at: int, step: int, bracket: str, count: int) -> int | None:
+    """From `at`, moving by `step` over blanks and `bracket`s, the offset of the count-th bracket."""
+    while 0 <= at < len(source):
+        ch = source[at]
+        if ch == bracket:
+            count -= 1
+            if count == 0:
+                return at
+        elif ch not in " \t":
+            return None
+        at += step
     return None
 
 
@@ -107,7 +124,8 @@ class ToAst:
 
     def __init__(self, file: str = "<string>"):
         self.file = file
-        self.source = ""  # the text being parsed: a call's span is found to its closing bracket
+        self.source = ""  # the text being parsed: spans are widened over the brackets the grammar drops
+        self._starts: list[int] | None = None  # offsets of the source's line starts, made when first needed
 
     # ------------------------------------------------------------ spans
     def sp(self, children) -> A.Span:
@@ -120,6 +138,83 @@ class ToAst:
         """From the start of one span to the end of another (both known to be real)."""
         return _construct(file=self.file, line=first.line, column=first.column, end_line=last.end_line,
                           end_column=last.end_column)
+
+    # ------------------------------------------------------------ brackets the grammar drops
+    def _line_starts(self) -> list[int]:
+        if self._starts is None:
+            starts, at = [0], self.source.find("\n")
+            while at != -1:
+                starts.append(at + 1)
+                at = self.source.find("\n", at + 1)
+            self._starts = starts
+        return self._starts
+
+    def _offset(self, line: int, column: int) -> int:
+        starts = self._line_starts()
+        return starts[line - 1] + column - 1 if 0 < line <= len(starts) else -1
+
+    def _position(self, offset: int) -> tuple[int, int]:
+        starts = self._line_starts()
+        line = bisect.bisect_right(starts, offset)
+        return line, offset - starts[line - 1] + 1
+
+    def through(self, tok: Token, fallback: A.Span, opener: str = "(", closer: str = ")") -> A.Span:
+        """From where `fallback` starts to the closer matching the first opener after `tok`: a call, box(...),
+        heading in [...]; `fallback` itself when there is no such closer."""
+        close = _closing(self.source, tok.end_pos, opener, closer)
+        if close is None:
+            return fallback
+        line, column = self._position(close)
+        return _construct(file=self.file, line=fallback.line, column=fallback.column, end_line=line,
+                          end_column=column + 1)
+
+    def closing_brackets(self, span: A.Span) -> A.Span:
+        """A statement's span, extended over the brackets that close groups of its last expression."""
+        src, end = self.source, self._offset(span.end_line, span.end_column)
+        if end < 0:
+            return span
+        start, last = end, end
+        while end < len(src) and src[end] in " \t)]":
+            if src[end] in ")]":
+                last = end + 1
+            end += 1
+        if last == start:
+            return span
+        line, column = self._position(last - 1)
+        return _construct(file=self.file, line=span.line, column=span.column, end_line=line, end_column=column + 1)
+
+    def around(self, first: A.Span, last: A.Span) -> A.Span:
+        """From first to last, widened over the brackets that group them: in `(a + b) * (c)` the product runs
+        from the first `(` to the last `)`, though a + b and c are spans without their brackets."""
+        src = self.source
+        start, first_end = self._offset(first.line, first.column), self._offset(first.end_line, first.end_column)
+        last_start, end = self._offset(last.line, last.column), self._offset(last.end_line, last.end_column)
+        if min(start, first_end, last_start, end) < 0 or first_end > last_start:
+            return self.between(first, last)
+        closes, opens = src.count(")", first_end, last_start), src.count("(", first_end, last_start)
+        if closes == opens == 0:
+            return self.between(first, last)
+        left = _skip(src, start - 1, -1, "(", closes) if closes else start
+        right = _skip(src, end, 1, ")", opens) if opens else end - 1
+        if left is None or right is None:
+            return self.between(first, last)
+        (line, column), (end_line, end_column) = self._position(left), self._position(right)
+        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
+
+    def pair(self, x, y, fallback: A.Span) -> A.Span:
+        """The span of `(x, y)`: brackets grouping x or y themselves are counted past."""
+        src = self.source
+        x_start, x_end = self._offset(x.span.line, x.span.column), self._offset(x.span.end_line, x.span.end_column)
+        y_start, y_end = self._offset(y.span.line, y.span.column), self._offset(y.span.end_line, y.span.end_column)
+        comma = src.find(",", x_end, y_start)
+        if min(x_start, x_end, y_start, y_end) < 0 or comma < 0:
+            return fallback
+        left = _skip(src, x_start - 1, -1, "(", src.count(")", x_end, comma) + 1)
+        right = _skip(src, y_end, 1, ")", src.count("(", comma, y_start) + 1)
+        if left is None or right is None:
+            return fallback
+        (line, column), (end_line, end_column) = self._position(left), self._position(right)
+        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
 
     def tsp(self, tok: Token) -> A.Span:
         return _construct(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
@@ -143,8 +238,8 @@ class ToAst:
 
     def world(self, children):
         _, name, params = children
-        return make(A.World, name=str(name), params=params, name_span=self.tsp(name),
-                                       span=self.sp(children))
+        span = self.through(name, self.sp(children)) if params else self.sp(children)
+        return make(A.World, name=str(name), params=params, name_span=self.tsp(name), span=span)
 
     def world_params(self, children):
         return tuple(c for c in children if c is not None)
@@ -194,7 +289,7 @@ class ToAst:
     def action(self, children):
         name, low, high = children
         return make(A.Action, name=str(name), low=low, high=high, name_span=self.tsp(name),
-                                        span=self.sp(children))
+                    span=self.through(name, self.sp(children), "[", "]"))
 
     def limit(self, children):
         name, value = children
@@ -250,16 +345,16 @@ class ToAst:
         return self._placement("at", children, multi=True)
 
     def box(self, children):
-        _, x0, y0, x1, y1 = children
-        return make(A.Box, x0=x0, y0=y0, x1=x1, y1=y1, span=self.sp(children))
+        keyword, x0, y0, x1, y1 = children
+        return make(A.Box, x0=x0, y0=y0, x1=x1, y1=y1, span=self.through(keyword, self.sp(children)))
 
     def disc(self, children):
-        _, cx, cy, r = children
-        return make(A.Disc, cx=cx, cy=cy, r=r, span=self.sp(children))
+        keyword, cx, cy, r = children
+        return make(A.Disc, cx=cx, cy=cy, r=r, span=self.through(keyword, self.sp(children)))
 
     def point(self, children):
         x, y = children
-        return make(A.Point, x=x, y=y, span=self.sp(children))
+        return make(A.Point, x=x, y=y, span=self.pair(x, y, self.sp(children)))
 
     def steps(self, children):
         return Item("steps", children[1], self.sp(children))
@@ -301,12 +396,13 @@ class ToAst:
     # ------------------------------------------------------------ consts and defs
     def const_decl(self, children):
         _, name, value = children
-        return make(A.Const, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
+        return make(A.Const, name=str(name), value=value, name_span=self.tsp(name),
+                    span=self.closing_brackets(self.sp(children)))
 
     def def_decl(self, children):
         _, name, *params, body = children
         return make(A.Def, name=str(name), params=tuple(str(p) for p in params if p is not None),
-                                     body=body, name_span=self.tsp(name), span=self.sp(children))
+                    body=body, name_span=self.tsp(name), span=self.closing_brackets(self.sp(children)))
 
     # ------------------------------------------------------------ 7. instruction
     def instruction(self, children):
@@ -317,7 +413,8 @@ class ToAst:
 
     def let_stmt(self, children):
         _, name, value = children
-        return make(A.Let, name=str(name), value=value, name_span=self.tsp(name), span=self.sp(children))
+        return make(A.Let, name=str(name), value=value, name_span=self.tsp(name),
+                    span=self.closing_brackets(self.sp(children)))
 
     def rule_stmt(self, children):
         label, rule = children
@@ -330,7 +427,8 @@ class ToAst:
         when = guard[0] if guard else None
         else_ = guard[1] if len(guard) > 1 else None
         cls = A.Award if verb.type == "AWARD" else A.Punish
-        return cls.model_construct(amount=amount, when=when, else_=else_, label=None, span=self.sp(children))
+        span = self.closing_brackets(self.sp(children))
+        return make(cls, amount=amount, when=when, else_=else_, label=None, span=span)
 
     def else_clause(self, children):
         return children[0]
@@ -424,39 +522,35 @@ class ToAst:
     def call(self, children):
         func, *args = children
         args = tuple(a for a in args if a is not None)
-        span = self.sp(children)
-        close = _closing(self.source, func.end_pos)
-        if close is not None:  # the span runs to the `)`, which the grammar does not keep
-            span = _construct(file=self.file, line=func.line, column=func.column, end_line=func.line,
-                              end_column=func.end_column + close - func.end_pos + 1)
+        span = self.through(func, self.sp(children))  # to the `)`, which the grammar does not keep
         return make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span)
 
     def vector(self, children):
         x, y = children
-        return make(A.Vector, x=x, y=y, span=self.sp(children))
+        return make(A.Vector, x=x, y=y, span=self.pair(x, y, self.sp(children)))
 
     def neg(self, children):
         op, operand = children
         if op == "+":
             return operand
-        return make(A.Unary, op="-", operand=operand, span=self.sp(children))
+        return make(A.Unary, op="-", operand=operand, span=self.around(self.tsp(op), operand.span))
 
     def binary(self, children):
         left, op, right = children
-        return make(A.Binary, op=str(op), left=left, right=right, span=self.between(left.span, right.span))
+        return make(A.Binary, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
 
     def compare(self, children):
         left, op, right = children
-        return make(A.Compare, op=str(op), left=left, right=right, span=self.between(left.span, right.span))
+        return make(A.Compare, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
 
     def or_(self, children):
         left, right = children
-        return make(A.Logic, op="or", left=left, right=right, span=self.between(left.span, right.span))
+        return make(A.Logic, op="or", left=left, right=right, span=self.around(left.span, right.span))
 
     def and_(self, children):
         left, right = children
-        return make(A.Logic, op="and", left=left, right=right, span=self.between(left.span, right.span))
+        return make(A.Logic, op="and", left=left, right=right, span=self.around(left.span, right.span))
 
     def not_(self, children):
-        _, operand = children
-        return make(A.Not, operand=operand, span=self.sp(children))
+        keyword, operand = children
+        return make(A.Not, operand=operand, span=self.around(self.tsp(keyword), operand.span))
