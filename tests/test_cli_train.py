@@ -65,3 +65,18 @@ def test_train_errors_are_one_line(cli, tmp_path):
     assert bad.returncode == 2 and "population" in bad.stderr
     for res in (missing, wrong, bad):
         assert "Traceback" not in res.stderr
+
+
+def test_settings_on_the_formative_line_override_the_strategy(cli, tmp_path):
+    text = (ROOT / "curricula" / "tutorial.curric").read_text()
+    edited = tmp_path / "lined.curric"
+    edited.write_text(text.replace("    train driving with drive on drive_env",
+                                   "    train driving with drive on drive_env generations 2 population 10"))
+    res = cli("train", str(edited), "--skill", "driving", "--runs", "1", "--out", str(tmp_path / "runs"))
+    assert res.returncode == 0, res.stderr
+    assert "gen 2/2" in res.stdout and "gen 3/" not in res.stdout
+    settings = json.loads((tmp_path / "runs" / "tutorial" / "driving-drive" / "seed-0" / "settings.json").read_text())
+    assert settings["strategy"]["population"] == 10
+    flagged = cli("train", str(edited), "--skill", "driving", "--runs", "1", "--generations", "3",
+                  "--out", str(tmp_path / "flagged"))
+    assert "gen 3/3" in flagged.stdout  # and a flag overrides the line

@@ -33,13 +33,13 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from curricdsl.compiler import build
-    from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
+    from curricdsl.learn.curriculum import formative_line, line_settings, problem, strategy_settings
     from curricdsl.learn.loop import held_out, train
     from curricdsl.learn.runstore import RunStore
 
     compiled = build(_readable(args.file))
     skill, instruction, assessment = formative_line(compiled, args.skill, args.instruction)
-    base = _settings(strategy_settings, compiled, args)
+    base = _settings(strategy_settings, compiled, args, line_settings(compiled, skill, instruction, assessment))
     runs = args.runs if args.runs is not None else int(compiled.strategy.get("runs", 1))
     if runs < 1:
         raise UsageError(f"--runs must be >= 1, got {runs}")
@@ -77,9 +77,9 @@ def _readable(path: str) -> Path:
     return p
 
 
-def _settings(strategy_settings, compiled, args):
+def _settings(strategy_settings, compiled, args, line):
     try:
-        return strategy_settings(compiled, generations=args.generations, population=args.population,
+        return strategy_settings(compiled, line, generations=args.generations, population=args.population,
                                  episodes=args.episodes, seed=args.seed)
     except ValidationError as err:
         first = err.errors()[0]

@@ -61,7 +61,7 @@ def _problem(compiled, row):
 
 
 def _train(job: Job) -> dict:
-    from curricdsl.learn.curriculum import strategy_settings
+    from curricdsl.learn.curriculum import line_settings, strategy_settings
 
     compiled = compiled_for(job.curriculum)
     store = RunStore(run_dir(job))
@@ -70,7 +70,9 @@ def _train(job: Job) -> dict:
         return {"job": job.name, "status": "skipped"}
     (store.path / "failed.json").unlink(missing_ok=True)
     prob = _problem(compiled, job.row)
-    settings = strategy_settings(compiled, **dict(job.overrides), seed=job.seed)
+    row = job.row
+    line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
+    settings = strategy_settings(compiled, line, **dict(job.overrides), seed=job.seed)
     result = train(prob, settings, out=store.path, resume=True)
     report, episodes = _held_out(prob, prob.observe, spann_policy, result.best.reshape(1, -1), job.seed,
                                  job.held_out)

@@ -57,9 +57,18 @@ def problem(compiled, skill: str, instruction: str, assessment: str, reward=None
 _RESAMPLE_WORDS = {"fixed": False, "resample": True, "fresh": True, "true": True, "false": False}
 
 
-def strategy_settings(compiled, **overrides) -> TrainSettings:
-    """TrainSettings from the curriculum's strategy section, then the non-None overrides (command-line flags)."""
-    s = dict(compiled.strategy)
+def line_settings(compiled, skill: str, instruction: str, assessment: str) -> dict:
+    """The settings written on the formative line `train skill with instruction on assessment ...` (or {})."""
+    for line, settings in zip(compiled.formative, getattr(compiled, "formative_settings", [])):
+        if tuple(line) == (skill, instruction, assessment):
+            return dict(settings)
+    return {}
+
+
+def strategy_settings(compiled, line: dict | None = None, **overrides) -> TrainSettings:
+    """TrainSettings from the curriculum's strategy section, then the formative line's own settings, then the
+    non-None overrides (a preset's or the command line's)."""
+    s = dict(compiled.strategy) | dict(line or {})
     fields = TrainSettings.model_fields
     values = {k: s[k] for k in fields if k in s}
     if "resample" in values and isinstance(values["resample"], str):
