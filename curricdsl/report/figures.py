@@ -197,7 +197,7 @@ def extent(points: list[np.ndarray], world: dict | None) -> tuple[float, float, 
     return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
-def _density(points: np.ndarray, box, bins: int) -> np.ndarray:
+def _density(points: np.ndarray, box, bins: tuple[int, int]) -> np.ndarray:
     x0, x1, y0, y1 = box
     h, _, _ = np.histogram2d(points[:, 0], points[:, 1], bins=bins, range=[[x0, x1], [y0, y1]])
     h = np.log1p(h.T)
@@ -223,9 +223,13 @@ def footprint(label: str, episodes: list[dict], blue: str, world: dict | None, b
     red_pts = np.concatenate([valid_positions(e["shepherd"], e["steps"]) for e in episodes])
     blue_pts = np.concatenate([valid_positions(e[blue], e["steps"]) for e in episodes])
     box = extent([red_pts, blue_pts], world)
-    s, b = _density(red_pts, box, bins), _density(blue_pts, box, bins)
+    ratio = (box[3] - box[2]) / max(box[1] - box[0], 1e-9)
+    cells = (bins, max(10, round(bins * ratio))) if ratio <= 1 else (max(10, round(bins / ratio)), bins)
+    s, b = _density(red_pts, box, cells), _density(blue_pts, box, cells)
     image = np.stack([1 - b, (1 - s) * (1 - b), 1 - s], axis=-1)  # red where the shepherd was, blue for `blue`
-    fig, ax = plt.subplots(figsize=(5.6, 5.2), constrained_layout=True)
+    shape = min(max(ratio, 0.3), 1.6)
+    fig, ax = plt.subplots(figsize=(5.6 if shape <= 1 else 5.6 / shape + 0.8, 5.6 * min(shape, 1) + 0.9),
+                           constrained_layout=True)
     ax.imshow(image, origin="lower", extent=box, interpolation="nearest", aspect="equal")
     _goal(ax, world)
     count = sum(len(e["steps"]) for e in episodes)
