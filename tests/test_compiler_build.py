@@ -102,7 +102,7 @@ def _names_are_safe(code: str) -> None:
         "from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG"]
     for node in ast.walk(tree):
         if isinstance(node, ast.Name):
-            assert node.id in ALLOWED_NAMES or re.fullmatch(r"(S_|v_|_|cur_|prev_|frame_)[A-Za-z0-9_]+|reward_\w+", node.id), node.id
+            assert node.id in ALLOWED_NAMES or re.fullmatch(r"(S_|v\d*_|_|cur_|prev_|frame_)[A-Za-z0-9_]+|reward_\w+", node.id), node.id
         if isinstance(node, ast.Attribute):
             assert ast.unparse(node.value) in ("math", "types"), ast.unparse(node)
         if isinstance(node, ast.Constant) and isinstance(node.value, str):

@@ -1,7 +1,7 @@
 """Random well-typed expressions give the same value compiled (numba) and interpreted (the reference semantics).
 
 Each hypothesis example is a curriculum with one instruction of random rules (scalars as amounts, booleans as
-conditions, vectors through norm and bearing), lets used under prev, and defs inlined; its per-rule kernel is
+conditions, vectors through norm and bearing), lets used under prev and bound again, and defs inlined; its per-rule kernel is
 compared with curricdsl.compiler.interpret.rule_values on frames that include zeros, coinciding points,
 negative and huge values, so division by zero, sqrt/log of negatives and overflow are all exercised.
 """
@@ -50,6 +50,10 @@ instruction e teaches s:
     let u = {u}
     let w = {w}
 {rules}
+    let u = u * 2 + t
+    award u + sq(u) + prev(u)
+    let w = (u, norm(w))
+    award norm(w) + norm(prev(w))
 
 formative:
     train s with e on a
@@ -185,12 +189,13 @@ def test_compiled_equals_interpreted(tmp_path, u, w, rules):
     text = TEMPLATE.format(u=u, w=w, rules="\n".join("    " + r for r in rules))
     instruction, module = compile_rules(text, tmp_path)
     prevs, curs = frames()
-    out = np.zeros(len(rules))
+    out = np.zeros(len(rules) + 2)
     for prev, cur in zip(prevs, curs):
         module.rules_e(prev, cur, out)
         want = interpret.rule_values(instruction, prev, cur)
         for k, (got, ref) in enumerate(zip(out, want)):
-            assert same(float(got), ref), f"rule {k + 1}: {rules[k]}: compiled {got!r}, interpreted {ref!r}"
+            shown = rules[k] if k < len(rules) else "a rule after a let is bound again"
+            assert same(float(got), ref), f"rule {k + 1}: {shown}: compiled {got!r}, interpreted {ref!r}"
         total = interpret.reward(instruction, prev, cur)
         assert same(float(module.reward_e(prev, cur)), total)
 

@@ -34,6 +34,11 @@ def ident(name: str, prefix: str) -> str:
     return out
 
 
+def let_name(name: str, version: int) -> str:
+    """The local of a let: v_<name>, and v2_<name>, v3_<name>, ... when the name is bound again."""
+    return ident(name, "v_" if version == 0 else f"v{int(version) + 1}_")
+
+
 def number(value: float) -> str:
     """A float literal: repr for finite values, math.inf / math.nan otherwise."""
     value = float(value)
@@ -167,7 +172,7 @@ class Expressions:
         return lines
 
     def _local(self, node: ir.Local):
-        return ident(node.name, "v_"), ATOM
+        return let_name(node.name, node.version), ATOM
 
     def _pack(self, node: ir.Pack):
         return f"({self._wrap(node.x, OR)}, {self._wrap(node.y, OR)})", ATOM
@@ -369,7 +374,7 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
         body += [f"    {e.define(node)}" for node in shared.get(i, ())]
         if isinstance(item, ir.LetIR):
             body += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
-                     f"    {ident(item.name, 'v_')} = {e.code(item.value)}"]
+                     f"    {let_name(item.name, item.version)} = {e.code(item.value)}"]
             continue
         label = f" ({comment_text(item.label)})" if item.label else ""
         body.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")

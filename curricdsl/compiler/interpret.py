@@ -119,7 +119,7 @@ _COMPARE = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b
 def evaluate(node: ir.Node, prev, cur, local: dict | None = None):
     """The value of an IR node on the frames prev and cur (arrays indexed by vocabulary slot).
 
-    `local` holds the values of the instruction's lets by name. Single-frame uses pass prev = cur.
+    `local` holds the values of the instruction's lets by (name, version). Single-frame uses pass prev = cur.
     """
     kind = type(node).__name__
     if kind == "Const":
@@ -135,7 +135,7 @@ def evaluate(node: ir.Node, prev, cur, local: dict | None = None):
             return bool(frame[s] > 0.5)
         return float(frame[s])
     if kind == "Local":
-        return local[node.name]
+        return local[(node.name, node.version)]
     if kind == "Pack":
         return (evaluate(node.x, prev, cur, local), evaluate(node.y, prev, cur, local))
     if kind == "Neg":
@@ -176,7 +176,7 @@ def rule_values(instruction: ir.InstructionIR, prev, cur) -> list[float]:
     local, out = {}, []
     for item in instruction.items:
         if isinstance(item, ir.LetIR):
-            local[item.name] = evaluate(item.value, prev, cur, local)
+            local[(item.name, item.version)] = evaluate(item.value, prev, cur, local)
             continue
         value = 0.0
         for branch in item.branches:

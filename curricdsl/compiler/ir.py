@@ -79,6 +79,7 @@ class Read(Node):
 class Local(Node):
     name: str
     type: str
+    version: int = 0  # a let bound again under the same name is a new variable
 
 
 @dataclass(frozen=True)
@@ -279,6 +280,7 @@ class LetIR:
     name: str
     value: Node
     line: int
+    version: int = 0  # how many lets of this name the instruction bound before this one
 
 
 @dataclass(frozen=True)
@@ -316,7 +318,8 @@ class Env:
     """What names mean where an expression is lowered: def parameters and lets, each an AST with its own env."""
 
     params: dict[str, tuple[A.Node, "Env"]] = field(default_factory=dict)
-    lets: dict[str, tuple[A.Node, "Env", str]] = field(default_factory=dict)  # name -> (value, env, type)
+    lets: dict[str, tuple[A.Node, "Env", str, int]] = field(default_factory=dict)  # name -> (value, env, type,
+    # version)
     sense: bool = False
     depth: int = 0  # def inlining depth
 
@@ -355,8 +358,8 @@ class Lowerer:
         if env.sense and name == BIAS:
             return Const(1.0)
         if name in env.lets:
-            value, let_env, type_ = env.lets[name]
-            return Local(name, type_) if frame == CUR else self.expr(value, let_env, frame)
+            value, let_env, type_, version = env.lets[name]
+            return Local(name, type_, version) if frame == CUR else self.expr(value, let_env, frame)
         if name in self.consts:
             return self.expr(self.consts[name].value, EMPTY, frame)
         if name in BY_NAME:
@@ -434,13 +437,15 @@ class Lowerer:
     def instruction(self, name: str, kind: str, body, text_of) -> InstructionIR:
         """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text."""
         env = Env()
-        items, index = [], 0
+        items, index, versions = [], 0, {}
         for item in body:
             if isinstance(item, A.Let):
                 value = self.expr(item.value, env, CUR)
-                items.append(LetIR(item.name, value, item.span.line))
+                version = versions.get(item.name, -1) + 1
+                versions[item.name] = version
+                items.append(LetIR(item.name, value, item.span.line, version))
                 lets = dict(env.lets)
-                lets[item.name] = (item.value, env, value.type)
+                lets[item.name] = (item.value, env, value.type, version)
                 env = Env(lets=lets)
                 continue
             index += 1
@@ -471,7 +476,7 @@ def show(node: Node) -> str:
     if isinstance(node, Read):
         return f"({node.frame} {node.name}:{t})"
     if isinstance(node, Local):
-        return f"(let {node.name}:{t})"
+        return f"(let {node.name}{'@' + str(node.version) if node.version else ''}:{t})"
     head = {Neg: "neg", Not: "not", Pack: "vec"}.get(type(node))
     if head is None:
         head = getattr(node, "op", None) or getattr(node, "func", type(node).__name__.lower())
