@@ -333,3 +333,12 @@ def test_defaults_when_the_curriculum_names_none():
     spec = api.assessment_spec(g.ctx, g.curriculum.assessments[0])
     assert spec.episodes == api.DEFAULT_EPISODES and spec.pass_rate == api.DEFAULT_PASS_RATE
     assert spec.sheep == Clustered(centre=(100, 90), radius=10)  # clustered in a box: the largest disc inside
+
+
+def test_exponential_inlining_is_refused_quickly():
+    defs = "def d0(x) = x + 1\n" + "".join(f"def d{k}(x) = d{k - 1}(x) * d{k - 1}(x)\n" for k in range(1, 24))
+    text = ODD.replace("instruction class teaches import:\n",
+                       defs + "\ninstruction class teaches import:\n    award d23(t)\n")
+    with pytest.raises(CompileError) as err:
+        generate(text.encode(), "big.curric")
+    assert "too large" in err.value.message

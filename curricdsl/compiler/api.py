@@ -217,7 +217,7 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
     def text_of(node) -> str:
         return source_text(lines, node.span, node)
 
-    senses = tuple((low.expr(e, ir.Env(sense=True)), e.span.line, text_of(e))
+    senses = tuple((low.top(e, ir.Env(sense=True)), e.span.line, text_of(e))
                    for e in (c.entry.senses if c.entry else ()))
     instructions = []
     for name, body in _instruction_bodies(c, ctx):
@@ -227,7 +227,7 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
         emit.ident(name, "reward_")
         kind = "revision" if isinstance(ctx.instructions.get(name), A.Revision) else "instruction"
         instructions.append(low.instruction(name, kind, body, text_of))
-    assessments = tuple((a.name, low.expr(a.passes), a.passes.span.line, text_of(a.passes))
+    assessments = tuple((a.name, low.top(a.passes), a.passes.span.line, text_of(a.passes))
                         for a in c.assessments if a.passes is not None)
     hierarchy, skills, h_line, h_text = _hierarchy(c, ctx, low, lines)
     s = c.summative
@@ -259,7 +259,7 @@ def _hierarchy(c: A.Curriculum, ctx, low: ir.Lowerer, lines):
         skill = _skill_name(ctx, selector.skill)
         if skill not in skills:
             skills.append(skill)
-        cond = low.expr(selector.when) if selector.when is not None else None
+        cond = low.top(selector.when) if selector.when is not None else None
         entries.append((skills.index(skill), cond, skill))
         selector = selector.else_ if selector.when is not None else None
     return tuple(entries), tuple(skills), s.hierarchy.span.line, source_text(lines, s.hierarchy.span, s.hierarchy)

@@ -335,6 +335,11 @@ class Lowerer:
         self.defs = defs
         self.budget = MAX_NODES
 
+    def top(self, node, env: Env = EMPTY) -> Node:
+        """Lower one top-level expression (a sense, a pass test, a selector condition) with a fresh budget."""
+        self.budget = MAX_NODES
+        return self.expr(node, env, CUR)
+
     def expr(self, node, env: Env = EMPTY, frame: str = CUR) -> Node:
         self.budget -= 1
         if self.budget < 0:
@@ -436,6 +441,7 @@ class Lowerer:
 
     def instruction(self, name: str, kind: str, body, text_of) -> InstructionIR:
         """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text."""
+        self.budget = MAX_NODES
         env = Env()
         items, index, versions = [], 0, {}
         for item in body:
