@@ -21,8 +21,9 @@ GOLDEN = ROOT / "tests" / "golden" / "ast"
 def test_ast_dump(path):
     dump = json.dumps(to_data(parse(path.read_text(encoding="utf-8"), path.name)), indent=1, sort_keys=True) + "\n"
     golden = GOLDEN / f"{path.stem}.json"
-    if os.environ.get("CURRICDSL_REGEN") == "1" or not golden.exists():
+    if os.environ.get("CURRICDSL_REGEN") == "1":
         golden.write_text(dump, encoding="utf-8")
+    assert golden.exists(), f"no golden AST for {path.name}: run CURRICDSL_REGEN=1 pytest {__file__}"
     assert dump == golden.read_text(encoding="utf-8")
 
 
