@@ -178,7 +178,12 @@ def load(path: Path) -> Evaluation:
     source = source_path.read_text(encoding="utf-8", errors="replace") if source_path.is_file() else None
     seeds = [int(s) for s in summary.get("seeds", [])]
     rows = []
-    for entry in summary["rows"]:
+    for number, entry in enumerate(summary["rows"], 1):
+        if not isinstance(entry, dict):
+            raise UsageError(f"{summary_path}: row {number} is not an object: not a summary of `curricc evaluate`")
+        entry = {"key": f"row-{number}", "kind": "?", "assessment": "", "runs": 0, "evaluated_runs": 0,
+                 "successful_runs": 0, "success_rate": None, "fitness": None, "pass_rates": {}} | entry
+        entry.setdefault("label", entry["key"])
         trained = _trained(plan, entry["key"], entry["kind"])
         runs = [load_run(path / entry["key"] / f"seed-{s}", s, trained) for s in seeds]
         rows.append(Row(entry, runs))

@@ -71,7 +71,7 @@ def results(doc: Document, evaluation: Evaluation) -> None:
     failed = [(r.label, f) for r in evaluation.rows for f in r.summary.get("failed") or []]
     for label, f in failed:
         doc.add(Missing(f"{label}, seed {f.get('seed', '?')}: the run failed: {f.get('error', '?')}"))
-    doc.add(image(F.overview(s.get("rows") or []), "overview.png",
+    doc.add(image(F.overview([r.summary for r in evaluation.rows]), "overview.png",
                   "Success rate of every row with its 95% interval, and the final best fitness of every run "
                   "(the paper's Figure 2, bottom).", "overview: summary.json has no rows"))
 
