@@ -211,34 +211,62 @@ def _goal(ax, world: dict | None):
     ax.plot([gx], [gy], marker="*", color=GOAL, ms=9, ls="none")
 
 
-def footprint(label: str, episodes: list[dict], blue: str, world: dict | None, bins: int = 80):
-    """Heat map of where the shepherd (red) and the `blue` entity (gcm or furthest) spent the episodes."""
-    episodes = [e for e in episodes if e is not None and blue in e and "shepherd" in e]
-    if not episodes:
-        return None
-    plt = pyplot()
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
+def _footprint_image(episodes: list[dict], blue: str, world: dict | None, bins: int):
+    """(RGB image, box, ratio): red where the shepherd was, blue where `blue` was, dark where both were."""
     red_pts = np.concatenate([valid_positions(e["shepherd"], e["steps"]) for e in episodes])
     blue_pts = np.concatenate([valid_positions(e[blue], e["steps"]) for e in episodes])
     box = extent([red_pts, blue_pts], world)
     ratio = (box[3] - box[2]) / max(box[1] - box[0], 1e-9)
     cells = (bins, max(10, round(bins * ratio))) if ratio <= 1 else (max(10, round(bins / ratio)), bins)
     s, b = _density(red_pts, box, cells), _density(blue_pts, box, cells)
-    image = np.stack([1 - b, (1 - s) * (1 - b), 1 - s], axis=-1)  # red where the shepherd was, blue for `blue`
-    shape = min(max(ratio, 0.3), 1.6)
-    fig, ax = plt.subplots(figsize=(5.6 if shape <= 1 else 5.6 / shape + 0.8, 5.6 * min(shape, 1) + 0.9),
-                           constrained_layout=True)
+    return np.stack([1 - b, (1 - s) * (1 - b), 1 - s], axis=-1), box, ratio
+
+
+def _footprint_axes(ax, title: str, episodes: list[dict], blue: str, world: dict | None, bins: int) -> None:
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    image, box, _ = _footprint_image(episodes, blue, world, bins)
     ax.imshow(image, origin="lower", extent=box, interpolation="nearest", aspect="equal")
     _goal(ax, world)
     count = sum(len(e["steps"]) for e in episodes)
     name = {"gcm": "GCM of the flock", "furthest": "furthest sheep"}.get(blue, blue)
-    ax.set_title(f"{label}\nfootprint over {count} held-out episodes", fontsize=10)
+    ax.set_title(f"{title}\nfootprint over {count} held-out episodes", fontsize=10)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.legend(handles=[Patch(color=SHEPHERD, label="shepherd"), Patch(color=SHEEP, label=name),
                        Line2D([], [], color=GOAL, ls="--", label="goal")], fontsize=8, loc="upper left")
+
+
+def _usable(episodes, blue: str) -> list[dict]:
+    return [e for e in episodes if e is not None and blue in e and "shepherd" in e and len(e["steps"])]
+
+
+def footprint(label: str, episodes: list[dict], blue: str, world: dict | None, bins: int = 80):
+    """Heat map of where the shepherd (red) and the `blue` entity (gcm or furthest) spent the episodes."""
+    episodes = _usable(episodes, blue)
+    if not episodes:
+        return None
+    plt = pyplot()
+    _, _, ratio = _footprint_image(episodes, blue, world, 10)
+    shape = min(max(ratio, 0.3), 1.6)
+    fig, ax = plt.subplots(figsize=(5.6 if shape <= 1 else 5.6 / shape + 0.8, 5.6 * min(shape, 1) + 0.9),
+                           constrained_layout=True)
+    _footprint_axes(ax, label, episodes, blue, world, bins)
+    return fig
+
+
+def footprints(panels: list[tuple[str, list[dict], str]], world: dict | None, bins: int = 80):
+    """The paper's Figure 3: one footprint per (label, episodes, blue entity), side by side."""
+    panels = [(label, _usable(eps, blue), blue) for label, eps, blue in panels]
+    panels = [p for p in panels if p[1]]
+    if not panels:
+        return None
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.9), constrained_layout=True,
+                             squeeze=False)
+    for ax, (label, eps, blue) in zip(axes[0], panels):
+        _footprint_axes(ax, label, eps, blue, world, bins)
     return fig
 
 

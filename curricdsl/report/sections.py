@@ -74,6 +74,13 @@ def results(doc: Document, evaluation: Evaluation) -> None:
     doc.add(image(F.overview([r.summary for r in evaluation.rows]), "overview.png",
                   "Success rate of every row with its 95% interval, and the final best fitness of every run "
                   "(the paper's Figure 2, bottom).", "overview: summary.json has no rows"))
+    originals = [r for r in evaluation.rows if r.kind == "formative" and not r.summary.get("revises")]
+    if originals:
+        panels = [(r.label, [x.episodes for x in r.runs], blue_entity(r)) for r in originals]
+        doc.add(image(F.footprints(panels, world_of(evaluation)), "footprints.png",
+                      "Footprints of the formative skills (the paper's Figure 3): the shepherd in red, the furthest "
+                      "sheep (collecting) or the GCM (driving) in blue, over every run's held-out episodes.",
+                      "footprints: no held-out episodes of the formative rows"))
 
 
 def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world, animate: bool) -> None:
