@@ -342,3 +342,21 @@ def test_exponential_inlining_is_refused_quickly():
     with pytest.raises(CompileError) as err:
         generate(text.encode(), "big.curric")
     assert "too large" in err.value.message
+
+
+def test_long_expressions_compile_fast_and_share_repeats():
+    import time
+
+    body = " + ".join(["dist(shepherd, gcm) * t"] * 300)
+    text = ODD.replace("    award 1\n", f"    award {body}\n    award {body}\n", 1)
+    t0 = time.perf_counter()
+    code = generate(text.encode(), "long.curric").code
+    assert time.perf_counter() - t0 < 5.0
+    assert "    total += _e" in code  # the second, identical amount reuses the first
+
+
+def test_signed_zeros_are_not_shared():
+    from curricdsl.compiler import ir
+
+    assert ir.Const(0.0) != ir.Const(-0.0) and hash(ir.Const(0.0)) != hash(ir.Const(-0.0))
+    assert ir.Const(math.nan) == ir.Const(math.nan)

@@ -181,8 +181,13 @@ def generate(data: bytes, path: str) -> Generated:
     """Everything up to the module's text (nothing written, nothing imported)."""
     curriculum, ctx, text = frontend(data, path)
     source_hash = hashlib.sha256(data).hexdigest()
-    plan = make_plan(curriculum, ctx, text.splitlines(), path, source_hash)
-    return Generated(curriculum, ctx, plan, emit.module(plan), source_hash)
+    try:
+        plan = make_plan(curriculum, ctx, text.splitlines(), path, source_hash)
+        code = emit.module(plan)
+    except RecursionError:
+        raise ir.CompileError("an expression is nested too deeply to compile", curriculum.span,
+                              "split long expressions with `let` or `def`") from None
+    return Generated(curriculum, ctx, plan, code, source_hash)
 
 
 def build(path: str | Path) -> CompiledCurriculum:

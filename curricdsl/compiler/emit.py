@@ -400,6 +400,12 @@ def _shared(items) -> dict[int, list[ir.Node]]:
     if sum(ir.size(root) for _, root in roots) > CSE_LIMIT:
         return {}
     costly: dict[ir.Node, bool] = {}
+    sizes: dict[ir.Node, int] = {}
+
+    def size(node) -> int:
+        if node not in sizes:
+            sizes[node] = 1 + sum(size(c) for c in node.children)
+        return sizes[node]
 
     def worth(node) -> bool:
         if node not in costly:
@@ -415,7 +421,7 @@ def _shared(items) -> dict[int, list[ir.Node]]:
                 counts[node] = counts.get(node, 0) + 1
                 first.setdefault(node, i)
     chosen = []
-    for node in sorted((n for n, c in counts.items() if c >= 2), key=lambda n: -ir.size(n)):
+    for node in sorted((n for n, c in counts.items() if c >= 2), key=lambda n: -size(n)):
         if counts[node] < 2:
             continue
         chosen.append(node)
@@ -423,7 +429,7 @@ def _shared(items) -> dict[int, list[ir.Node]]:
             if inner in counts:
                 counts[inner] -= counts[node] - 1
     out: dict[int, list[ir.Node]] = {}
-    for node in sorted(chosen, key=lambda n: (first[n], ir.size(n))):
+    for node in sorted(chosen, key=lambda n: (first[n], size(n))):
         out.setdefault(first[node], []).append(node)
     return out
 

@@ -57,6 +57,12 @@ class Const(Node):
     value: float
     type: str = SCALAR
 
+    def __eq__(self, other):  # by bits: 0.0 and -0.0 differ (1/x tells them apart), nan equals nan
+        return isinstance(other, Const) and repr(self.value) == repr(other.value)
+
+    def __hash__(self):
+        return hash(("Const", repr(self.value)))
+
 
 @dataclass(frozen=True)
 class Bool(Node):
@@ -158,6 +164,19 @@ class Pack(Node):
     @property
     def children(self):
         return (self.x, self.y)
+
+
+def _cached_hash(self) -> int:
+    """Structural hash, computed once per node (shared sub-expressions are looked up by structure)."""
+    h = self.__dict__.get("_hash")
+    if h is None:
+        h = hash((type(self).__name__,) + tuple(getattr(self, f) for f in self.__dataclass_fields__))
+        object.__setattr__(self, "_hash", h)
+    return h
+
+
+for _cls in (Bool, Read, Local, Neg, Arith, Cmp, Logic, Not, Call, Pack):
+    _cls.__hash__ = _cached_hash
 
 
 # Built-ins after lowering: argument types and result type. heading, prev and change are resolved away.
@@ -334,6 +353,7 @@ class Lowerer:
         self.consts = consts
         self.defs = defs
         self.budget = MAX_NODES
+        self.interned: dict[Node, Node] = {}  # equal sub-trees become one object: comparisons stay O(1)
 
     def top(self, node, env: Env = EMPTY) -> Node:
         """Lower one top-level expression (a sense, a pass test, a selector condition) with a fresh budget."""
@@ -348,7 +368,8 @@ class Lowerer:
         method = getattr(self, "_" + type(node).__name__.lower(), None)
         if method is None:
             raise CompileError(f"the compiler cannot lower a `{node.kind}` expression", node.span)
-        return method(node, env, frame)
+        result = method(node, env, frame)
+        return self.interned.setdefault(result, result)
 
     def _number(self, node: A.Number, env, frame):
         return Const(float(node.value))
