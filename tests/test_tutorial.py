@@ -272,3 +272,37 @@ def test_report_files(walk, directory):
     assert "driving (drive)" in html
     if directory == "results-revised":
         assert "drive_early beside drive" in html  # the revision beside its original
+
+
+# --- docs/cli.md covers the command line ---------------------------------------------------------------------
+
+
+def _subparsers(parser):
+    import argparse
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices
+    return {}
+
+
+def test_cli_md_documents_every_command_and_flag():
+    """Every subcommand (and bench's benchmarks) has a section or row in docs/cli.md, and every long flag of
+    every parser is mentioned there."""
+    from curricdsl.cli import build_parser
+
+    text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
+    commands = _subparsers(build_parser())
+    missing = []
+    for name, parser in commands.items():
+        if f"## curricc {name}\n" not in text:
+            missing.append(f"section `## curricc {name}`")
+        parsers = {name: parser, **{f"{name} {b}": p for b, p in _subparsers(parser).items()}}
+        for label, p in parsers.items():
+            if label != name and f"| `{label.split()[1]}` |" not in text:
+                missing.append(f"row for `curricc {label}`")
+            for action in p._actions:
+                for flag in action.option_strings:
+                    if flag.startswith("--") and flag != "--help" and flag not in text:
+                        missing.append(f"`{flag}` of `curricc {label}`")
+    assert not missing, "docs/cli.md lacks: " + ", ".join(missing)
