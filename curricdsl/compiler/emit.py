@@ -371,14 +371,16 @@ def _reward(ins: ir.InstructionIR, e: Expressions, rules: bool) -> list[str]:
     body = [] if rules else ["    total = 0.0"]
     shared = _shared(ins.items)
     for i, item in enumerate(ins.items):
-        body += [f"    {e.define(node)}" for node in shared.get(i, ())]
         if isinstance(item, ir.LetIR):
-            body += [f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}",
-                     f"    {let_name(item.name, item.version)} = {e.code(item.value)}"]
-            continue
-        label = f" ({comment_text(item.label)})" if item.label else ""
-        body.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
-        body += _rule(item, e, rules)
+            body.append(f"    # let {ident(item.name, 'v_')[2:]}, line {int(item.line)}")
+        else:
+            label = f" ({comment_text(item.label)})" if item.label else ""
+            body.append(f"    # rule {int(item.index)}{label}, line {int(item.line)}: {comment_text(item.text)}")
+        body += [f"    {e.define(node)}  # used again below" for node in shared.get(i, ())]
+        if isinstance(item, ir.LetIR):
+            body.append(f"    {let_name(item.name, item.version)} = {e.code(item.value)}")
+        else:
+            body += _rule(item, e, rules)
     body.append("    return total" if not rules else "    return")
     return lines + e.prologue() + body + ["", ""]
 

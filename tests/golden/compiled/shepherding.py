@@ -153,8 +153,8 @@ def reward_collect(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
+    _e1 = _dist(cur_shepherd, cur_collect_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 111: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
@@ -218,8 +218,8 @@ def rules_collect(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
+    _e1 = _dist(cur_shepherd, cur_collect_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 111: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
@@ -277,9 +277,9 @@ def reward_drive(prev, cur):
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     total = 0.0
-    _e1 = _dist(cur_gcm, cur_goal)
-    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
+    _e2 = _dist(prev_gcm, prev_goal)  # used again below
     if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
         total += 20.0 * (cur_T - cur_t)
     # let aim, line 131
@@ -289,8 +289,8 @@ def reward_drive(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
+    _e3 = _dist(cur_shepherd, cur_drive_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
@@ -343,9 +343,9 @@ def rules_drive(prev, cur, out):
     cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
-    _e1 = _dist(cur_gcm, cur_goal)
-    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
+    _e2 = _dist(prev_gcm, prev_goal)  # used again below
     out[0] = 0.0
     if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
         out[0] = 20.0 * (cur_T - cur_t)
@@ -356,8 +356,8 @@ def rules_drive(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
+    _e3 = _dist(cur_shepherd, cur_drive_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
@@ -420,8 +420,8 @@ def reward_eq1(prev, cur):
         total += 1.0
     else:
         total -= 1.0
-    _e1 = _dist(cur_shepherd, cur_gcm)
     # rule 3, line 156: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
+    _e1 = _dist(cur_shepherd, cur_gcm)  # used again below
     if _e1 < _dist(prev_shepherd, cur_gcm):
         total += 1.0
     else:
@@ -431,8 +431,8 @@ def reward_eq1(prev, cur):
         total += 1.0
     else:
         total -= 1.0
-    _e2 = _dist(cur_gcm, cur_goal)
     # rule 5, line 158: award 1 when change(dist(gcm, goal)) < 0 else punish 1
+    _e2 = _dist(cur_gcm, cur_goal)  # used again below
     if _e2 - _dist(prev_gcm, prev_goal) < 0.0:
         total += 1.0
     else:
@@ -469,8 +469,8 @@ def rules_eq1(prev, cur, out):
         out[1] = 1.0
     else:
         out[1] = -1.0
-    _e1 = _dist(cur_shepherd, cur_gcm)
     # rule 3, line 156: award 1 when dist(shepherd, gcm) < dist(prev(shepherd), gcm) else punish 1
+    _e1 = _dist(cur_shepherd, cur_gcm)  # used again below
     if _e1 < _dist(prev_shepherd, cur_gcm):
         out[2] = 1.0
     else:
@@ -480,8 +480,8 @@ def rules_eq1(prev, cur, out):
         out[3] = 1.0
     else:
         out[3] = -1.0
-    _e2 = _dist(cur_gcm, cur_goal)
     # rule 5, line 158: award 1 when change(dist(gcm, goal)) < 0 else punish 1
+    _e2 = _dist(cur_gcm, cur_goal)  # used again below
     if _e2 - _dist(prev_gcm, prev_goal) < 0.0:
         out[4] = 1.0
     else:
@@ -525,8 +525,8 @@ def reward_collect_literal(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
+    _e1 = _dist(cur_shepherd, cur_collect_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 172: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
@@ -590,8 +590,8 @@ def rules_collect_literal(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e1 = _dist(cur_shepherd, cur_collect_point)
     # let approach, line 110
+    _e1 = _dist(cur_shepherd, cur_collect_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_collect_point) - _e1
     # rule 3 (approach), line 172: approach: award approach when approach > 0 else punish 2 * -approach
     if v_approach > 0.0:
@@ -648,9 +648,9 @@ def reward_drive_quiet(prev, cur):
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     total = 0.0
-    _e1 = _dist(cur_gcm, cur_goal)
-    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
+    _e2 = _dist(prev_gcm, prev_goal)  # used again below
     if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
         total += 20.0 * (cur_T - cur_t)
     # let aim, line 131
@@ -660,8 +660,8 @@ def reward_drive_quiet(prev, cur):
         total += 0.39269908169872414 - v_aim
     else:
         total -= v_aim
-    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
+    _e3 = _dist(cur_shepherd, cur_drive_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:
@@ -710,9 +710,9 @@ def rules_drive_quiet(prev, cur, out):
     cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
-    _e1 = _dist(cur_gcm, cur_goal)
-    _e2 = _dist(prev_gcm, prev_goal)
     # rule 1 (done), line 130: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
+    _e2 = _dist(prev_gcm, prev_goal)  # used again below
     out[0] = 0.0
     if _e1 <= cur_goal_radius and _e2 > cur_goal_radius:
         out[0] = 20.0 * (cur_T - cur_t)
@@ -723,8 +723,8 @@ def rules_drive_quiet(prev, cur, out):
         out[1] = 0.39269908169872414 - v_aim
     else:
         out[1] = -v_aim
-    _e3 = _dist(cur_shepherd, cur_drive_point)
     # let approach, line 134
+    _e3 = _dist(cur_shepherd, cur_drive_point)  # used again below
     v_approach = _dist(prev_shepherd, cur_drive_point) - _e3
     # rule 3 (approach), line 135: approach: award approach when approach > 0 else punish away * -approach
     if v_approach > 0.0:

@@ -90,8 +90,8 @@ def reward_drive(prev, cur):
     v_approach = _dist(prev_shepherd, cur_drive_point) - _dist(cur_shepherd, cur_drive_point)
     # rule 1 (approach), line 36: approach: award approach
     total += v_approach
-    _e1 = _dist(cur_gcm, cur_goal)
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
     total += -2.0 * (_e1 - _dist(prev_gcm, prev_goal))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
     if _e1 <= cur_goal_radius:
@@ -118,8 +118,8 @@ def rules_drive(prev, cur, out):
     v_approach = _dist(prev_shepherd, cur_drive_point) - _dist(cur_shepherd, cur_drive_point)
     # rule 1 (approach), line 36: approach: award approach
     out[0] = v_approach
-    _e1 = _dist(cur_gcm, cur_goal)
     # rule 2 (deliver), line 37: deliver: award -2 * change(dist(gcm, goal))
+    _e1 = _dist(cur_gcm, cur_goal)  # used again below
     out[1] = -2.0 * (_e1 - _dist(prev_gcm, prev_goal))
     # rule 3 (done), line 38: done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius
     out[2] = 0.0
