@@ -360,3 +360,12 @@ def test_signed_zeros_are_not_shared():
 
     assert ir.Const(0.0) != ir.Const(-0.0) and hash(ir.Const(0.0)) != hash(ir.Const(-0.0))
     assert ir.Const(math.nan) == ir.Const(math.nan)
+
+
+def test_explain_the_concurrent_sum(shepherding):
+    prev = frame(t=3, shepherd=(10.0, 10.0))
+    cur = frame(t=4, shepherd=(math.nan, 10.0))
+    assert math.isnan(shepherding.concurrent_reward(prev, cur))
+    text = explain_nonfinite(shepherding, "concurrent", prev, cur)
+    assert text.startswith("concurrent collect + drive: instruction `collect`, rule 3 `approach`")
+    assert "instruction `drive`" in text

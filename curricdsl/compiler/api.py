@@ -437,7 +437,8 @@ def _shepherd_start(ctx, p: A.Placement) -> ShepherdStart:
 
 def explain_nonfinite(compiled: CompiledCurriculum, name: str, prev_frame, cur_frame) -> str:
     """Why the reward of `name` is not finite on (prev, cur): the first rule whose contribution is not, with its
-    line and text, or that the finite contributions summed to inf/nan.
+    line and text, or that the finite contributions summed to inf/nan. `name` may be an instruction, a revision,
+    or "concurrent" (the summative's sum, explained part by part).
 
     The default strategy (`nonfinite error`) stops the evaluation with this message; `nonfinite worst` scores
     the network as the worst of the population instead (the learner applies it).
@@ -446,6 +447,11 @@ def explain_nonfinite(compiled: CompiledCurriculum, name: str, prev_frame, cur_f
 
     prev = np.ascontiguousarray(prev_frame, dtype=np.float64)
     cur = np.ascontiguousarray(cur_frame, dtype=np.float64)
+    spec = compiled.summative
+    if name == "concurrent" and spec is not None and spec.concurrent:  # the summative's sum: each part in turn
+        parts = [explain_nonfinite(compiled, part, prev, cur) for part in spec.concurrent]
+        bad = [text for text in parts if "finite (" not in text]
+        return "concurrent " + " + ".join(spec.concurrent) + ": " + ("; ".join(bad) if bad else parts[0])
     infos = compiled.rules(name)
     out = np.zeros(max(len(infos), 1))
     compiled.reward_rules(name)(prev, cur, out)
