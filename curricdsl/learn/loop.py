@@ -175,29 +175,30 @@ def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, lay
 
 
 def _checkpoint(store: RunStore, state, rng, history, kept) -> None:
-    # history first, then the state: a crash between the two leaves a state no newer than its history
+    """Write the run's state; checkpoint.npz, written last and atomically, is the commit point.
+
+    It carries the PDE state and the Generator's state together, so an interruption at any moment leaves
+    either the old or the new checkpoint, never a mix. History and best networks are written first and
+    may run one generation ahead; a resume truncates them to the checkpoint.
+    """
     store.write_history(history)
     store.write_npz("best_networks.npz", kept)
-    store.write_npz("checkpoint.npz", pde.state_arrays(state))
-    store.write_json("checkpoint.json", {"generation": state.generation, "rng": rng.bit_generator.state})
+    rng_state = np.array(json.dumps(rng.bit_generator.state))
+    store.write_npz("checkpoint.npz", pde.state_arrays(state) | {"rng_state": rng_state})
     store.write_json("run.json", store.read_json("run.json") | {"generations_done": state.generation})
 
 
 def _load_checkpoint(store: RunStore, rng, genome, pde_cfg, settings: TrainSettings):
-    meta = store.read_json("checkpoint.json")
-    state = pde.state_from_arrays(store.read_npz("checkpoint.npz"), genome, pde_cfg)
-    rng.bit_generator.state = _restore_ints(meta["rng"])
+    arrays = store.read_npz("checkpoint.npz")
+    state = pde.state_from_arrays(arrays, genome, pde_cfg)
+    rng.bit_generator.state = json.loads(str(arrays["rng_state"]))
     history = store.read_history()[: state.generation]
     kept = store.read_npz("best_networks.npz") if store.file("best_networks.npz").exists() else {}
-    if state.generation != meta["generation"] or len(history) != state.generation:
-        raise WorkError(f"the checkpoint in {store.path} is inconsistent (generation {state.generation}, "
-                        f"{len(history)} history rows); delete the directory to start afresh")
+    kept = {k: v for k, v in kept.items() if k.startswith("gen_") and int(k[4:]) < state.generation}
+    if len(history) != state.generation:
+        raise WorkError(f"the checkpoint in {store.path} is at generation {state.generation} but its history "
+                        f"holds {len(history)} rows; delete the directory to start afresh")
     return state, history, kept
-
-
-def _restore_ints(state: dict) -> dict:
-    """JSON turned the Generator's big integers into ints already; nested dicts pass through unchanged."""
-    return json.loads(json.dumps(state))
 
 
 def _finish(store, state, history, kept, layout, settings) -> RunResult:

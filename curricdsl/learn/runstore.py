@@ -3,7 +3,7 @@
     curriculum.curric    the curriculum's source, as trained
     settings.json        resolved settings: strategy, world, assessment, network layout, hashes, versions
     history.jsonl        one JSON object per generation
-    checkpoint.npz       PDE state after the last finished generation (with checkpoint.json: the Generator)
+    checkpoint.npz       PDE state and the Generator's state after the last finished generation
     best_networks.npz    the best network of each recorded generation, keys "gen_00000", ...; "final"
     front.npz            the final Pareto front: params (F, K), fitness (F,), hidden (F,)
     run.json             the summary: status, generations done, final best fitness, held-out pass rate
@@ -21,8 +21,8 @@ import numpy as np
 
 from curricdsl.report.files import write_atomic
 
-FILES = ("curriculum.curric", "settings.json", "history.jsonl", "checkpoint.npz", "checkpoint.json",
-         "best_networks.npz", "front.npz", "run.json")
+FILES = ("curriculum.curric", "settings.json", "history.jsonl", "checkpoint.npz", "best_networks.npz",
+         "front.npz", "run.json")
 
 
 def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
