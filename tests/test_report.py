@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from curricdsl.report import figures as F
+from curricdsl.report import maps as M
 from curricdsl.report.build import report
 from curricdsl.report.code import function
 from curricdsl.report.load import load
@@ -216,9 +217,9 @@ def test_footprint_counts_only_the_valid_steps_of_each_episode():
     shepherd = np.full((2, 5, 2), np.nan)
     shepherd[0, :3] = [[0, 0], [1, 1], [2, 2]]
     shepherd[1, :2] = [[5, 5], [6, 6]]
-    pts = F.valid_positions(shepherd, np.array([2, 1]))
+    pts = M.valid_positions(shepherd, np.array([2, 1]))
     assert pts.shape == (5, 2)
-    assert F.footprint("x", [None], "gcm", None) is None
+    assert M.footprint("x", [None], "gcm", None) is None
 
 
 def test_attribution_switches_to_symlog_only_when_one_rule_dwarfs_the_rest():

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from curricdsl.report.figures import SHEEP, SHEPHERD, _goal, generation_panels, generation_title, generations_box, \
-    pyplot
+from curricdsl.report.figures import SHEEP, SHEPHERD, pyplot
+from curricdsl.report.maps import draw_goal, generation_panels, generation_title, generations_box
 
 MAX_FRAMES = 50
 FPS = 8
@@ -57,7 +57,7 @@ def generations_gif(label: str, gens: dict | None, world: dict | None, frames: i
     fig.set_dpi(DPI)
     moving = []  # (axes, sheep, trail, shepherd, clock) per panel
     for k, ax in enumerate(axes):
-        _goal(ax, world)
+        draw_goal(ax, world)
         ax.set_xlim(box[0], box[1])
         ax.set_ylim(box[2], box[3])
         ax.set_aspect("equal")

@@ -4,6 +4,7 @@ revisions beside their originals, the settings, the compiled code, and the prove
 from __future__ import annotations
 
 from curricdsl.report import figures as F
+from curricdsl.report import maps as M
 from curricdsl.report import tables as T
 from curricdsl.report.animation import generations_gif
 from curricdsl.report.code import Compiled, reward_function, regenerate
@@ -77,7 +78,7 @@ def results(doc: Document, evaluation: Evaluation) -> None:
     originals = [r for r in evaluation.rows if r.kind == "formative" and not r.summary.get("revises")]
     if originals:
         panels = [(r.label, [x.episodes for x in r.runs], blue_entity(r)) for r in originals]
-        doc.add(image(F.footprints(panels, world_of(evaluation)), "footprints.png",
+        doc.add(image(M.footprints(panels, world_of(evaluation)), "footprints.png",
                       "Footprints of the formative skills (the paper's Figure 3): the shepherd in red, the furthest "
                       "sheep (collecting) or the GCM (driving) in blue, over every run's held-out episodes.",
                       "footprints: no held-out episodes of the formative rows"))
@@ -103,7 +104,7 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
                       "The final Pareto front of every run: fitness against active hidden units.",
                       "Pareto front: no front.npz in any run of this row"))
     blue = blue_entity(row)
-    doc.add(image(F.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",
+    doc.add(image(M.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",
                   f"Footprint of the shepherd (red) and of the {'furthest sheep' if blue == 'furthest' else 'GCM'} "
                   "(blue) over every run's held-out episodes (the paper's Figure 3); log-scaled visit counts.",
                   "footprint: no episodes.npz in any run of this row"))
@@ -123,7 +124,7 @@ def generations(doc: Document, row: Row, world, animate: bool = True) -> None:
         doc.add(Missing("trajectories of the recorded generations: no generations.npz in the first run "
                         f"(seed {first.seed if first else '?'})"))
         return
-    still = F.trajectories(row.label, gens, world)
+    still = M.trajectories(row.label, gens, world)
     gif = generations_gif(row.label, gens, world) if animate else None
     caption = (f"The best network of each recorded generation of seed {first.seed}, on held-out episode 0: "
                "shepherd in red, sheep in blue, the goal dashed green.")
