@@ -1,6 +1,6 @@
 """Random well-typed expressions give the same value compiled (numba) and interpreted (the reference semantics).
 
-Each hypothesis example is a curriculum with one instruction of random rules (scalars as amounts, booleans as
+Each hypothesis example is a curriculum with a random pass criterion and one instruction of random rules (scalars as amounts, booleans as
 conditions, vectors through norm and bearing), lets used under prev and bound again, and defs inlined; its per-rule kernel is
 compared with curricdsl.compiler.interpret.rule_values on frames that include zeros, coinciding points,
 negative and huge values, so division by zero, sqrt/log of negatives and overflow are all exercised.
@@ -35,7 +35,7 @@ entry:
 assessment a:
     start sheep scattered in box(75, 75, 150, 150); shepherd at (0, 0)
     steps 100
-    pass when furthest_dist < f_N
+    pass when {p}
 
 strategy:
     learner spann_r
@@ -175,19 +175,20 @@ def compile_rules(text: str, root):
     """The instruction's IR and its compiled per-rule and reward kernels (observe and pass tests left out)."""
     g = api.generate(text.encode(), "prop.curric")
     plan = g.plan
-    reduced = emit.Plan(**{**plan.__dict__, "senses": (), "assessments": (), "hierarchy": (), "concurrent": ()})
+    reduced = emit.Plan(**{**plan.__dict__, "senses": (), "hierarchy": (), "concurrent": ()})
     code = emit.module(reduced)
     name = module_name("prop", code)
     module = load(name, write(code, name, root))
-    return plan.instructions[0], module
+    return plan.instructions[0], plan.assessments[0][1], module
 
 
 @settings(max_examples=5, print_blob=False, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                                                  HealthCheck.function_scoped_fixture])
-@given(u=scalar(2, True, False), w=vector(2, True, False), rules=st.lists(rule(3), min_size=10, max_size=14))
-def test_compiled_equals_interpreted(tmp_path, u, w, rules):
-    text = TEMPLATE.format(u=u, w=w, rules="\n".join("    " + r for r in rules))
-    instruction, module = compile_rules(text, tmp_path)
+@given(u=scalar(2, True, False), w=vector(2, True, False), p=boolean(2, False, False),
+       rules=st.lists(rule(3), min_size=10, max_size=14))
+def test_compiled_equals_interpreted(tmp_path, u, w, p, rules):
+    text = TEMPLATE.format(u=u, w=w, p=p, rules="\n".join("    " + r for r in rules))
+    instruction, test, module = compile_rules(text, tmp_path)
     prevs, curs = frames()
     out = np.zeros(len(rules) + 2)
     for prev, cur in zip(prevs, curs):
@@ -198,6 +199,7 @@ def test_compiled_equals_interpreted(tmp_path, u, w, rules):
             assert same(float(got), ref), f"rule {k + 1}: {shown}: compiled {got!r}, interpreted {ref!r}"
         total = interpret.reward(instruction, prev, cur)
         assert same(float(module.reward_e(prev, cur)), total)
+        assert bool(module.passes_a(cur)) == interpret.evaluate(test, cur, cur), p  # one frame: prev is cur
 
 
 def test_interpreter_ieee_rules():
