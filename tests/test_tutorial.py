@@ -99,8 +99,10 @@ STEPS = [
           r"curricc-runs/herd/driving-drive/seed-1$",
           r"^run 2/2 \(seed 2\): .* -> curricc-runs/herd/driving-drive/seed-2$"]),
     Step("curricc evaluate herd.curric --preset smoke --out results", "whole", 0,
-         [r"^evaluating herd\.curric \(smoke preset\): 1 rows, 1 training runs, 0 summative comparisons -> results$",
-          r"^\[1/1\] formative/drive seed 1: finished, held-out pass rate ", r"│ driving \(drive\) +│ near_goal +│ +1/1 │",
+         [r"^evaluating herd\.curric \(smoke preset\): 1 rows, 1 training runs, 0 summative comparisons "
+          r"-> results$",
+          r"^\[1/1\] formative/drive seed 1: finished, held-out pass rate ",
+          r"│ driving \(drive\) +│ near_goal +│ +1/1 │",
           r"^wrote results/summary\.json$"]),
     Step("curricc report results", "whole", 0,
          [r"^wrote results/report/report\.html$", r"^wrote results/report/report\.md and \d+ figures beside it$"],
@@ -112,7 +114,8 @@ STEPS = [
           r"^run 2/2 \(seed 2\): .* -> curricc-runs/herd/driving-drive_early/seed-2$"]),
     Step("curricc evaluate herd.curric --preset smoke --runs 2 --out results-revised", "final", 0,
          [r"2 rows, 4 training runs, 0 summative comparisons -> results-revised$",
-          r"│ driving \(drive\) +│ near_goal +│ +2/2 │", r"│ driving \(drive_early, revises drive\) │ near_goal +│ +2/2 │",
+          r"│ driving \(drive\) +│ near_goal +│ +2/2 │",
+          r"│ driving \(drive_early, revises drive\) │ near_goal +│ +2/2 │",
           r"^wrote results-revised/summary\.json$"]),
     Step("curricc report results-revised", "final", 0,
          [r"^report: row formative/drive_early$", r"^wrote results-revised/report/report\.html$"], needs="report"),
@@ -236,7 +239,8 @@ def test_step(walk, i):
 
 def test_train_writes_the_run_store_the_tutorial_lists(walk):
     work, results = walk
-    (train,) = [r for s, r in zip(STEPS, results) if s.command.startswith("curricc train herd.curric --skill driving --g")]
+    (train,) = [r for s, r in zip(STEPS, results)
+                if s.command == "curricc train herd.curric --skill driving --generations 5"]
     assert train.returncode == 0, _output(train)
     listing = next(b for b in blocks() if b.lang == "sh" and b.text.startswith("ls curricc-runs"))
     run = work / listing.text.split()[1]
