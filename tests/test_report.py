@@ -190,6 +190,13 @@ def test_missing_and_failed_runs_are_shown_not_fatal(built, tmp_path, cli):
     assert (out / "report" / "report.md").exists()
 
 
+def test_the_same_evaluation_gives_the_same_report_bytes(built, tmp_path):
+    out, written, _, _ = built
+    again = report(out, tmp_path / "again.html")
+    assert again.html == tmp_path / "again.html"
+    assert again.html.read_bytes() == written.html.read_bytes()
+
+
 def test_not_an_evaluation_directory_exits_2_with_one_line(tmp_path, cli):
     result = cli("report", str(tmp_path))
     assert result.returncode == 2
