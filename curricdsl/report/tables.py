@@ -17,9 +17,13 @@ TABLE1_CAPTION = ("The paper's Table 1: min, mean ± sd and max of the final bes
 
 
 def number(x, digits: int = 1) -> str:
+    """`x` with thousands separators and `digits` decimals; "-" for None or NaN, the text of anything else."""
     if x is None:
         return "-"
-    x = float(x)
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return str(x)
     if x != x:
         return "-"
     return f"{x:,.{digits}f}"
@@ -41,7 +45,7 @@ def table1_cells(row: dict) -> tuple[str, ...]:
     runs = f"{row.get('evaluated_runs', 0)}/{row.get('runs', 0)}"
     if row.get("failed"):
         runs += f" ({len(row['failed'])} failed)"
-    passes = " ".join(f"{float(v):.2f}" for v in (row.get("pass_rates") or {}).values()) or "-"
+    passes = " ".join(number(v, 2) for v in (row.get("pass_rates") or {}).values()) or "-"
     if f is None:
         fit = ("-", "-", "-")
     else:
@@ -70,7 +74,7 @@ def runs_table(row: Row, evaluation: Evaluation) -> Table:
             body.append((str(run.seed), note, str(info.get("generations_done", "-")),
                          number(info.get("best_fitness")), str(info.get("best_hidden", "-")),
                          str(info.get("front_size", "-")),
-                         f"{held['passed']}/{held['episodes']}" if held else "-",
+                         f"{held.get('passed', '?')}/{held.get('episodes', '?')}" if held else "-",
                          number(held.get("pass_rate"), 2), number(held.get("mean_steps"), 0),
                          {True: "yes", False: "no"}.get(held.get("success"), "-")))
         return Table(header, tuple(body), f"Runs of {row.label} on {row.summary.get('assessment', '')}: "
@@ -80,7 +84,7 @@ def runs_table(row: Row, evaluation: Evaluation) -> Table:
     for run in row.runs:
         v = (evaluation.summative.get(run.seed) or {}).get("variants", {}).get(row.kind) or {}
         status = run.status if run.status != "episodes" else "evaluated"
-        body.append((str(run.seed), status, f"{v['passed']}/{v['episodes']}" if v else "-",
+        body.append((str(run.seed), status, f"{v.get('passed', '?')}/{v.get('episodes', '?')}" if v else "-",
                      number(v.get("pass_rate"), 2), number(v.get("mean_steps"), 0),
                      {True: "yes", False: "no"}.get(v.get("success"), "-")))
     return Table(header, tuple(body), f"Summative runs of {row.label} on {row.summary.get('assessment', '')}.",
@@ -97,7 +101,7 @@ def summative_variants(evaluation: Evaluation) -> Table | None:
     body = []
     for seed in evaluation.seeds:
         variants = (evaluation.summative.get(seed) or {}).get("variants", {})
-        body.append((str(seed), *(f"{variants[k]['pass_rate']:.2f}" + (" ✓" if variants[k].get("success") else "")
+        body.append((str(seed), *(number(variants[k].get("pass_rate"), 2) + (" ✓" if variants[k].get("success") else "")
                                   if k in variants else "missing" for k in kinds)))
     return Table(("seed", *kinds), tuple(body), "Held-out pass rate of each summative variant per seed, all on "
                  "the same episodes (✓: the run passes its assessment).", numeric=tuple(range(len(kinds) + 1)))
