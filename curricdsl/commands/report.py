@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from curricdsl.errors import UsageError
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("report", help="HTML and Markdown report of an evaluation directory",
@@ -26,8 +28,11 @@ def run(args) -> int:
         if not args.quiet:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
-    written = report(Path(args.dir), Path(args.output) if args.output else None, log=log,
-                     animate=not args.no_animation)
+    try:
+        written = report(Path(args.dir), Path(args.output) if args.output else None, log=log,
+                         animate=not args.no_animation)
+    except OSError as err:  # an unwritable -o or report directory
+        raise UsageError(f"cannot write {err.filename or 'the report'}: {err.strerror or err}") from None
     print(f"wrote {written.html}")
     print(f"wrote {written.markdown} and {len(written.files)} figures beside it")
     if written.missing:
