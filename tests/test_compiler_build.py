@@ -369,3 +369,9 @@ def test_explain_the_concurrent_sum(shepherding):
     text = explain_nonfinite(shepherding, "concurrent", prev, cur)
     assert text.startswith("concurrent collect + drive: instruction `collect`, rule 3 `approach`")
     assert "instruction `drive`" in text
+
+
+def test_one_module_however_the_path_is_spelt(shepherding, monkeypatch):
+    monkeypatch.chdir(ROOT / "curricula")
+    again = build("./shepherding.curric")
+    assert again.module_path == shepherding.module_path and again.module is shepherding.module

@@ -194,7 +194,7 @@ def build(path: str | Path) -> CompiledCurriculum:
     """Parse, check, generate, write and import the kernels of a curriculum (cached by content hash)."""
     path = Path(path)
     data = read_source(path)
-    g = generate(data, str(path))
+    g = generate(data, str(path.resolve()))  # one module per file, however its path is spelt
     name = module_name(g.curriculum.name, g.code)
     module_path = write(g.code, name, build_root(path))
     module = load(name, module_path)
