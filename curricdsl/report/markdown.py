@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import html
+import re
+
 from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
 
 
@@ -40,7 +43,10 @@ def block(b) -> str:
         return f"{still}*{b.caption}* Animated: [{b.name}]({b.name})."
     if isinstance(b, Code):
         text = fence(b.text, b.language)
-        return f"<details><summary>{b.summary}</summary>\n\n{text}\n\n</details>" if b.summary else text
+        if not b.summary:
+            return text
+        summary = re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(b.summary))  # no Markdown inside HTML
+        return f"<details><summary>{summary}</summary>\n\n{text}\n\n</details>"
     if isinstance(b, Missing):
         return f"> **missing:** {b.what}"
     raise TypeError(f"no Markdown for a {type(b).__name__} block")
