@@ -80,3 +80,17 @@ def test_settings_on_the_formative_line_override_the_strategy(cli, tmp_path):
     flagged = cli("train", str(edited), "--skill", "driving", "--runs", "1", "--generations", "3",
                   "--out", str(tmp_path / "flagged"))
     assert "gen 3/3" in flagged.stdout  # and a flag overrides the line
+
+
+def test_a_finished_run_of_an_edited_curriculum_is_not_reused(cli, tmp_path):
+    edited = tmp_path / "tutorial.curric"
+    edited.write_text((ROOT / "curricula" / "tutorial.curric").read_text())
+    args = ["train", str(edited), "--skill", "driving", "--runs", "1", "--generations", "2", "--population", "8",
+            "--out", str(tmp_path / "runs")]
+    assert cli(*args).returncode == 0
+    edited.write_text(edited.read_text().replace("const bonus = 10", "const bonus = 50"))
+    res = cli(*args)
+    assert res.returncode == 2 and "curriculum text" in res.stderr
+    edited.write_text(edited.read_text().replace("const bonus = 50", "const bonus = 10"))
+    more = cli(*args[:-4], "--generations", "3", "--population", "8", "--out", str(tmp_path / "runs"))
+    assert more.returncode == 2 and "generations (2 -> 3)" in more.stderr

@@ -49,6 +49,10 @@ def run(args) -> int:
         settings = base.model_copy(update={"seed": base.seed + r})
         run_dir = out / f"seed-{settings.seed}"
         store = RunStore(run_dir)
+        changed = store.differences(prob.source_hash, settings.model_dump())
+        if changed:
+            raise UsageError(f"{run_dir} holds a run of another version: {', '.join(changed)} changed",
+                             hint="choose another --out, or delete that directory to train afresh")
         if store.exists() and store.read_json("run.json").get("status") == "finished":
             print(f"run {r + 1}/{runs} (seed {settings.seed}) already finished in {run_dir}")
             continue

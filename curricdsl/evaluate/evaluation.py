@@ -27,7 +27,11 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     seeds = list(range(seed0, seed0 + runs))
     rows, train_jobs, summative_jobs = plan.jobs(compiled, path, out, seeds, p.train_overrides(), p.held_out,
                                                  formative, summative)
-    _check_same_curriculum(out, compiled.source_hash)
+    if not rows:
+        what = "summative section" if summative and not formative else "formative plan or summative section"
+        raise UsageError(f"nothing to evaluate: {path} has no {what}",
+                         hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
+    _check_same_curriculum(out, compiled.source_hash, p.model_dump())
     meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
             "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
             "rows_planned": [r.__dict__ for r in rows]}
@@ -43,11 +47,15 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     return summary
 
 
-def _check_same_curriculum(out: Path, source_hash: str) -> None:
-    """A results directory belongs to one curriculum text: resuming with an edited file would mix results."""
+def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
+    """A results directory belongs to one curriculum text and preset: resuming with an edited file or another
+    budget would mix results."""
     meta = out / "evaluation.json"
     if meta.exists():
-        old = json.loads(meta.read_text()).get("curriculum", {}).get("hash")
-        if old and old != source_hash:
+        old = json.loads(meta.read_text())
+        if old.get("curriculum", {}).get("hash") not in (None, source_hash):
             raise UsageError(f"{out} holds results of a different version of the curriculum",
                              hint="choose another --out, or delete the directory to start afresh")
+        if old.get("preset") not in (None, preset):
+            raise UsageError(f"{out} holds results of the {old['preset'].get('name')!r} preset, not "
+                             f"{preset.get('name')!r}", hint="choose another --out for another preset")

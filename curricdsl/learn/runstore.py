@@ -43,6 +43,17 @@ class RunStore:
     def exists(self) -> bool:
         return self.file("run.json").exists()
 
+    def differences(self, source_hash: str, strategy: dict) -> list[str]:
+        """What differs between this run's curriculum and settings and the given ones ([] if nothing)."""
+        if not self.file("settings.json").exists():
+            return []
+        old = self.read_json("settings.json")
+        out = ["the curriculum text"] if old.get("source_hash") != source_hash else []
+        old_strategy = old.get("strategy", {})
+        out += [f"{k} ({old_strategy.get(k)!r} -> {v!r})" for k, v in sorted(strategy.items())
+                if k in old_strategy and old_strategy[k] != v]
+        return out
+
     def write_json(self, name: str, data) -> None:
         write_atomic(self.file(name), json.dumps(data, indent=2, sort_keys=True, default=_plain) + "\n")
 
