@@ -231,7 +231,7 @@ def test_interface_of_the_shipped_curriculum(shepherding):
     assert c.actions == {"heading": (0.0, 2 * math.pi), "speed": (0.0, 1.0)}
     s = c.strategy
     assert (s["population"], s["generations"], s["parents"], s["runs"], s["hidden"]) == (50, 250, 8, 10, 20)
-    assert (s["episodes"], s["resample"], s["diversity"], s["seed"], s["nonfinite"]) == (8, "fixed", "dedupe", 1,
+    assert (s["episodes"], s["resample"], s["diversity"], s["seed"], s["nonfinite"]) == (8, "fixed", "both", 1,
                                                                                         "error")
     assert c.hidden_limit == 20
     a = c.assessment("collect_env")

@@ -104,3 +104,21 @@ def test_random_networks_do_not_solve_it():
     batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd, [0, 1, 2], 200)
     fitness, _ = evaluate(problem, pop, batch, settings)
     assert np.median(fitness) < 10
+
+
+def test_strategy_words_reach_the_learner():
+    """`diversity` and `repair` in a curriculum's strategy set the PDE's guard and repair."""
+    from types import SimpleNamespace
+
+    from curricdsl.learn.curriculum import strategy_settings
+    from curricdsl.learn.loop import pde_settings
+
+    def settings(**strategy):
+        return strategy_settings(SimpleNamespace(strategy=strategy, hidden_limit=None))
+
+    assert (settings(diversity="dedupe").duplicate_removal, settings(diversity="dedupe").rate_restart) == (True, False)
+    assert (settings(diversity="none").duplicate_removal, settings(diversity="none").rate_restart) == (False, False)
+    assert settings(diversity="both").rate_restart and settings().rate_restart
+    assert pde_settings(settings(repair="random")).rate_repair == "redraw"
+    assert pde_settings(settings(repair="reflect", population=30, parents=5)).rate_repair == "reflect"
+    assert settings(resample="fresh").resample and not settings(resample="fixed").resample

@@ -26,6 +26,7 @@ SETTINGS: dict[str, tuple] = {
     "resample": (WORD, ("fixed", "fresh"), None, "fixed: the same training starts every generation"),
     "repair": (WORD, ("clip", "reflect", "random"), None, "how a rate that leaves [0, 1] is brought back"),
     "diversity": (WORD, ("none", "dedupe", "restart", "both"), None, "guard against a population of clones"),
+    "nonfinite": (WORD, ("error", "worst"), None, "a non-finite reward stops the run (error) or scores worst"),
 }
 ASSESSMENT_RANGES = {"steps": (INT, 1, 1_000_000), "episodes": (INT, 1, 100_000)}
 NETWORK_LIMITS = {"hidden": (INT, 1, 1_000)}

@@ -55,6 +55,9 @@ def problem(compiled, skill: str, instruction: str, assessment: str, reward=None
 
 
 _RESAMPLE_WORDS = {"fixed": False, "resample": True, "fresh": True, "true": True, "false": False}
+# the strategy's `diversity` word -> (duplicate_removal, rate_restart); `repair random` is PDE's redraw
+_DIVERSITY_WORDS = {"none": (False, False), "dedupe": (True, False), "restart": (False, True), "both": (True, True)}
+_REPAIR_WORDS = {"clip": "clip", "reflect": "reflect", "random": "redraw", "redraw": "redraw"}
 
 
 def line_settings(compiled, skill: str, instruction: str, assessment: str) -> dict:
@@ -73,6 +76,10 @@ def strategy_settings(compiled, line: dict | None = None, **overrides) -> TrainS
     values = {k: s[k] for k in fields if k in s}
     if "resample" in values and isinstance(values["resample"], str):
         values["resample"] = _RESAMPLE_WORDS.get(values["resample"].lower(), values["resample"])
+    if isinstance(s.get("diversity"), str) and s["diversity"] in _DIVERSITY_WORDS:
+        values["duplicate_removal"], values["rate_restart"] = _DIVERSITY_WORDS[s["diversity"]]
+    if isinstance(s.get("repair"), str):
+        values["repair"] = _REPAIR_WORDS.get(s["repair"], s["repair"])
     limit = compiled.hidden_limit if getattr(compiled, "hidden_limit", None) else None
     if limit is not None:
         values["hidden"] = min(int(values.get("hidden", limit)), int(limit))

@@ -55,7 +55,8 @@ def held_out_seeds(seed: int, episodes: int) -> np.ndarray:
 
 def pde_settings(settings: TrainSettings) -> pde.PDESettings:
     return pde.PDESettings(population=settings.population, parents=settings.parents,
-                           duplicate_removal=settings.duplicate_removal, rate_restart=settings.rate_restart)
+                           duplicate_removal=settings.duplicate_removal, rate_restart=settings.rate_restart,
+                           rate_repair=settings.repair)
 
 
 def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSettings):

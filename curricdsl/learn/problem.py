@@ -44,6 +44,9 @@ class TrainSettings(BaseModel):
     )
     duplicate_removal: bool = Field(True, description="diversity guard: drop clones among the survivors")
     rate_restart: bool = Field(True, description="diversity guard: re-draw collapsed crossover/mutation rates")
+    repair: Literal["clip", "reflect", "redraw"] = Field(
+        "clip", description="how a self-adapted rate that leaves [0, 1] is brought back (the original's is unknown)"
+    )
 
     @model_validator(mode="after")
     def _parents_below_population(self):
