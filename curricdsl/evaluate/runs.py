@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from curricdsl.evaluate.plan import Job, hierarchy_rows, rows
-from curricdsl.learn.loop import held_out_seeds, train
+from curricdsl.learn.loop import held_out_rollout, held_out_seeds, train
 from curricdsl.learn.network import spann_policy
 from curricdsl.learn.runstore import RunStore
 from sim.rollout import rollout
@@ -87,15 +87,8 @@ def _train(job: Job) -> dict:
 
 def _held_out(prob, observe, policy, params, seed: int, episodes: int | None, n_obs: int | None = None):
     """Pass rate of one policy on held-out episodes, and their recorded trajectories (compact)."""
-    a = prob.assessment
-    count = episodes or a.episodes
-    batch = draw_episodes(prob.world, a.sheep, a.shepherd, held_out_seeds(seed, count), a.steps)
-    res = rollout(prob.world, batch, observe, policy, params, prob.reward, prob.passes,
-                  n_obs=n_obs or prob.n_obs, stop_on_pass=True, record=True)
-    rate = float(res.passed.mean())
-    report = {"episodes": count, "passed": int(res.passed.sum()), "pass_rate": rate,
-              "required_pass_rate": a.pass_rate, "success": rate >= a.pass_rate,
-              "mean_steps": float(res.steps.mean()), "fitness": float(res.fitness.mean())}
+    report, res, batch = held_out_rollout(prob, params, seed, episodes, observe=observe, policy=policy,
+                                          n_obs=n_obs, record=True)
     episodes_npz = {
         "seeds": batch.seeds, "steps": res.steps[0], "passed": res.passed[0], "fitness": res.fitness[0],
         "shepherd": res.shepherd.astype(np.float32),

@@ -221,14 +221,26 @@ def _finish(store, state, history, kept, layout, settings) -> RunResult:
     return result
 
 
-def held_out(problem: Problem, params_row: np.ndarray, seed: int, episodes: int | None = None) -> dict:
-    """Pass rate of one network on held-out episodes of its assessment (seeds disjoint from training)."""
-    episodes = episodes or problem.assessment.episodes
-    batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
-                          held_out_seeds(seed, episodes), problem.assessment.steps)
-    res = rollout(problem.world, batch, problem.observe, spann_policy, params_row.reshape(1, -1), problem.reward,
-                  problem.passes, n_obs=problem.n_obs, stop_on_pass=True)
+def held_out_rollout(problem: Problem, params_row: np.ndarray, seed: int, episodes: int | None = None, *,
+                     observe=None, policy=None, n_obs: int | None = None, record: bool = False):
+    """One policy on held-out episodes of the problem's assessment (seeds disjoint from training).
+
+    Returns (report, rollout result, episode batch). observe/policy/n_obs default to the problem's network;
+    the summative evaluation passes the hierarchy's or the expert's instead.
+    """
+    a = problem.assessment
+    episodes = episodes or a.episodes
+    batch = draw_episodes(problem.world, a.sheep, a.shepherd, held_out_seeds(seed, episodes), a.steps)
+    res = rollout(problem.world, batch, observe or problem.observe, policy or spann_policy,
+                  params_row.reshape(1, -1), problem.reward, problem.passes, n_obs=n_obs or problem.n_obs,
+                  stop_on_pass=True, record=record)
     rate = float(res.passed.mean())
-    return {"episodes": episodes, "passed": int(res.passed.sum()), "pass_rate": rate,
-            "success": rate >= problem.assessment.pass_rate, "required_pass_rate": problem.assessment.pass_rate,
-            "mean_steps": float(res.steps.mean())}
+    report = {"episodes": episodes, "passed": int(res.passed.sum()), "pass_rate": rate,
+              "success": rate >= a.pass_rate, "required_pass_rate": a.pass_rate,
+              "mean_steps": float(res.steps.mean()), "fitness": float(res.fitness.mean())}
+    return report, res, batch
+
+
+def held_out(problem: Problem, params_row: np.ndarray, seed: int, episodes: int | None = None) -> dict:
+    """Pass rate (and steps, fitness) of one network on held-out episodes of its assessment."""
+    return held_out_rollout(problem, params_row, seed, episodes)[0]
