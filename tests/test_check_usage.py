@@ -42,6 +42,19 @@ def test_revision_used_in_formative_uses_nothing_extra():
     assert warnings(text) == []
 
 
+def test_revision_that_orphans_a_let_warns_once_at_the_revision():
+    text = TUTORIAL + '\nrevise drive as drive_v2:\n    remove approach\n'  # the rule `approach`, not the let
+    text = text.replace("    train driving with drive on drive_env\n",
+                        "    train driving with drive on drive_env\n    train driving with drive_v2 on drive_env\n")
+    found = [d for d in check(parse(text)) if d.code == "W006"]
+    revision_line = text.count("\n", 0, text.index("revise drive as")) + 1
+    assert [(d.message, d.span.line) for d in found] == [
+        ("let `approach` is no longer used in `drive_v2` after its edits", revision_line)]
+    assert any("remove approach" in h for h in found[0].hints)
+    # removing the let as well (a label is looked up first, so the second `remove approach` finds the let) is clean
+    assert warnings(text.replace("    remove approach\n", "    remove approach\n    remove approach\n")) == []
+
+
 def test_objectives_and_their_assessment():
     two = TUTORIAL.replace("    skill driving measure dist(gcm, goal)",
                            "    skill driving measure dist(gcm, goal)\n    skill collecting measure furthest_dist")

@@ -43,14 +43,35 @@ def _lets(ctx: Context) -> None:
         lets = [item for item in body if isinstance(item, A.Let)]
         if not lets:
             continue
-        mentioned = set()
-        for item in body:
-            for expr in _exprs(item):
-                mentioned |= {n.id for n in walk_expr(expr) if isinstance(n, A.Name)}
+        mentioned = _mentioned(body)
         for let in lets:
-            if let.name not in mentioned and _owned(ctx, name, let):
+            if let.name in mentioned:
+                continue
+            if _owned(ctx, name, let):
                 ctx.report(warning("W006", f"let `{let.name}` is never used in `{name}`", let.name_span,
                                    "use it in a rule or delete it"))
+            elif _orphaned_by_edits(ctx, name, let):
+                # the base uses it, so it was not reported there; the revision's edits left it idle
+                rev = ctx.instructions[name]
+                ctx.report(warning("W006", f"let `{let.name}` is no longer used in `{name}` after its edits",
+                                   rev.name_span, f"add `remove {let.name}` to the revision, or use it in a rule"))
+
+
+def _mentioned(body) -> set[str]:
+    names = set()
+    for item in body:
+        for expr in _exprs(item):
+            names |= {n.id for n in walk_expr(expr) if isinstance(n, A.Name)}
+    return names
+
+
+def _orphaned_by_edits(ctx: Context, name: str, let: A.Let) -> bool:
+    """A let a revision inherits that its base uses: the revision removed or replaced every rule using it."""
+    rev = ctx.instructions.get(name)
+    if not isinstance(rev, A.Revision):
+        return False
+    base_body = ctx.bodies.get(rev.base)
+    return base_body is not None and let.name in _mentioned(base_body)
 
 
 def _owned(ctx: Context, owner: str, let: A.Let) -> bool:
