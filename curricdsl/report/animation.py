@@ -1,10 +1,9 @@
 """The animation of the recorded generations: every generation's best network on held-out episode 0, side by
-side and in step, as a GIF (matplotlib's PillowWriter)."""
+side and in step, as a GIF (written by Pillow)."""
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
+import io
 
 import numpy as np
 
@@ -21,31 +20,33 @@ def frame_steps(longest: int, frames: int = MAX_FRAMES) -> np.ndarray:
     return np.unique(np.linspace(0, longest, min(frames, longest + 1)).round().astype(int))
 
 
-def _writer():
-    from matplotlib.animation import PillowWriter
-    from PIL import Image
+class PaletteFrames:
+    """The frames of a GIF, grabbed from the canvas as blitted: only the moving artists are drawn per frame (a full
+    redraw per frame, mostly text, took ten times longer), and every frame is mapped onto the first frame's palette
+    (Pillow's per-frame median cut was most of the rest). Pillow writes the GIF itself, through its public API."""
 
-    class BlitWriter(PillowWriter):
-        """PillowWriter grabbing the canvas as blitted: only the moving artists are drawn per frame (a full
-        redraw per frame, mostly text, took ten times longer), and every frame mapped onto the first frame's
-        palette (Pillow's per-frame median cut was most of the rest)."""
+    def __init__(self, canvas):
+        self.canvas = canvas
+        self.frames = []
 
-        palette = None
+    def grab(self) -> None:
+        from PIL import Image
 
-        def grab_frame(self, **savefig_kwargs):
-            canvas = self.fig.canvas
-            im = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
-            im = im.convert("RGB")
-            if self.palette is None:
-                self.palette = im.quantize(colors=96, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
-                self._frames.append(self.palette)
-            else:
-                self._frames.append(im.quantize(palette=self.palette, dither=Image.Dither.NONE))
+        im = Image.frombuffer("RGBA", self.canvas.get_width_height(), self.canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
+        im = im.convert("RGB")
+        if not self.frames:
+            self.frames.append(im.quantize(colors=96, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE))
+        else:
+            self.frames.append(im.quantize(palette=self.frames[0], dither=Image.Dither.NONE))
 
-    return BlitWriter(fps=FPS)
+    def gif(self) -> bytes:
+        buffer = io.BytesIO()
+        self.frames[0].save(buffer, format="GIF", save_all=True, append_images=self.frames[1:],
+                            duration=round(1000 / FPS), loop=0)
+        return buffer.getvalue()
 
 
-def generations_gif(label: str, gens: dict | None, world: dict | None, frames: int = MAX_FRAMES) -> bytes | None:
+def generations_gif(label: str, gens: dict | None, world: dict | None, frames_wanted: int = MAX_FRAMES) -> bytes | None:
     """GIF bytes, or None without recorded generations."""
     if gens is None or len(gens.get("generations", [])) == 0:
         return None
@@ -74,21 +75,18 @@ def generations_gif(label: str, gens: dict | None, world: dict | None, frames: i
     fig.canvas.draw()  # the still parts, laid out once
     fig.set_layout_engine("none")
     background = fig.canvas.copy_from_bbox(fig.bbox)
-    writer = _writer()
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "generations.gif"
-        with writer.saving(fig, path, DPI):
-            for t in frame_steps(max(steps), frames):
-                fig.canvas.restore_region(background)
-                for k, (ax, flock, trail, dog, clock) in enumerate(moving):
-                    at = min(int(t), steps[k])
-                    flock.set_offsets(gens["sheep"][k, at])
-                    trail.set_data(gens["shepherd"][k, : at + 1, 0], gens["shepherd"][k, : at + 1, 1])
-                    dog.set_data([gens["shepherd"][k, at, 0]], [gens["shepherd"][k, at, 1]])
-                    clock.set_text(f"step {at}" + (" (ended)" if t > steps[k] else ""))
-                    for a in (flock, trail, dog, clock):
-                        ax.draw_artist(a)
-                writer.grab_frame()
-        data = path.read_bytes()
+    frames = PaletteFrames(fig.canvas)
+    for t in frame_steps(max(steps), frames_wanted):
+        fig.canvas.restore_region(background)
+        for k, (ax, flock, trail, dog, clock) in enumerate(moving):
+            at = min(int(t), steps[k])
+            flock.set_offsets(gens["sheep"][k, at])
+            trail.set_data(gens["shepherd"][k, : at + 1, 0], gens["shepherd"][k, : at + 1, 1])
+            dog.set_data([gens["shepherd"][k, at, 0]], [gens["shepherd"][k, at, 1]])
+            clock.set_text(f"step {at}" + (" (ended)" if t > steps[k] else ""))
+            for a in (flock, trail, dog, clock):
+                ax.draw_artist(a)
+        frames.grab()
+    data = frames.gif()
     plt.close(fig)
     return data
