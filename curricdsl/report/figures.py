@@ -84,25 +84,38 @@ def fitness_curves(label: str, histories: list[list[dict]]):
 
 def revision_curves(original_label: str, original: list[list[dict]], revision_label: str,
                     revision: list[list[dict]]):
-    """The best and mean fitness per generation of an instruction and its revision, overlaid."""
+    """An instruction and its revision per generation. Their fitnesses are sums of different rewards, so they get
+    a panel each on their own scale; the criterion's pass rate of the best network on the training episodes is
+    the one measure they share, so it is overlaid on one axis."""
     original, revision = [h for h in original if h], [h for h in revision if h]
     if not original and not revision:
         return None
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 3.8), constrained_layout=True)
-    for hists, label, colour in ((original, original_label, "tab:gray"), (revision, revision_label, "tab:purple")):
+    fig, (shared, *own) = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
+    rows = ((original, original_label, "tab:gray"), (revision, revision_label, "tab:purple"))
+    for (hists, label, colour), ax in zip(rows, own):
+        ax.set_title(f"{label}: fitness", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("generation")
         if not hists:
+            ax.text(0.5, 0.5, "no fitness history", transform=ax.transAxes, ha="center", va="center")
             continue
         for key, name, style in (("fitness_max", "max", "-"), ("fitness_mean", "mean", "--")):
             gens, values = history_matrix(hists, key)
-            _median_band(ax, gens, values, colour, f"{label}: {name}", len(hists), style)
-    ax.set_title(f"{revision_label} beside {original_label}: fitness per generation\n"
-                 "median over runs, shaded: range over runs", fontsize=10)
-    ax.set_xlabel("generation")
-    ax.xaxis.get_major_locator().set_params(integer=True)
-    ax.set_ylabel("fitness")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+            _median_band(ax, gens, values, colour, name, len(hists), style)
+        ax.legend(loc="best", fontsize=7)
+        gens, values = history_matrix(hists, "best_train_pass_rate")
+        if np.isfinite(values).any():
+            _median_band(shared, gens, values, colour, label, len(hists))
+    shared.set_title("pass rate of the best network\non the training episodes (comparable)", fontsize=9)
+    shared.set_ylim(-0.03, 1.03)
+    shared.set_xlabel("generation")
+    shared.grid(alpha=0.3)
+    shared.legend(loc="best", fontsize=7)
+    for ax in (shared, *own):
+        ax.xaxis.get_major_locator().set_params(integer=True)
+    fig.suptitle(f"{revision_label} beside {original_label}, per generation: median over runs, "
+                 "shaded: range over runs", fontsize=10)
     return fig
 
 

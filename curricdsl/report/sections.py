@@ -167,8 +167,10 @@ def revisions(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None
         doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"),
                 T.table1([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
         doc.add(image(F.revision_curves(o, [x.history for x in original.runs], r, [x.history for x in revision.runs]),
-                      f"{revision.anchor}-vs-{original.anchor}.png", f"Best (solid) and mean (dashed) population "
-                      f"fitness per generation of `{o}` (grey) and `{r}` (purple).",
+                      f"{revision.anchor}-vs-{original.anchor}.png", f"`{o}` (grey) and `{r}` (purple) per "
+                      "generation: the criterion's pass rate of the best network on the training episodes "
+                      "(left, the measure both share), and the best (solid) and mean (dashed) population fitness "
+                      "of each on its own scale, since the two sum different rewards.",
                       "revision curves: neither row has a fitness history"))
         doc.add(rule_diff(compiled, o, r))
 
