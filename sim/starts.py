@@ -95,8 +95,21 @@ class ShepherdInBox(_Start):
         return np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
 
 
+class ShepherdInDisc(_Start):
+    """The shepherd starts uniformly at random in a disc: on any side of a flock clustered at its centre."""
+
+    kind: Literal["in_disc"] = "in_disc"
+    centre: tuple[float, float] = Field(description="centre of the disc")
+    radius: float = Field(ge=0, description="radius of the disc")
+
+    def draw(self, rng: np.random.Generator) -> np.ndarray:
+        r = self.radius * np.sqrt(rng.uniform(0.0, 1.0))  # the sqrt makes it uniform over the area
+        a = rng.uniform(0.0, 2.0 * np.pi)
+        return np.array([self.centre[0] + r * np.cos(a), self.centre[1] + r * np.sin(a)])
+
+
 SheepStart = Union[Scattered, Clustered, Given]
-ShepherdStart = Union[ShepherdAt, ShepherdInBox]
+ShepherdStart = Union[ShepherdAt, ShepherdInBox, ShepherdInDisc]
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import pytest
 
 from curricdsl.compiler import CompileError, api, build, emit, explain_nonfinite, generate
 from curricdsl.errors import UsageError, WorkError
-from sim.starts import Clustered, Scattered, ShepherdAt, ShepherdInBox
+from sim.starts import Clustered, Scattered, ShepherdAt, ShepherdInBox, ShepherdInDisc
 from sim.vocabulary import BY_NAME, FRAME_SIZE, S_FN, S_FURTHEST_DIST, S_L
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -280,6 +280,15 @@ def test_generation_is_deterministic():
     assert first.code == second.code
     assert f"# source sha256: {first.source_hash}" in first.code
     assert "20" not in first.code.splitlines()[0]  # no timestamps
+
+
+def test_a_shepherd_may_start_in_a_disc_around_the_flock(tmp_path, monkeypatch):
+    monkeypatch.setenv("CURRICC_BUILD_DIR", str(tmp_path / "build"))
+    text = SHEPHERDING.read_text().replace("shepherd in box(115, 115, 130, 130)", "shepherd in disc(100, 100, 35)")
+    assert "disc(100, 100, 35)" in text
+    path = tmp_path / "around.curric"
+    path.write_text(text)
+    assert build(path).assessment("drive_env").shepherd == ShepherdInDisc(centre=(100, 100), radius=35)
 
 
 def test_builds_are_keyed_by_content(tmp_path, monkeypatch):

@@ -11,7 +11,8 @@ from sim.criteria import collected, goal_progress, goal_reached, never, zero_rew
 from sim.episodes import run_controller
 from sim.rollout import rollout
 from sim.settings import WorldSettings
-from sim.starts import Clustered, Given, Scattered, ShepherdAt, ShepherdInBox, default_starts, draw_episodes
+from sim.starts import (Clustered, Given, Scattered, ShepherdAt, ShepherdInBox, ShepherdInDisc, default_starts,
+                        draw_episodes)
 from sim.vocabulary import FRAME_SIZE
 
 WORLD = WorldSettings(N=12, n=8)
@@ -145,6 +146,18 @@ def test_starts_fall_where_they_say():
     p = ShepherdInBox(box=(0, 0, 1, 1)).draw(rng)
     assert 0 <= p[0] <= 1 and 0 <= p[1] <= 1
     np.testing.assert_array_equal(ShepherdAt(point=(2, 3)).draw(rng), [2, 3])
+
+
+def test_a_shepherd_in_a_disc_is_uniform_over_its_area_on_every_side():
+    rng = np.random.default_rng(3)
+    points = np.array([ShepherdInDisc(centre=(100, 100), radius=30).draw(rng) for _ in range(4000)]) - 100
+    r = np.hypot(*points.T)
+    assert r.max() <= 30
+    assert abs(np.mean(r <= 30 / np.sqrt(2)) - 0.5) < 0.03  # half the area lies within r / sqrt(2)
+    quadrant = (points[:, 0] > 0) * 2 + (points[:, 1] > 0)
+    assert np.all(np.abs(np.bincount(quadrant, minlength=4) / len(points) - 0.25) < 0.03)
+    with pytest.raises(ValueError):
+        ShepherdInDisc(centre=(0, 0), radius=-1)
 
 
 def test_a_collected_start_passes_at_once():

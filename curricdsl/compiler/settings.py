@@ -11,8 +11,8 @@ from curricdsl.compiler import emit, ir
 from curricdsl.compiler.plan import skill_name
 from curricdsl.syntax import ast as A
 from sim.settings import WorldSettings
-from sim.starts import (Clustered, Given, Scattered, SheepStart, ShepherdAt, ShepherdInBox, ShepherdStart,
-                        default_starts)
+from sim.starts import (Clustered, Given, Scattered, SheepStart, ShepherdAt, ShepherdInBox, ShepherdInDisc,
+                        ShepherdStart, default_starts)
 
 # Defaults of the strategy (the paper's settings where it gives them, REFERENCE §2 and §4 otherwise).
 STRATEGY_DEFAULTS: dict[str, float | int | bool | str] = {
@@ -159,11 +159,11 @@ def _sheep_start(ctx, p: A.Placement) -> SheepStart:
 def _shepherd_start(ctx, p: A.Placement) -> ShepherdStart:
     if p.how == "at":
         return ShepherdAt(point=_numbers(ctx, (p.points[0].x, p.points[0].y)))
-    if isinstance(p.region, A.Box):
-        r = p.region
-        return ShepherdInBox(box=_numbers(ctx, (r.x0, r.y0, r.x1, r.y1)))
-    raise ir.CompileError("the shepherd can start at a point or in a box, not in a disc", p.span,
-                          "write `shepherd in box(x0, y0, x1, y1)`")
+    r = p.region
+    if isinstance(r, A.Disc):
+        cx, cy, radius = _numbers(ctx, (r.cx, r.cy, r.r))
+        return ShepherdInDisc(centre=(cx, cy), radius=radius)
+    return ShepherdInBox(box=_numbers(ctx, (r.x0, r.y0, r.x1, r.y1)))
 
 
 def spec_data(spec: AssessmentSpec) -> dict:
