@@ -20,6 +20,10 @@ def add_common(p) -> None:
                    help="where runs execute: local, a process pool on this machine")
     p.add_argument("--workers", type=int, default=None,
                    help="processes of the local pool (default: 1, numba threads over all cores)")
+    p.add_argument("--reuse", action="append", default=[], metavar="DIR",
+                   help="another evaluation directory whose finished runs stand in for runs with the same "
+                   "fingerprint (same kernels, settings, seed and code), copied instead of retrained; "
+                   "give it more than once to search several")
 
 
 def add_parser(sub) -> None:
@@ -54,7 +58,8 @@ def run(args) -> int:
     both = not (args.formative or args.summative)
     try:
         summary = evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
-                           summative=both or args.summative, workers=args.workers or 1)
+                           summative=both or args.summative, workers=args.workers or 1,
+                           reuse=tuple(Path(d) for d in args.reuse))
     except KeyboardInterrupt:
         print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
               "command again to resume", file=sys.stderr)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from curricdsl.commands.evaluate import add_common, resolve
 
@@ -26,7 +27,8 @@ def run(args) -> int:
     t0 = time.perf_counter()
     compiled = build(path)  # errors in the curriculum stop here, before any training
     print(f"compiled {path} -> {compiled.module_path} ({time.perf_counter() - t0:.1f} s)")
-    summary = evaluate(path, out, args.preset, args.runs, workers=args.workers or 1)
+    summary = evaluate(path, out, args.preset, args.runs, workers=args.workers or 1,
+                       reuse=tuple(Path(d) for d in args.reuse))
     print_summary(summary)
     written = report(out)
     print(f"wrote {out / 'summary.json'}")

@@ -14,7 +14,9 @@ from curricdsl.report.files import write_atomic
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
-             summative: bool = True, workers: int = 1, log=print) -> dict:
+             summative: bool = True, workers: int = 1, log=print, reuse: tuple[Path, ...] = ()) -> dict:
+    """Plan and run the evaluation of the curriculum at `path` into `out`, resuming what is there; runs of the
+    evaluation directories in `reuse` stand in for jobs with the same fingerprint (evaluate/reuse.py)."""
     from curricdsl import __version__
     from curricdsl.evaluate.runs import compiled_for
 
@@ -25,8 +27,9 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     runs = runs or p.runs or int(compiled.strategy.get("runs", 1))
     seed0 = int(compiled.strategy.get("seed", 0))
     seeds = list(range(seed0, seed0 + runs))
+    reuse = _reuse_dirs(reuse, out)
     rows, train_jobs, summative_jobs = plan.jobs(compiled, path, out, seeds, p.train_overrides(), p.held_out,
-                                                 formative, summative)
+                                                 formative, summative, tuple(str(d) for d in reuse))
     if not rows:
         what = "summative section" if summative and not formative else "formative plan or summative section"
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
@@ -34,6 +37,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     _check_same_curriculum(out, compiled.source_hash, p.model_dump())
     meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
             "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
+            "reuse": [str(d) for d in reuse],
             "rows_planned": [r.__dict__ for r in rows]}
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "evaluation.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
@@ -59,3 +63,16 @@ def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
         if old.get("preset") not in (None, preset):
             raise UsageError(f"{out} holds results of the {old['preset'].get('name')!r} preset, not "
                              f"{preset.get('name')!r}", hint="choose another --out for another preset")
+
+
+def _reuse_dirs(reuse, out: Path) -> list[Path]:
+    dirs = []
+    for d in map(Path, reuse):
+        if not d.is_dir():
+            raise UsageError(f"--reuse {d}: no such directory", hint="name an evaluation directory (--out of an "
+                             "earlier `curricc evaluate`)")
+        if d.resolve() == out.resolve():
+            raise UsageError(f"--reuse {d} is the --out directory itself",
+                             hint="finished runs there are kept anyway; --reuse names another evaluation")
+        dirs.append(d)
+    return dirs

@@ -71,7 +71,8 @@ class _progress:
 
     def tick(self, outcome: dict, log) -> None:
         self.done += 1
-        status = {"skipped": "already done, kept"}.get(outcome["status"], outcome["status"])
+        status = {"skipped": "already done, kept",
+                  "reused": f"reused {outcome.get('from')} (same fingerprint)"}.get(outcome["status"], outcome["status"])
         text = f"[{self.done}/{self.total}] {outcome['job']}: {status}"
         if "pass_rate" in outcome:
             text += f", held-out pass rate {outcome['pass_rate']:.2f}"

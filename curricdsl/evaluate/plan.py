@@ -39,6 +39,7 @@ class Job:
     overrides: tuple[tuple[str, int], ...] = ()
     held_out: int | None = None
     record: bool = False  # keep trajectories of the recorded generations and reward attribution (first run)
+    reuse: tuple[str, ...] = ()  # evaluation directories whose runs may stand in, matched by fingerprint
 
     @property
     def name(self) -> str:
@@ -90,14 +91,15 @@ def hierarchy_rows(compiled, all_rows: list[Row]) -> list[Row]:
 
 
 def jobs(compiled, path: Path, out: Path, seeds: list[int], overrides: dict, held_out: int | None,
-         formative: bool = True, summative: bool = True) -> tuple[list[Row], list[Job], list[Job]]:
+         formative: bool = True, summative: bool = True,
+         reuse: tuple[str, ...] = ()) -> tuple[list[Row], list[Job], list[Job]]:
     """(rows, training jobs, summative jobs). Summative needs the formative rows of the hierarchy too."""
     all_rows = rows(compiled, formative=True, summative=summative)
     shown = [r for r in all_rows if formative or r.kind != "formative" or _in_hierarchy(compiled, r, summative)]
     items = tuple(sorted(overrides.items()))
     # seed by seed, so that an evaluation cut short holds whole seeds: every row with the same number of runs
-    train = [Job("train", str(path), str(out), s, row=r, overrides=items, held_out=held_out, record=(k == 0))
-             for k, s in enumerate(seeds) for r in shown if r.trained]
+    train = [Job("train", str(path), str(out), s, row=r, overrides=items, held_out=held_out, record=(k == 0),
+                 reuse=tuple(reuse)) for k, s in enumerate(seeds) for r in shown if r.trained]
     final = [Job("summative", str(path), str(out), s, held_out=held_out) for s in seeds] if summative and \
         compiled.summative is not None else []
     return shown, train, final

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from curricdsl.evaluate import reuse
+from curricdsl.evaluate.fingerprint import run_fingerprint
 from curricdsl.evaluate.plan import Job, hierarchy_rows, rows
 from curricdsl.learn.loop import held_out_rollout, held_out_seeds, train
 from curricdsl.learn.network import spann_policy
@@ -69,10 +71,16 @@ def _train(job: Job) -> dict:
             "held_out" in store.read_json("run.json"):
         return {"job": job.name, "status": "skipped"}
     (store.path / "failed.json").unlink(missing_ok=True)
-    prob = _problem(compiled, job.row)
     row = job.row
     line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
     settings = strategy_settings(compiled, line, **dict(job.overrides), seed=job.seed)
+    fingerprint = run_fingerprint(compiled, row, settings, job.held_out, job.record)
+    source = reuse.find(job.reuse, fingerprint)
+    if source is not None:
+        reuse.adopt(source, store.path, compiled, row, fingerprint)
+        return {"job": job.name, "status": "reused", "from": str(source),
+                "pass_rate": store.read_json("run.json")["held_out"]["pass_rate"]}
+    prob = _problem(compiled, row)
     result = train(prob, settings, out=store.path, resume=True)
     report, episodes = _held_out(prob, prob.observe, spann_policy, result.best.reshape(1, -1), job.seed,
                                  job.held_out)
@@ -81,7 +89,7 @@ def _train(job: Job) -> dict:
         _record_generations(store, prob, job)
         if job.row.kind != "concurrent":
             _attribution(store, compiled, job.row.instruction, episodes)
-    store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
+    store.write_json("run.json", store.read_json("run.json") | {"held_out": report, "fingerprint": fingerprint})
     return {"job": job.name, "status": "finished", "pass_rate": report["pass_rate"]}
 
 
