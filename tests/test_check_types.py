@@ -63,3 +63,19 @@ def test_recursion_among_defs_is_found_with_its_chain():
     text = TUTORIAL + "\ndef a(x) = b(x)\ndef b(x) = c(x) + 1\ndef c(x) = a(x)\nconst k = 1\n"
     found = [d for d in check(parse(text)) if d.code == "E034"]
     assert len(found) == 1 and "a -> b -> c -> a" in found[0].message
+
+
+SHEPHERDING = (Path(__file__).resolve().parents[1] / "curricula" / "shepherding.curric").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("switch, codes", [
+    ("collect when furthest_dist > f_N else drive", []),
+    ("collect when prev(furthest_dist) > f_N and force else drive", []),
+    ("collect when furthest_dist else drive", ["E032"]),  # a scalar, not a condition
+    ("collect when furthest_dst > f_N else drive", ["E020"]),
+    ("collect when furthest_dist > f_N else drivee", ["E022"]),
+])
+def test_a_switched_concurrent_condition_is_checked_like_a_selector(switch, codes):
+    text = SHEPHERDING.replace("    concurrent collect + drive\n", f"    concurrent {switch}\n")
+    assert switch in text
+    assert [d.code for d in check(parse(text)) if d.is_error] == codes

@@ -197,6 +197,25 @@ def test_concurrent_reward_is_the_sum(compiled, pairs):
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 
 
+def test_switched_concurrent_reward_is_the_first_whose_condition_holds(pairs, tmp_path, monkeypatch):
+    """`concurrent collect when furthest_dist > f_N else drive` against the hand-written Algorithms 1 and 2."""
+    from curricdsl.compiler import build
+
+    monkeypatch.setenv("CURRICC_BUILD_DIR", str(tmp_path / "build"))
+    text = SHEPHERDING.read_text().replace("    concurrent collect + drive\n",
+                                           "    concurrent collect when furthest_dist > f_N else drive\n")
+    assert "when furthest_dist > f_N else drive" in text
+    path = tmp_path / "switched.curric"
+    path.write_text(text)
+    switched = build(path)
+    assert switched.summative.concurrent_switch == "collect when furthest_dist > f_N else drive"
+    prevs, curs = pairs[0][:2000], pairs[1][:2000]
+    scattered = curs[:, S_FURTHEST_DIST] > curs[:, S_FN]
+    assert 0.1 < scattered.mean() < 0.9  # both branches are taken
+    want = np.where(scattered, _values(algorithm1, prevs, curs), _values(algorithm2, prevs, curs))
+    np.testing.assert_allclose(_values(switched.concurrent_reward, prevs, curs), want, rtol=1e-12, atol=1e-12)
+
+
 def test_revision_changes_only_its_rules(compiled, pairs):
     prevs, curs = pairs
     base = _values(compiled.reward("collect"), prevs[:2000], curs[:2000])

@@ -49,6 +49,14 @@ instruction i teaches s:
     assert to_data(parse(out)) == to_data(parse(messy))
 
 
+def test_a_switched_concurrent_prints_as_written():
+    text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8").replace(
+        "    concurrent collect + drive\n", "    concurrent collect when (furthest_dist > f_N) else  drive\n")
+    out = format_source(text, "x.curric")
+    assert "    concurrent collect when furthest_dist > f_N else drive\n" in out
+    assert to_data(parse(out)) == to_data(parse(text)) and format_source(out, "x.curric") == out
+
+
 def test_long_rules_break_before_when_and_else():
     long_name = "a_really_long_name_for_a_quantity"
     text = (f"curriculum x\ninstruction i teaches s:\n    award {long_name} + {long_name} when {long_name} > 1 "

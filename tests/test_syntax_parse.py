@@ -173,6 +173,21 @@ summative on e:
     assert (s.baseline.instruction, s.baseline.assessment) == ("z", "g") and s.expert.name is None
 
 
+def test_switched_concurrent():
+    text = """curriculum x
+summative on e:
+    concurrent i when furthest_dist > f_N else j when force else k on f
+"""
+    c = parse(text).summative.concurrent
+    assert c.instructions == ("i", "j", "k") and c.assessment == "f"
+    assert [type(cond).__name__ for cond in c.conditions] == ["Compare", "Name"]
+    assert (c.span.line, c.span.column, c.span.end_column) == (3, 5, len(text.splitlines()[2]) + 1)
+    assert [(n.column, n.end_column) for n in c.name_spans][-1] == (text.splitlines()[2].index(" k ") + 2,
+                                                                   text.splitlines()[2].index(" k ") + 3)
+    assert parse(text.replace("i when furthest_dist > f_N else j when force else k", "i + j")).summative \
+        .concurrent.conditions == ()
+
+
 def test_strategy_keeps_line_grouping():
     s = parse("curriculum x\nstrategy:\n    learner spann_r population 5\n    hidden 3 runs 2\n").strategy
     assert [x.name for x in s.settings] == ["population", "hidden", "runs"]

@@ -172,6 +172,8 @@ def _summative(ctx, s: A.Summative):
         if selector.when is not None:
             yield Site(selector.when, Scope("the hierarchy's selector"), (BOOLEAN,), "a selector condition")
         selector = selector.else_
+    for cond in s.concurrent.conditions if s.concurrent is not None else ():
+        yield Site(cond, Scope("the concurrent switch"), (BOOLEAN,), "a switch condition")
 
 
 def _nothing(ctx, node):

@@ -16,7 +16,8 @@ writes it to the build directory keyed by content hash and imports it. ``Compile
   ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 1 inputs); ``select_hierarchy``:
   int64(frame) kernel of the index itself. None / () without a hierarchy.
 - ``reward(name)``: REWARD_SIG kernel of an instruction or a revision; ``concurrent_reward``: the summative's
-  ``concurrent a + b`` (the sum of their rewards) or None; ``reward_rules(name)``: kernel void(prev, cur, out)
+  ``concurrent a + b`` (the sum of their rewards), or ``concurrent a when c else b`` (the first whose condition
+  holds), or None; ``reward_rules(name)``: kernel void(prev, cur, out)
   with out[k] = rule k + 1's contribution; ``rules(name)``: [RuleInfo(index, label, line, text)].
 - ``passes(name)``: PASSES_SIG kernel of an assessment; ``assessment(name)``: AssessmentSpec(name, sheep,
   shepherd, steps, episodes, pass_rate) with sim.starts models (defaults: 20 episodes, pass rate 0.5).

@@ -232,6 +232,8 @@ class Plan:
     hierarchy_text: str
     hierarchy_skills: tuple[str, ...]
     concurrent: tuple[str, ...]
+    concurrent_switch: tuple[ir.Node, ...] = ()  # condition k picks concurrent[k]; empty: the rewards are summed
+    concurrent_text: str = ""
 
 
 def module(plan: Plan) -> str:
@@ -251,7 +253,7 @@ def module(plan: Plan) -> str:
         body += _reward(ins, expressions({ir.CUR: "cur", ir.PREV: "prev"}), rules=False)
         body += _reward(ins, expressions({ir.CUR: "cur", ir.PREV: "prev"}), rules=True)
     if plan.concurrent:
-        body += _concurrent(plan)
+        body += _concurrent(plan, expressions({ir.CUR: "cur", ir.PREV: "prev"}))
     for name, test, line, text in plan.assessments:
         body += _passes(name, test, line, text, expressions({ir.CUR: "frame", ir.PREV: "frame"}))
     for e in kernels:
@@ -461,13 +463,23 @@ def _rule(rule: ir.RuleIR, e: Expressions, rules: bool) -> list[str]:
     return lines
 
 
-def _concurrent(plan: Plan) -> list[str]:
-    parts = " + ".join(f"{ident(name, 'reward_')}(prev, cur)" for name in plan.concurrent)
+def _concurrent(plan: Plan, e: Expressions) -> list[str]:
     names = ", ".join(ident(name, "i_")[2:] for name in plan.concurrent)
-    return [f"# summative: {names} learnt concurrently, rewarded by their sum",
-            f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", "def reward_concurrent(prev, cur):",
-            '    """The concurrent reward: the sum of the named instructions\' rewards."""',
-            f"    return {parts}", "", ""]
+    if not plan.concurrent_switch:
+        parts = " + ".join(f"{ident(name, 'reward_')}(prev, cur)" for name in plan.concurrent)
+        return [f"# summative: {names} learnt concurrently, rewarded by their sum",
+                f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", "def reward_concurrent(prev, cur):",
+                '    """The concurrent reward: the sum of the named instructions\' rewards."""',
+                f"    return {parts}", "", ""]
+    lines = [f"# summative: {names} learnt concurrently, switched: {comment_text(plan.concurrent_text)}",
+             f"@njit(REWARD_SIG, {KERNEL_OPTIONS})", "def reward_concurrent(prev, cur):",
+             '    """The concurrent reward: that of the first named instruction whose condition holds."""',
+             "    if cur[S_t] <= 0.0:", "        prev = cur  # at t = 0, prev(x) is x"]
+    body = []
+    for name, cond in zip(plan.concurrent, plan.concurrent_switch):
+        body += [f"    if {e.code(cond)}:", f"        return {ident(name, 'reward_')}(prev, cur)"]
+    body.append(f"    return {ident(plan.concurrent[-1], 'reward_')}(prev, cur)")
+    return lines + e.prologue() + body + ["", ""]
 
 
 def _returning(e: Expressions, node: ir.Node) -> list[str]:

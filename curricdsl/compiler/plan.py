@@ -30,10 +30,12 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
     hierarchy, skills, h_line, h_text = _hierarchy(c, ctx, low, lines)
     s = c.summative
     concurrent = tuple(s.concurrent.instructions) if s is not None and s.concurrent is not None else ()
+    switch = tuple(low.top(cond) for cond in s.concurrent.conditions) if concurrent else ()
     return emit.Plan(name=c.name, title=c.title, path=path, source_hash=source_hash, version=__version__,
                      senses=senses, instructions=tuple(instructions), assessments=assessments,
                      hierarchy=hierarchy, hierarchy_line=h_line, hierarchy_text=h_text,
-                     hierarchy_skills=skills, concurrent=concurrent)
+                     hierarchy_skills=skills, concurrent=concurrent, concurrent_switch=switch,
+                     concurrent_text=text_of(s.concurrent) if concurrent else "")
 
 
 def _instruction_bodies(c: A.Curriculum, ctx):

@@ -53,6 +53,7 @@ class SummativeSpec:
     baseline: str | None  # the baseline instruction
     baseline_assessment: str | None
     expert: bool
+    concurrent_switch: str = ""  # `a when c else b` when the rewards are switched, "" when they are summed
 
 
 def _static(ctx, expr, what: str) -> float:
@@ -113,7 +114,14 @@ def summative(ctx, plan: emit.Plan) -> SummativeSpec | None:
         concurrent_assessment=s.concurrent.assessment if s.concurrent else None,
         baseline=s.baseline.instruction if s.baseline else None,
         baseline_assessment=s.baseline.assessment if s.baseline else None,
-        expert=s.expert is not None)
+        expert=s.expert is not None,
+        concurrent_switch=_switch_text(s.concurrent) if s.concurrent and s.concurrent.conditions else "")
+
+
+def _switch_text(c: A.Concurrent) -> str:
+    from curricdsl.syntax.formatter import concurrent
+
+    return concurrent(c)
 
 
 def actions(ctx) -> dict[str, tuple[float, float]]:

@@ -69,7 +69,8 @@ def rows(compiled, formative: bool = True, summative: bool = True) -> list[Row]:
             out.append(Row("summative/hierarchy", "hierarchy", "hierarchy (" + ", ".join(
                 s.split(".")[-1] for s in spec.hierarchy_skills) + ")", "", "", a, False))
         if spec.concurrent:
-            out.append(Row("summative/concurrent", "concurrent", "concurrent (" + " + ".join(spec.concurrent) + ")",
+            how = spec.concurrent_switch or " + ".join(spec.concurrent)
+            out.append(Row("summative/concurrent", "concurrent", f"concurrent ({how})",
                            "", "concurrent", spec.concurrent_assessment or a, True))
         if spec.baseline:
             out.append(Row("summative/baseline", "baseline", f"baseline ({spec.baseline})", "", spec.baseline,

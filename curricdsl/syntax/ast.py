@@ -436,8 +436,13 @@ class Selector(Node):
 
 
 class Concurrent(Node):
+    """`concurrent a + b`: one network on the sum of the rewards; or `concurrent a when c else b`: on the reward
+    of the first instruction whose condition holds at the step (conditions[k] is instruction k's; the last
+    instruction has none)."""
+
     kind: ClassVar[str] = "concurrent"
     instructions: tuple[str, ...]
+    conditions: tuple[Expr, ...] = ()
     assessment: str | None = None
     name_spans: tuple[Span, ...] = ()
     assessment_span: Span = NOWHERE

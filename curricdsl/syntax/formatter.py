@@ -250,7 +250,7 @@ class Printer:
                 self.emit(d + 1, f"hierarchy: {selector(node)}", node)
             elif key == "concurrent":
                 on = f" on {node.assessment}" if node.assessment else ""
-                self.emit(d + 1, f"concurrent {' + '.join(node.instructions)}{on}", node)
+                self.emit(d + 1, f"concurrent {concurrent(node)}{on}", node)
             elif key == "baseline":
                 on = f" on {node.assessment}" if node.assessment else ""
                 self.emit(d + 1, f"baseline {node.instruction}{on}", node)
@@ -265,6 +265,14 @@ def rule_inline(rule: A.Rule) -> str:
         if rule.else_ is not None:
             text += f" else {rule_inline(rule.else_)}"
     return text
+
+
+def concurrent(c: A.Concurrent) -> str:
+    """`a + b`, or `a when c else b` for a switched combination."""
+    if not c.conditions:
+        return " + ".join(c.instructions)
+    parts = [f"{name} when {expr(cond)} else" for name, cond in zip(c.instructions, c.conditions)]
+    return " ".join(parts + [c.instructions[-1]])
 
 
 def selector(s: A.Selector) -> str:

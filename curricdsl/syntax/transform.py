@@ -499,6 +499,22 @@ class ToAst:
             name_spans=tuple(self.tsp(n) for n in names),
             assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE, span=self.sp(children))
 
+    def concurrent_switch(self, children):
+        keyword, (names, conditions), assessment = children
+        # the switch is a plain tuple, which carries no position: span from the keyword to the last name
+        return make(A.Concurrent,
+            instructions=tuple(str(n) for n in names), conditions=tuple(conditions),
+            assessment=str(assessment) if assessment is not None else None,
+            name_spans=tuple(self.tsp(n) for n in names),
+            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
+            span=self.sp([keyword, names[-1], assessment]))
+
+    def switch_when(self, children):
+        """(names, conditions) of `a when c else b when d else e`: one condition fewer than names."""
+        name, when, rest = children
+        names, conditions = rest if isinstance(rest, tuple) else ((rest,), ())
+        return (name, *names), (when, *conditions)
+
     def baseline(self, children):
         _, name, assessment = children
         return make(A.Baseline, 
