@@ -62,9 +62,20 @@ def _problem(compiled, row):
     return problem(compiled, row.skill or row.kind, instruction, row.assessment, reward=reward)
 
 
-def _train(job: Job) -> dict:
+def job_settings(compiled, job: Job):
+    """The TrainSettings of a training job: the strategy, its formative line's own settings, the preset, its seed."""
     from curricdsl.learn.curriculum import line_settings, strategy_settings
 
+    row = job.row
+    line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
+    return strategy_settings(compiled, line, **dict(job.overrides), seed=job.seed)
+
+
+def job_fingerprint(compiled, job: Job) -> str:
+    return run_fingerprint(compiled, job.row, job_settings(compiled, job), job.held_out, job.record)
+
+
+def _train(job: Job) -> dict:
     compiled = compiled_for(job.curriculum)
     store = RunStore(run_dir(job))
     if store.exists() and store.read_json("run.json").get("status") == "finished" and \
@@ -72,8 +83,7 @@ def _train(job: Job) -> dict:
         return {"job": job.name, "status": "skipped"}
     (store.path / "failed.json").unlink(missing_ok=True)
     row = job.row
-    line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
-    settings = strategy_settings(compiled, line, **dict(job.overrides), seed=job.seed)
+    settings = job_settings(compiled, job)
     fingerprint = run_fingerprint(compiled, row, settings, job.held_out, job.record)
     source = reuse.find(job.reuse, fingerprint)
     if source is not None:
