@@ -16,8 +16,12 @@ def add_common(p) -> None:
                    "paper: the curriculum's own strategy (default quick)")
     p.add_argument("--runs", type=int, help="independent runs per trained row (default: the preset's)")
     p.add_argument("--out", default=None, help="results directory (default ./curricc-results/<curriculum>)")
-    p.add_argument("--executor", default="local", choices=("local",),
-                   help="where runs execute: local, a process pool on this machine")
+    p.add_argument("--executor", default="local", choices=("local", "dask"),
+                   help="where runs execute: local, a process pool on this machine; dask, a Dask distributed "
+                   "cluster (--scheduler, or a local cluster of --workers processes)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="with --executor dask: the scheduler, e.g. tcp://10.0.0.5:8786; its workers must see "
+                   "the curriculum and --out at the same absolute paths (a shared filesystem)")
     p.add_argument("--workers", type=int, default=None,
                    help="processes of the local pool (default: 1, numba threads over all cores)")
     p.add_argument("--reuse", action="append", default=[], metavar="DIR",
@@ -46,6 +50,8 @@ def resolve(args) -> tuple[Path, Path]:
         raise UsageError(f"--runs must be >= 1, got {args.runs}")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.scheduler and args.executor != "dask":
+        raise UsageError("--scheduler needs --executor dask", hint="add `--executor dask`")
     out = Path(args.out) if args.out else Path("curricc-results") / path.stem
     return path, out
 
@@ -59,7 +65,8 @@ def run(args) -> int:
     try:
         summary = evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
                            summative=both or args.summative, workers=args.workers or 1,
-                           reuse=tuple(Path(d) for d in args.reuse))
+                           reuse=tuple(Path(d) for d in args.reuse), executor=args.executor,
+                           scheduler=args.scheduler)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
               "command again to resume", file=sys.stderr)

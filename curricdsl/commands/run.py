@@ -28,7 +28,8 @@ def run(args) -> int:
     compiled = build(path)  # errors in the curriculum stop here, before any training
     print(f"compiled {path} -> {compiled.module_path} ({time.perf_counter() - t0:.1f} s)")
     summary = evaluate(path, out, args.preset, args.runs, workers=args.workers or 1,
-                       reuse=tuple(Path(d) for d in args.reuse))
+                       reuse=tuple(Path(d) for d in args.reuse), executor=args.executor,
+                       scheduler=args.scheduler)
     print_summary(summary)
     written = report(out)
     print(f"wrote {out / 'summary.json'}")

@@ -14,7 +14,8 @@ from curricdsl.report.files import write_atomic
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
-             summative: bool = True, workers: int = 1, log=print, reuse: tuple[Path, ...] = ()) -> dict:
+             summative: bool = True, workers: int = 1, log=print, reuse: tuple[Path, ...] = (),
+             executor: str = "local", scheduler: str | None = None) -> dict:
     """Plan and run the evaluation of the curriculum at `path` into `out`, resuming what is there; runs of the
     evaluation directories in `reuse` stand in for jobs with the same fingerprint (evaluate/reuse.py)."""
     from curricdsl import __version__
@@ -44,8 +45,8 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
         f"{len(summative_jobs)} summative comparisons -> {out}")
-    outcomes = run_all(train_jobs, workers, "training", log)
-    outcomes += run_all(summative_jobs, workers, "summative", log)
+    outcomes = run_all(train_jobs, workers, "training", log, executor, scheduler)
+    outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
     summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes})
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary

@@ -20,17 +20,26 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_all(jobs, workers: int, label: str, log=print) -> list[dict]:
+EXECUTORS = ("local", "dask")
+
+
+def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
+            scheduler: str | None = None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
 
-    One worker runs them in this process with numba's threads over the cores; several workers split the
-    cores between them (numba threads per worker = cores // workers).
+    Local: one worker runs them in this process with numba's threads over the cores; several workers split
+    the cores between them (numba threads per worker = cores // workers). Dask: on the cluster at `scheduler`,
+    or on a local cluster of `workers` processes (evaluate/dask_executor.py).
     """
     if not jobs:
         return []
     outcomes: dict[int, dict] = {}
     with _progress(label, len(jobs)) as tick:
-        if workers <= 1:
+        if executor == "dask":
+            from curricdsl.evaluate.dask_executor import run_dask
+
+            outcomes = run_dask(jobs, workers, scheduler, max(1, default_workers() // workers), tick, log)
+        elif workers <= 1:
             for k, job in enumerate(jobs):
                 outcomes[k] = run_job(job)
                 tick(outcomes[k], log)

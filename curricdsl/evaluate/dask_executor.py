@@ -1,0 +1,68 @@
+"""Running the jobs of an evaluation on a Dask distributed cluster: a scheduler given by address (machines that
+share the evaluation directory), or a local cluster of worker processes.
+
+A job reads and writes only its own run store and is never redone once finished, so a worker that dies, or an
+interrupted evaluation, loses at most the generations since its last checkpoint: run the command again.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+from pathlib import Path
+
+from curricdsl.errors import UsageError
+from curricdsl.evaluate.runs import run_job
+
+
+def _absolute(job):
+    """Workers on other machines have other working directories: paths go as absolute paths."""
+    return replace(job, curriculum=str(Path(job.curriculum).resolve()), out=str(Path(job.out).resolve()),
+                   reuse=tuple(str(Path(d).resolve()) for d in job.reuse))
+
+
+def _client(workers: int, scheduler: str | None, threads: int):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise UsageError("--executor dask needs Dask distributed, which is not installed",
+                         hint="pip install 'curricdsl[dask]'") from None
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, TimeoutError) as err:
+            raise UsageError(f"cannot reach the Dask scheduler at {scheduler} ({err})",
+                             hint="start one with `dask scheduler`, and workers with `dask worker ADDRESS`") from None
+    # one job per worker process at a time, numba's threads splitting this machine's cores between them
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR)
+    client = Client(cluster)
+    from curricdsl.evaluate.executor import _one_thread_each
+
+    client.run(_one_thread_each, threads)
+    return client, cluster
+
+
+def run_dask(jobs, workers: int, scheduler: str | None, threads: int, tick, log) -> dict[int, dict]:
+    """Outcomes by job index; `tick(outcome, log)` after each job finishes, in the order they finish."""
+    from distributed import as_completed
+
+    client, cluster = _client(workers, scheduler, threads)
+    futures = []
+    try:
+        # pure=False: a job's result depends on files, not only on its arguments, so never share a cached one
+        futures = [client.submit(run_job, _absolute(job), pure=False, key=f"curricc-{k}-{job.name}")
+                   for k, job in enumerate(jobs)]
+        index = {f.key: k for k, f in enumerate(futures)}
+        outcomes = {}
+        for future in as_completed(futures):
+            outcomes[index[future.key]] = future.result()
+            tick(outcomes[index[future.key]], log)
+        return outcomes
+    except KeyboardInterrupt:
+        client.cancel(futures)
+        raise
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,38 @@
+"""`--executor dask`: the same runs as the local pool, bit for bit, on a local Dask cluster; clear errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from curricdsl.evaluate.evaluation import evaluate
+from curricdsl.learn.runstore import RunStore
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "curricula" / "shepherding.curric"
+
+
+def test_a_local_dask_cluster_makes_the_local_pools_runs(smoke_evaluation, tmp_path):
+    old, local = smoke_evaluation
+    out = tmp_path / "dask"
+    summary = evaluate(SHIPPED, out, preset="smoke", workers=2, executor="dask", log=lambda *a, **k: None)
+    assert {o["status"] for o in summary["outcomes"]} == {"finished"}
+    assert [r["key"] for r in summary["rows"]] == [r["key"] for r in local["rows"]]
+    for mine, theirs in zip(summary["rows"], local["rows"]):
+        assert mine["pass_rates"] == theirs["pass_rates"], mine["key"]
+    trained = [d.relative_to(old) for d in sorted(old.glob("*/*/seed-1")) if (d / "best_networks.npz").exists()]
+    assert len(trained) == 6
+    for run in trained:
+        np.testing.assert_array_equal(RunStore(out / run).read_npz("best_networks.npz")["final"],
+                                      RunStore(old / run).read_npz("best_networks.npz")["final"])
+
+
+def test_scheduler_flag_errors_are_usage_errors(cli, tmp_path):
+    res = cli("evaluate", str(SHIPPED), "--preset", "smoke", "--out", str(tmp_path / "a"), "--scheduler",
+              "tcp://127.0.0.1:9")
+    assert res.returncode == 2 and "--scheduler needs --executor dask" in res.stderr
+    res = cli("evaluate", str(SHIPPED), "--preset", "smoke", "--out", str(tmp_path / "b"), "--executor", "dask",
+              "--scheduler", "tcp://127.0.0.1:9")
+    assert res.returncode == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
+    assert "Traceback" not in res.stderr
