@@ -70,3 +70,12 @@ def test_wilson_interval_known_values():
     lo, hi = wilson(0, 10)
     assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
     assert wilson(0, 0) == (0.0, 1.0)
+
+
+def test_wilson_interval_holds_the_rate_exactly():
+    """10 of 10 once gave an upper end of 0.9999999999999999, below the rate, and the report's error bar failed."""
+    for n in range(1, 60):
+        for k in range(n + 1):
+            lo, hi = wilson(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0, (k, n, lo, hi)
+    assert wilson(10, 10)[1] == 1.0

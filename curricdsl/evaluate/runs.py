@@ -177,7 +177,10 @@ def _summative(job: Job) -> dict:
     for name, observe, policy, params, n_obs in variants:
         report, episodes = _held_out(prob, observe, policy, params.reshape(1, -1), job.seed, job.held_out, n_obs)
         results[name] = report
-        RunStore(store_dir / name / f"seed-{job.seed}").write_npz("episodes.npz", episodes)
+        # a trained variant's run store holds its own held-out episodes, scored with its reward: the summative
+        # ones (scored with none) go beside them instead of over them
+        file = "summative_episodes.npz" if name in ("concurrent", "baseline") else "episodes.npz"
+        RunStore(store_dir / name / f"seed-{job.seed}").write_npz(file, episodes)
     from curricdsl.report.files import write_atomic
 
     write_atomic(out, json.dumps({"seed": job.seed, "assessment": spec.assessment, "variants": results},
