@@ -112,8 +112,9 @@ STEPS = [
          [r"^driving with drive_early, run 2/2 gen 5/5: ",
           r"^run 1/2 \(seed 1\): .* -> curricc-runs/herd/driving-drive_early/seed-1$",
           r"^run 2/2 \(seed 2\): .* -> curricc-runs/herd/driving-drive_early/seed-2$"]),
-    Step("curricc evaluate herd.curric --preset smoke --runs 2 --out results-revised", "final", 0,
+    Step("curricc evaluate herd.curric --preset smoke --runs 2 --out results-revised --reuse results", "final", 0,
          [r"2 rows, 4 training runs, 0 summative comparisons -> results-revised$",
+          r"^\[1/4\] formative/drive seed 1: reused results/formative/drive/seed-1 \(same fingerprint\)",
           r"│ driving \(drive\) +│ near_goal +│ +2/2 │",
           r"│ driving \(drive_early, revises drive\) │ near_goal +│ +2/2 │",
           r"^wrote results-revised/summary\.json$"]),
@@ -263,6 +264,10 @@ def test_evaluations_summarise_the_rows_the_tutorial_compares(walk):
         assert row["runs"] == 2 and row["evaluated_runs"] == 2
         assert 0 <= row["successful_runs"] <= 2 and row["ci95"][0] <= row["success_rate"] <= row["ci95"][1]
     assert revised["curriculum"]["hash"] != first["curriculum"]["hash"]
+    # --reuse copied the unchanged instruction's run: the same held-out result, and it says where it came from
+    assert rows["drive"]["pass_rates"]["1"] == first["rows"][0]["pass_rates"]["1"]
+    info = json.loads((work / "results-revised" / "formative" / "drive" / "seed-1" / "run.json").read_text())
+    assert info["reused_from"] == "results/formative/drive/seed-1"
 
 
 @pytest.mark.parametrize("directory", ["results", "results-revised"])
