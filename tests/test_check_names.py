@@ -73,3 +73,12 @@ def test_calling_a_value_and_an_unknown_function():
     assert "did you mean `change`?" in d.hints
     (d,) = problems(TUTORIAL.replace("change(dist(gcm, goal))", "bonus(2)"), "E035")
     assert "value, not a function" in d.message
+
+
+def test_an_instruction_called_concurrent_is_refused_by_check_not_first_by_compile():
+    text = TUTORIAL.replace("instruction drive teaches", "instruction concurrent teaches").replace(
+        "train driving with drive on", "train driving with concurrent on")
+    (d,) = problems(text, "E024")
+    assert "reserved" in d.message and d.span.line == text.splitlines().index(
+        next(l for l in text.splitlines() if l.startswith("instruction concurrent"))) + 1
+    assert d.span.column == len("instruction ") + 1

@@ -66,6 +66,9 @@ def _params(ctx: Context, d: A.Def) -> None:
         seen.add(p)
 
 
+RESERVED_INSTRUCTIONS = {"concurrent"}  # as curricdsl.compiler.plan.RESERVED
+
+
 def _clashes(ctx: Context) -> None:
     """A const or def must not take a name the language or the world already uses."""
     for table, what in ((ctx.consts, "const"), (ctx.defs, "def")):
@@ -74,6 +77,9 @@ def _clashes(ctx: Context) -> None:
                 owner = "the world's vocabulary" if name in BY_NAME else "the language's built-ins"
                 ctx.report(error("E024", f"{what} `{name}` takes a name from {owner}", _name_span(node),
                                  f"choose another name for the {what}"))
+    for name in set(ctx.instructions) & RESERVED_INSTRUCTIONS:  # its kernel would clash with a generated one
+        ctx.report(error("E024", f"the instruction name `{name}` is reserved for the summative's concurrent reward",
+                         _name_span(ctx.instructions[name]), "choose another name for the instruction"))
     for name in set(ctx.consts) & set(ctx.defs):
         ctx.report(error("E024", f"`{name}` is both a const and a def", _name_span(ctx.defs[name]),
                          "rename one of them", related=[("the const is here", _name_span(ctx.consts[name]))]))
