@@ -87,6 +87,12 @@ def test_a_revised_curriculum_reuses_the_unchanged_rows(smoke_evaluation, tmp_pa
     np.testing.assert_array_equal(b["per_rule"], a["per_rule"])
     assert [r["key"] for r in summary["rows"]] == [r["key"] for r in
                                                    evaluate(path, out, preset="smoke", log=lambda *a, **k: None)["rows"]]
+    # the report says which runs were copied, and from where
+    from curricdsl.report.build import report
+
+    page = report(out, animate=False).markdown.read_text(encoding="utf-8")
+    assert f"reused from {old / 'formative/collect/seed-1'}" in page
+    assert f"reused from {old / 'formative/drive/seed-1'}" not in page
 
 
 def test_a_reused_run_is_the_run_training_makes(smoke_evaluation, tmp_path):

@@ -70,6 +70,8 @@ def runs_table(row: Row, evaluation: Evaluation) -> Table:
             info = run.info or {}
             held = info.get("held_out") or {}
             note = run.status + (f": {run.error}" if run.error else "")
+            if info.get("reused_from"):  # copied by `evaluate --reuse`: say from where, for provenance
+                note += f", reused from {info['reused_from']}"
             note += "".join(f" (unreadable {p})" for p in run.problems)
             body.append((str(run.seed), note, str(info.get("generations_done", "-")),
                          number(info.get("best_fitness")), str(info.get("best_hidden", "-")),
