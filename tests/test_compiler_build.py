@@ -330,8 +330,11 @@ def test_errors(tmp_path):
 def test_reserved_instruction_name():
     text = SHEPHERDING.read_text().replace("instruction eq1 ", "instruction concurrent ").replace(
         "baseline eq1", "baseline concurrent")
-    with pytest.raises(CompileError):
+    # the checker refuses it first, with its position (the compiler's own refusal had none)
+    with pytest.raises(WorkError) as err:
         generate(text.encode(), "reserved.curric")
+    line = text.splitlines().index(next(l for l in text.splitlines() if l.startswith("instruction concurrent"))) + 1
+    assert f"reserved.curric:{line}:13: error[E024]" in str(err.value)
 
 
 def test_defaults_when_the_curriculum_names_none():
