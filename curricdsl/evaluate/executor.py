@@ -20,9 +20,6 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-EXECUTORS = ("local", "dask")
-
-
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
             scheduler: str | None = None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
@@ -80,8 +77,8 @@ class _progress:
 
     def tick(self, outcome: dict, log) -> None:
         self.done += 1
-        status = {"skipped": "already done, kept",
-                  "reused": f"reused {outcome.get('from')} (same fingerprint)"}.get(outcome["status"], outcome["status"])
+        status = {"skipped": "already done, kept", "reused": f"reused {outcome.get('from')} (same fingerprint)"
+                  }.get(outcome["status"], outcome["status"])
         text = f"[{self.done}/{self.total}] {outcome['job']}: {status}"
         if "pass_rate" in outcome:
             text += f", held-out pass rate {outcome['pass_rate']:.2f}"

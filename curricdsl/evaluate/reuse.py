@@ -12,8 +12,6 @@ import os
 import shutil
 from pathlib import Path
 
-import numpy as np
-
 from curricdsl.learn.runstore import RunStore
 
 
@@ -37,8 +35,10 @@ def find(directories, fingerprint: str) -> Path | None:
     return None
 
 
-def adopt(source: Path, target: Path, compiled, row, fingerprint: str) -> None:
+def adopt(source: Path, target: Path, fingerprint: str, rule_labels: dict | None = None) -> None:
     """Copy the run `source` to `target` (replacing an unfinished run there) and record where it came from.
+    `rule_labels` (evaluate.runs.rule_labels) renames the rules of its attribution, if it has one: equal
+    kernels may sit on other lines of this curriculum.
 
     The copy goes to a sibling directory first and is renamed into place, so an interruption leaves either
     the old target or the whole copy, never half of one."""
@@ -48,21 +48,11 @@ def adopt(source: Path, target: Path, compiled, row, fingerprint: str) -> None:
     store = RunStore(staging)
     store.write_json("run.json", store.read_json("run.json") | {"reused_from": str(source),
                                                                 "fingerprint": fingerprint})
-    if store.file("attribution.npz").exists() and row.kind != "concurrent":
-        _relabel_attribution(store, compiled, row.instruction)
+    if rule_labels is not None and store.file("attribution.npz").exists():
+        data = store.read_npz("attribution.npz")
+        if len(rule_labels["index"]) == data["per_rule"].shape[1]:  # always, for equal kernels
+            store.write_npz("attribution.npz", data | rule_labels)
     if target.exists():
         shutil.rmtree(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     os.replace(staging, target)
-
-
-def _relabel_attribution(store: RunStore, compiled, instruction: str) -> None:
-    """The rules' lines and texts as this curriculum writes them: equal kernels may sit on other lines."""
-    data = store.read_npz("attribution.npz")
-    info = compiled.rules(instruction)
-    if len(info) != data["per_rule"].shape[1]:
-        return  # cannot happen for equal kernels; keep the source's labels rather than guess
-    data |= {"index": np.array([r.index for r in info]), "line": np.array([r.line for r in info]),
-             "label": np.array([r.label or f"rule {r.index}" for r in info]),
-             "text": np.array([r.text for r in info])}
-    store.write_npz("attribution.npz", data)

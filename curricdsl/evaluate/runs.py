@@ -87,7 +87,8 @@ def _train(job: Job) -> dict:
     fingerprint = run_fingerprint(compiled, row, settings, job.held_out, job.record)
     source = reuse.find(job.reuse, fingerprint)
     if source is not None:
-        reuse.adopt(source, store.path, compiled, row, fingerprint)
+        labels = rule_labels(compiled, row.instruction) if row.kind != "concurrent" else None
+        reuse.adopt(source, store.path, fingerprint, labels)
         return {"job": job.name, "status": "reused", "from": str(source),
                 "pass_rate": store.read_json("run.json")["held_out"]["pass_rate"]}
     prob = _problem(compiled, row)
@@ -143,10 +144,15 @@ def _attribution(store: RunStore, compiled, instruction: str, episodes: dict) ->
     out = np.zeros((steps, len(info)))
     for t in range(1, steps + 1):
         rules_kernel(np.ascontiguousarray(frames[t - 1]), np.ascontiguousarray(frames[t]), out[t - 1])
-    store.write_npz("attribution.npz", {"per_rule": out, "index": np.array([r.index for r in info]),
-                                        "line": np.array([r.line for r in info]),
-                                        "label": np.array([r.label or f"rule {r.index}" for r in info]),
-                                        "text": np.array([r.text for r in info])})
+    store.write_npz("attribution.npz", {"per_rule": out} | rule_labels(compiled, instruction))
+
+
+def rule_labels(compiled, instruction: str) -> dict[str, np.ndarray]:
+    """The arrays of attribution.npz that name an instruction's rules: index, line, label and text."""
+    info = compiled.rules(instruction)
+    return {"index": np.array([r.index for r in info]), "line": np.array([r.line for r in info]),
+            "label": np.array([r.label or f"rule {r.index}" for r in info]),
+            "text": np.array([r.text for r in info])}
 
 
 def _summative(job: Job) -> dict:

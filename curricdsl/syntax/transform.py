@@ -493,21 +493,19 @@ class ToAst:
 
     def concurrent(self, children):
         _, *names, assessment = children
-        return make(A.Concurrent, 
-            instructions=tuple(str(n) for n in names),
-            assessment=str(assessment) if assessment is not None else None,
-            name_spans=tuple(self.tsp(n) for n in names),
-            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE, span=self.sp(children))
+        return self._concurrent(names, (), assessment, self.sp(children))
 
     def concurrent_switch(self, children):
         keyword, (names, conditions), assessment = children
         # the switch is a plain tuple, which carries no position: span from the keyword to the last name
+        return self._concurrent(names, conditions, assessment, self.sp([keyword, names[-1], assessment]))
+
+    def _concurrent(self, names, conditions, assessment, span) -> A.Concurrent:
         return make(A.Concurrent,
             instructions=tuple(str(n) for n in names), conditions=tuple(conditions),
             assessment=str(assessment) if assessment is not None else None,
             name_spans=tuple(self.tsp(n) for n in names),
-            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE,
-            span=self.sp([keyword, names[-1], assessment]))
+            assessment_span=self.tsp(assessment) if assessment is not None else A.NOWHERE, span=span)
 
     def switch_when(self, children):
         """(names, conditions) of `a when c else b when d else e`: one condition fewer than names."""
