@@ -13,6 +13,7 @@ from pathlib import Path
 
 from curricdsl.errors import UsageError
 from curricdsl.evaluate.runs import run_job
+from curricdsl.evaluate.threads import set_numba_threads
 
 
 def _absolute(job):
@@ -37,9 +38,7 @@ def _client(workers: int, scheduler: str | None, threads: int):
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=logging.ERROR)
     client = Client(cluster)
-    from curricdsl.evaluate.executor import _one_thread_each
-
-    client.run(_one_thread_each, threads)
+    client.run(set_numba_threads, threads)
     return client, cluster
 
 

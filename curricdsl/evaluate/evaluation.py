@@ -10,7 +10,7 @@ from curricdsl.evaluate import plan
 from curricdsl.evaluate.executor import run_all
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
-from curricdsl.report.files import write_atomic
+from curricdsl.files import write_atomic
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,

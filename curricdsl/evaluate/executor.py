@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
 from curricdsl.evaluate.runs import run_job
-
-
-def _one_thread_each(threads: int) -> None:
-    import numba
-
-    numba.set_num_threads(threads)
+from curricdsl.evaluate.threads import cores, set_numba_threads
 
 
 def default_workers() -> int:
-    return max(1, os.cpu_count() or 1)
+    return cores()
 
 
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
@@ -43,7 +37,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
         else:
             threads = max(1, default_workers() // workers)
             # spawn: a forked numba thread pool is not safe to reuse
-            pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=_one_thread_each,
+            pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=set_numba_threads,
                                        initargs=(threads,))
             try:
                 futures = {pool.submit(run_job, job): k for k, job in enumerate(jobs)}

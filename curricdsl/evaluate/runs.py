@@ -187,7 +187,7 @@ def _summative(job: Job) -> dict:
         # ones (scored with none) go beside them instead of over them
         file = "summative_episodes.npz" if name in ("concurrent", "baseline") else "episodes.npz"
         RunStore(store_dir / name / f"seed-{job.seed}").write_npz(file, episodes)
-    from curricdsl.report.files import write_atomic
+    from curricdsl.files import write_atomic
 
     write_atomic(out, json.dumps({"seed": job.seed, "assessment": spec.assessment, "variants": results},
                                  indent=2, sort_keys=True) + "\n")

@@ -155,7 +155,7 @@ def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, lay
     from curricdsl import __version__
 
     store.path.mkdir(parents=True, exist_ok=True)
-    from curricdsl.report.files import write_atomic
+    from curricdsl.files import write_atomic
 
     write_atomic(store.file("curriculum.curric"), problem.source_text)
     a = problem.assessment

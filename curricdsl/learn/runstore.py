@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from curricdsl.report.files import write_atomic
+from curricdsl.files import write_atomic
 
 FILES = ("curriculum.curric", "settings.json", "history.jsonl", "checkpoint.npz", "best_networks.npz",
          "front.npz", "run.json")

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from curricdsl.report import html, markdown, sections
-from curricdsl.report.files import write_atomic
+from curricdsl.files import write_atomic
 from curricdsl.report.load import load
 
 

@@ -6,7 +6,8 @@ import json
 import math
 from pathlib import Path
 
-from curricdsl.report.files import write_atomic, write_figure_atomic
+from curricdsl.files import write_atomic
+from curricdsl.report.files import write_figure_atomic
 
 
 def figure(cells, path: Path) -> None:
