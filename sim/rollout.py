@@ -24,56 +24,63 @@ _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
 
 
 @njit(cache=True)
-def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_noise, shepherd_noise,
+def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_eps, shepherd_eps,
                 steps, stop_on_pass, n_obs, rec_sheep, rec_shepherd, rec_frames, record):
     """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or -1).
 
-    sheep0: (N, 2); shepherd0: (2,); sheep_noise: (T, N, 2); shepherd_noise: (T,); rec_*: (T+1, ...) views
-    written only when `record`. Step t moves the sheep from the state at t-1 (the shepherd where it was),
-    then the shepherd by the action chosen from the frame at t-1, then writes the frame at t and scores it.
+    sheep0: (N, 2); shepherd0: (2,); sheep_eps: (T, N, 3); shepherd_eps: (T, 2) (EpisodeBatch); rec_*: (T+1,
+    ...) views written only when `record`. Allocates the episode's state, then runs its steps (_steps).
     """
     N = sheep0.shape[0]
-    A = sheep0.copy()
-    H = np.zeros((N, 2))
-    A2 = np.empty((N, 2))
-    H2 = np.empty((N, 2))
-    S = shepherd0.copy()
-    S2 = np.empty(2)
-    D2 = np.empty((N, N))
-    buf = np.empty(N)
-    guess = np.zeros(N)
-    frames = np.zeros((2, FRAME_SIZE))
-    obs = np.zeros(max(n_obs, 1))
-    action = np.zeros(2)
-    write_frame(A, S, 0.0, 0.0, 0, steps, w, frames[0])
+    return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
+                  rec_sheep, rec_shepherd, rec_frames, record, sheep0.copy(), np.zeros((N, 2)), np.empty((N, 2)),
+                  np.empty((N, 2)), shepherd0.copy(), np.empty(2), np.empty((N, N)), np.empty((N, 2)), np.empty(N), np.zeros(N),
+                  np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(max(n_obs, 1)), np.zeros(2))
+
+
+@njit(cache=True, _nrt=False)
+def _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, frame):
+    """Keep the state after step t (element by element: a slice assignment would allocate)."""
+    for i in range(A.shape[0]):
+        rec_sheep[t, i, 0] = A[i, 0]
+        rec_sheep[t, i, 1] = A[i, 1]
+    rec_shepherd[t, 0] = S[0]
+    rec_shepherd[t, 1] = S[1]
+    for k in range(frame.shape[0]):
+        rec_frames[t, k] = frame[k]
+
+
+# No reference counting in the step loop (numba's internal _nrt=False: it allocates nothing, its arrays are
+# the caller's): counting the references of the arrays handed to every kernel call took a fifth of a step.
+@njit(cache=True, _nrt=False)
+def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass, rec_sheep,
+           rec_shepherd, rec_frames, record, A, H, A2, H2, S, S2, D2, R, buf, guess, prev, cur, obs, action):
+    """The steps of one episode from its start in A, H = 0, S. Step t moves the sheep from the state at t-1
+    (the shepherd where it was), then the shepherd by the action chosen from the frame at t-1, then writes
+    the frame at t and scores it. prev and cur, the frames of t-1 and t, swap by name each step."""
+    write_frame(A, S, 0.0, 0.0, 0, steps, w, cur)
     if record:
-        rec_sheep[0] = A
-        rec_shepherd[0] = S
-        rec_frames[0] = frames[0]
+        _record(rec_sheep, rec_shepherd, rec_frames, 0, A, S, cur)
     total, bad = 0.0, -1
-    cur = 0
-    if stop_on_pass and passes(frames[0]):
+    if stop_on_pass and passes(cur):
         return total, 0, True, bad
     for t in range(1, steps + 1):
-        observe(frames[cur], obs)
+        observe(cur, obs)
         policy(obs, params, action)
-        sheep_step(A, H, S, w, sheep_noise[t - 1], A2, H2, D2, buf, guess)
-        shepherd_step(S, action[0], action[1], shepherd_noise[t - 1], w, S2)
+        sheep_step(A, H, S, w, sheep_eps, t - 1, A2, H2, D2, R, buf, guess)
+        shepherd_step(S, action[0], action[1], shepherd_eps, t - 1, w, S2)
         A, A2 = A2, A
         H, H2 = H2, H
         S, S2 = S2, S
-        nxt = 1 - cur
-        write_frame(A, S, action[0], min(max(action[1], 0.0), 1.0), t, steps, w, frames[nxt])
-        r = reward(frames[cur], frames[nxt])
-        cur = nxt
+        prev, cur = cur, prev
+        write_frame(A, S, action[0], min(max(action[1], 0.0), 1.0), t, steps, w, cur)
+        r = reward(prev, cur)
         if record:
-            rec_sheep[t] = A
-            rec_shepherd[t] = S
-            rec_frames[t] = frames[cur]
+            _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, cur)
         if not math.isfinite(r):
             return total, t, False, t
         total += r
-        if passes(frames[cur]):
+        if passes(cur):
             if stop_on_pass:
                 return total, t, True, bad
             if t == steps:
@@ -82,13 +89,13 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
 
 
 _ROLLOUT_SIG = types.void(
-    ObserveFn, PolicyFn, RewardFn, PassesFn, _f2, _f1, _f3, _f2, _f4, _f2, types.int64, types.boolean,
+    ObserveFn, PolicyFn, RewardFn, PassesFn, _f2, _f1, _f3, _f2, _f4, _f3, types.int64, types.boolean,
     types.int64, types.boolean, _f4, _f3, _f3, _f2, _i2, _b2, _i2,
 )
 
 
-def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_noise,
-                  shepherd_noise, steps, stop_on_pass, n_obs, record, rec_sheep, rec_shepherd, rec_frames,
+def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_eps,
+                  shepherd_eps, steps, stop_on_pass, n_obs, record, rec_sheep, rec_shepherd, rec_frames,
                   fitness, steps_out, passed, nonfinite):
     P, E = params.shape[0], sheep0.shape[0]
     for kk in prange(P * E):
@@ -97,8 +104,8 @@ def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0,
         e = k - p * E
         r = k if record else np.int64(0)
         total, used, ok, bad = run_episode(
-            observe, policy, reward, passes, params[p], w, sheep0[e], shepherd0[e], sheep_noise[e],
-            shepherd_noise[e], steps, stop_on_pass, n_obs, rec_sheep[r], rec_shepherd[r], rec_frames[r], record,
+            observe, policy, reward, passes, params[p], w, sheep0[e], shepherd0[e], sheep_eps[e],
+            shepherd_eps[e], steps, stop_on_pass, n_obs, rec_sheep[r], rec_shepherd[r], rec_frames[r], record,
         )
         fitness[p, e] = total
         steps_out[p, e] = used
@@ -162,7 +169,7 @@ def rollout(
     kernel = rollout_parallel if parallel else rollout_serial
     kernel(
         observe, policy, reward, passes, params, world.packed(), batch.sheep0, batch.shepherd0,
-        batch.sheep_noise, batch.shepherd_noise, T, stop_on_pass, int(n_obs), record,
+        batch.sheep_eps, batch.shepherd_eps, T, stop_on_pass, int(n_obs), record,
         rec_sheep, rec_shepherd, rec_frames, fitness, steps_out, passed, nonfinite,
     )
     if not record:

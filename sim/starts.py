@@ -8,12 +8,14 @@ uniforms, shepherd direction angles). So an episode depends on its seed alone, n
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal, Union
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from sim.settings import WorldSettings
+from sim.world import noise_terms
 
 Box = tuple[float, float, float, float]
 
@@ -133,6 +135,32 @@ class EpisodeBatch:
     @property
     def steps(self) -> int:
         return self.sheep_noise.shape[1]
+
+    @cached_property
+    def sheep_eps(self) -> np.ndarray:
+        """(E, T, N, 3): each sheep's noise as the step uses it, [cos, sin] of its angle and its grazing uniform.
+
+        Computed once per batch instead of once per (network, episode, step): with fixed training starts a
+        run rolls out the same batch for every network of every generation."""
+        return self._terms[0]
+
+    @cached_property
+    def shepherd_eps(self) -> np.ndarray:
+        """(E, T, 2): [cos, sin] of the shepherd's noise angle of every step."""
+        return self._terms[1]
+
+    @cached_property
+    def _terms(self) -> tuple[np.ndarray, np.ndarray]:
+        E, T, N = self.sheep_noise.shape[:3]
+        sheep, shepherd = np.empty((E, T, N, 3)), np.empty((E, T, 2))
+        noise_terms(np.ascontiguousarray(self.sheep_noise), np.ascontiguousarray(self.shepherd_noise), sheep,
+                    shepherd)
+        return sheep, shepherd
+
+    def subset(self, episodes) -> "EpisodeBatch":
+        """The batch of some of its episodes (a slice or an index array)."""
+        return EpisodeBatch(self.sheep0[episodes], self.shepherd0[episodes], self.sheep_noise[episodes],
+                            self.shepherd_noise[episodes], self.seeds[episodes])
 
 
 def draw_episodes(

@@ -24,21 +24,19 @@ from sim.vocabulary import (
 (W_N, W_NN, W_L, W_RS, W_RA, W_RHO_A, W_C, W_RHO_S, W_H, W_E, W_DELTA, W_P, W_DELTA_S,
  W_GOAL_X, W_GOAL_Y, W_GOAL_RADIUS, W_STOP_FACTOR, W_SLOWDOWN) = range(len(PACKED_FIELDS))
 
-# Per-sheep noise of one step: a random direction (angle) and a uniform draw for the grazing decision.
-NOISE_ANGLE, NOISE_GRAZE = 0, 1
+# A sheep's noise of one step as the step uses it (sim.starts.noise_terms): the unit vector eps_i of its drawn
+# direction, and the uniform of its grazing decision.
+NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
-def _unit_into(x, y, out, k):
-    """out[k], out[k+1] = unit(x, y); the zero vector stays zero."""
+@njit(cache=True, inline="always")
+def _unit(x, y):
+    """unit(x, y) as a pair; the zero vector stays zero."""
     d = math.sqrt(x * x + y * y)
     if d > 0.0:
-        out[k] = x / d
-        out[k + 1] = y / d
-    else:
-        out[k] = 0.0
-        out[k + 1] = 0.0
+        return x / d, y / d
+    return 0.0, 0.0
 
 
 @njit(cache=True)
@@ -68,62 +66,92 @@ def _select(buf, lo, hi, k):
     return buf[k]
 
 
-# How far from the guessed rank the exact rank may fall before a full quickselect is cheaper.
-_NEAR_RANKS = 8
-
-
-@njit(cache=True)
-def _kth_smallest(buf, m, k, guess):
-    """The k-th smallest (0-based) of buf[:m], exactly; `guess` is a value expected to rank near k.
-
-    Neighbourhoods change little from one step to the next, so last step's threshold splits this step's
-    distances within a few ranks of k: one branch-free partition around it, then a few passes of max (or
-    min) extraction, instead of a quickselect whose unpredictable branches dominate the step. A guess that
-    is off (or <= 0, unknown) only costs time: the answer is exact whatever the guess.
-    """
-    if guess <= 0.0:
-        return _select(buf, 0, m, k)
+@njit(cache=True, inline="always")
+def _count_equal(D2, i, value):
     c = 0
-    for q in range(m):  # branch-free Lomuto partition: buf[:c] < guess <= buf[c:]
-        x = buf[q]
-        buf[q] = buf[c]
-        buf[c] = x
-        c += x < guess
-    if c > k:
-        d = c - 1 - k  # k-th smallest = d-th largest of buf[:c]
-        if d >= _NEAR_RANKS:
-            return _select(buf, 0, c, k)
-        for r in range(d + 1):
-            top = c - 1 - r
-            best, value = 0, buf[0]
-            for q in range(1, top + 1):
-                x = buf[q]
-                better = x > value
-                best = q if better else best
-                value = x if better else value
-            buf[best], buf[top] = buf[top], value
-        return buf[k]
-    d = k - c  # k-th smallest = d-th smallest of buf[c:m]
-    if d >= _NEAR_RANKS:
-        return _select(buf, c, m, k)
-    for r in range(d + 1):
-        low = c + r
-        best, value = low, buf[low]
-        for q in range(low + 1, m):
-            x = buf[q]
-            better = x < value
-            best = q if better else best
-            value = x if better else value
-        buf[best], buf[low] = buf[low], value
-    return buf[k]
+    for j in range(D2.shape[1]):
+        c += D2[i, j] == value
+    return c
 
 
-@njit(cache=True)
-def _local_centre_of_mass(A, D2, i, n, buf, guess, out):
-    """out[0:2] = the centre of mass of the n sheep nearest to sheep i (itself excluded).
+@njit(cache=True, inline="always")
+def _largest_below(D2, i, bound):
+    """The largest entry of row i below `bound` (-1 if none: distances are >= 0)."""
+    m = -1.0
+    for j in range(D2.shape[1]):
+        x = D2[i, j]
+        m = x if (x < bound) & (x > m) else m
+    return m
+
+
+@njit(cache=True, inline="always")
+def _smallest_from(D2, i, bound, strict):
+    """The smallest entry of row i at or above `bound` (strictly above with `strict`); +inf if none."""
+    m = np.inf
+    for j in range(D2.shape[1]):
+        x = D2[i, j]
+        above = (x > bound) if strict else (x >= bound)
+        m = x if above & (x < m) else m
+    return m
+
+
+@njit(cache=True, inline="always")
+def _neighbour_threshold(D2, i, k, guess, buf):
+    """The k-th smallest (0-based, ties counted) of D2[i, j] over j != i; D2[i, i] must hold +inf.
+
+    Neighbourhoods change little from one step to the next, so last step's threshold (`guess`) ranks within
+    a few places of k: count the entries below it, then walk from it to the k-th value by read-only passes
+    over the row, each finding the next distinct value and how often it occurs. No writes and no data-
+    dependent swaps, unlike a quickselect, whose mispredicted branches dominated the step. Exact whatever
+    the guess; a bad guess (or none, 0) only costs passes. A row that holds no k-th value (a NaN position)
+    gets a quickselect over a copy (in buf, (N,) scratch) after N passes, so the walk always ends.
+    """
+    N = D2.shape[1]
+    # one pass: how many are below the guess, the largest of them and the smallest of the rest; when the
+    # guess ranks within a place of k these answer, ties or not (all below the guess rank before the rest)
+    below, top, bottom = 0, -1.0, np.inf
+    for j in range(N):
+        x = D2[i, j]
+        under = x < guess
+        below += under
+        top = x if under & (x > top) else top
+        bottom = x if (not under) & (x < bottom) else bottom
+    if below == k + 1:
+        return top
+    if below == k:
+        return bottom
+    if below > k:  # walk down through the values below the guess
+        d, bound = below - 1 - k, guess
+        for _ in range(N):
+            value = _largest_below(D2, i, bound)
+            ties = _count_equal(D2, i, value)
+            if ties > d:
+                return value
+            d, bound = d - ties, value
+    else:  # walk up from the guess
+        d, bound, strict = k - below, guess, False
+        for _ in range(N):
+            value = _smallest_from(D2, i, bound, strict)
+            ties = _count_equal(D2, i, value)
+            if ties > d:
+                return value
+            d, bound, strict = d - ties, value, True
+    m = 0
+    for j in range(N):
+        if j != i:
+            buf[m] = D2[i, j]
+            m += 1
+    return _select(buf, 0, m, k)
+
+
+@njit(cache=True, inline="always")
+def _local_centre_of_mass(A, D2, i, n, guess, buf):
+    """The centre of mass of the n sheep nearest to sheep i (itself excluded), as (x, y).
 
     Ties in distance go to the lower index, as a stable argsort would choose. guess[i] holds the squared
-    distance of sheep i's n-th neighbour from the last call (0 if unknown) and is updated.
+    distance of sheep i's n-th neighbour from the last call (0 if unknown) and is updated. The sum runs in
+    index order over the sheep strictly inside the threshold, then over tied ones, so that it is the same
+    sum, bit for bit, however the threshold was found.
     """
     N = A.shape[0]
     sx, sy = 0.0, 0.0
@@ -132,15 +160,8 @@ def _local_centre_of_mass(A, D2, i, n, buf, guess, out):
             if j != i:
                 sx += A[j, 0]
                 sy += A[j, 1]
-        out[0] = sx / n
-        out[1] = sy / n
-        return
-    m = 0
-    for j in range(N):
-        if j != i:
-            buf[m] = D2[i, j]
-            m += 1
-    threshold = _kth_smallest(buf, m, n - 1, guess[i])
+        return sx / n, sy / n
+    threshold = _neighbour_threshold(D2, i, n - 1, guess[i], buf)
     guess[i] = threshold
     count = 0
     for j in range(N):  # branch-free: with n near N/2 this test is a coin toss the predictor cannot learn
@@ -155,18 +176,59 @@ def _local_centre_of_mass(A, D2, i, n, buf, guess, out):
             sx += A[j, 0]
             sy += A[j, 1]
             count += 1
-    out[0] = sx / n
-    out[1] = sy / n
+    return sx / n, sy / n
+
+
+@njit(cache=True, inline="always")
+def _within(dx, dy, r, r2_below, r2_above):
+    """sqrt(dx^2 + dy^2) <= r, exactly, mostly without the sqrt: r2_below < r^2 < r2_above by margins wider
+    than rounding, so only squared distances between them need the root (sqrt is monotone)."""
+    q = dx * dx + dy * dy
+    if q <= r2_below:
+        return True
+    if q > r2_above:
+        return False
+    return math.sqrt(q) <= r
 
 
 @njit(cache=True)
-def sheep_step(A, H, S, w, noise, A_out, H_out, D2, buf, guess):
+def distances_and_repulsion(A, r_a, D2, R):
+    """D2 = squared distances between sheep (+inf on the diagonal), R = each sheep's summed unit vectors
+    away from sheep closer than r_a.
+
+    One pass over the pairs: R[i] gathers its terms in the order j = 0..N-1 (pairs (j, i) with j < i come
+    from earlier rows, then (i, j) with j > i), the order of a sum over j, so the sum is the same bit for bit.
+    """
+    N = A.shape[0]
+    r_a2 = r_a * r_a
+    for i in range(N):
+        R[i, 0] = 0.0
+        R[i, 1] = 0.0
+    for i in range(N):
+        D2[i, i] = np.inf
+        for j in range(i + 1, N):
+            dx = A[i, 0] - A[j, 0]
+            dy = A[i, 1] - A[j, 1]
+            d2 = dx * dx + dy * dy
+            D2[i, j] = d2
+            D2[j, i] = d2
+            if d2 < r_a2:
+                d = math.sqrt(d2)
+                if d > 0.0:
+                    R[i, 0] += dx / d
+                    R[i, 1] += dy / d
+                    R[j, 0] += (A[j, 0] - A[i, 0]) / d
+                    R[j, 1] += (A[j, 1] - A[i, 1]) / d
+
+
+@njit(cache=True, inline="always")
+def sheep_step(A, H, S, w, eps, step, A_out, H_out, D2, R, buf, guess):
     """Move every sheep one step (Strömbom 2014): A, H -> A_out, H_out.
 
-    A, H, A_out, H_out: (N, 2); S: (2,) shepherd position; w: packed world parameters; noise: (N, 2) of
-    [direction angle, grazing uniform]; D2: (N, N) and buf: (N,) scratch; guess: (N,) each sheep's last
-    n-th-neighbour distance, kept between steps to speed up the LCM (zeros at the start; any values give
-    the same result).
+    A, H, A_out, H_out: (N, 2); S: (2,) shepherd position; w: packed world parameters; eps: (N, 3) of this
+    step's noise as the step uses it, [cos, sin] of the drawn direction angle and the grazing uniform
+    (sim.starts.noise_terms); D2: (N, N) and R: (N, 2) scratch; guess: (N,) each sheep's last n-th-neighbour
+    distance, kept between steps to speed up the LCM (zeros at the start; any values give the same result).
     A sheep within r_s of the shepherd takes H' = h H + c C + rho_a Ra + rho_s Rs + e eps and steps delta
     along unit(H'). A sheep farther away grazes: it is still repelled by sheep closer than r_a, and with
     probability p it also takes a random step; H' = rho_a Ra (+ eps when it grazes), a step of delta along
@@ -174,61 +236,45 @@ def sheep_step(A, H, S, w, noise, A_out, H_out, D2, buf, guess):
     """
     N = A.shape[0]
     n = int(w[W_NN])
-    r_a2 = w[W_RA] * w[W_RA]
     r_s = w[W_RS]
+    # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
+    r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
+    distances_and_repulsion(A, w[W_RA], D2, R)
     for i in range(N):
-        D2[i, i] = 0.0
-        for j in range(i + 1, N):
-            dx = A[i, 0] - A[j, 0]
-            dy = A[i, 1] - A[j, 1]
-            d2 = dx * dx + dy * dy
-            D2[i, j] = d2
-            D2[j, i] = d2
-    tmp = np.empty(2)
-    for i in range(N):
-        # Ra: normalised sum of unit vectors away from sheep closer than r_a
-        rx, ry = 0.0, 0.0
-        for j in range(N):
-            if j != i and D2[i, j] < r_a2:
-                d = math.sqrt(D2[i, j])
-                if d > 0.0:
-                    rx += (A[i, 0] - A[j, 0]) / d
-                    ry += (A[i, 1] - A[j, 1]) / d
-        _unit_into(rx, ry, tmp, 0)
-        rax, ray = tmp[0], tmp[1]
-        ex = math.cos(noise[i, NOISE_ANGLE])
-        ey = math.sin(noise[i, NOISE_ANGLE])
+        rax, ray = _unit(R[i, 0], R[i, 1])
+        ex = eps[step, i, NOISE_COS]
+        ey = eps[step, i, NOISE_SIN]
         sdx = A[i, 0] - S[0]
         sdy = A[i, 1] - S[1]
-        if math.sqrt(sdx * sdx + sdy * sdy) <= r_s:
+        if _within(sdx, sdy, r_s, r_s2_below, r_s2_above):
             cx, cy = 0.0, 0.0
             if n > 0:
-                _local_centre_of_mass(A, D2, i, n, buf, guess, tmp)
-                _unit_into(tmp[0] - A[i, 0], tmp[1] - A[i, 1], tmp, 0)
-                cx, cy = tmp[0], tmp[1]
-            _unit_into(sdx, sdy, tmp, 0)
-            hx = w[W_H] * H[i, 0] + w[W_C] * cx + w[W_RHO_A] * rax + w[W_RHO_S] * tmp[0] + w[W_E] * ex
-            hy = w[W_H] * H[i, 1] + w[W_C] * cy + w[W_RHO_A] * ray + w[W_RHO_S] * tmp[1] + w[W_E] * ey
+                lx, ly = _local_centre_of_mass(A, D2, i, n, guess, buf)
+                cx, cy = _unit(lx - A[i, 0], ly - A[i, 1])
+            awx, awy = _unit(sdx, sdy)
+            hx = w[W_H] * H[i, 0] + w[W_C] * cx + w[W_RHO_A] * rax + w[W_RHO_S] * awx + w[W_E] * ex
+            hy = w[W_H] * H[i, 1] + w[W_C] * cy + w[W_RHO_A] * ray + w[W_RHO_S] * awy + w[W_E] * ey
         else:
             hx = w[W_RHO_A] * rax
             hy = w[W_RHO_A] * ray
-            if noise[i, NOISE_GRAZE] < w[W_P]:
+            if eps[step, i, NOISE_GRAZE] < w[W_P]:
                 hx += ex
                 hy += ey
-        _unit_into(hx, hy, tmp, 0)
-        H_out[i, 0] = tmp[0]
-        H_out[i, 1] = tmp[1]
-        A_out[i, 0] = A[i, 0] + w[W_DELTA] * tmp[0]
-        A_out[i, 1] = A[i, 1] + w[W_DELTA] * tmp[1]
+        ux, uy = _unit(hx, hy)
+        H_out[i, 0] = ux
+        H_out[i, 1] = uy
+        A_out[i, 0] = A[i, 0] + w[W_DELTA] * ux
+        A_out[i, 1] = A[i, 1] + w[W_DELTA] * uy
 
 
-@njit(cache=True)
-def shepherd_step(S, heading, speed, noise_angle, w, S_out):
-    """Move the shepherd: a step of speed * delta_s along unit((cos, sin)(heading) + e (cos, sin)(noise))."""
+@njit(cache=True, inline="always")
+def shepherd_step(S, heading, speed, eps, step, w, S_out):
+    """Move the shepherd: a step of speed * delta_s along unit((cos, sin)(heading) + e eps), where eps: (2,)
+    is the step's noise direction, [cos, sin] of its drawn angle."""
     s = min(max(speed, 0.0), 1.0)
     if s > 0.0:
-        dx = math.cos(heading) + w[W_E] * math.cos(noise_angle)
-        dy = math.sin(heading) + w[W_E] * math.sin(noise_angle)
+        dx = math.cos(heading) + w[W_E] * eps[step, 0]
+        dy = math.sin(heading) + w[W_E] * eps[step, 1]
         d = math.sqrt(dx * dx + dy * dy)
         if d > 0.0:
             S_out[0] = S[0] + s * w[W_DELTA_S] * dx / d
@@ -238,7 +284,7 @@ def shepherd_step(S, heading, speed, noise_angle, w, S_out):
     S_out[1] = S[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def write_frame(A, S, heading, speed, t, T, w, frame):
     """Fill a feature frame (sim.vocabulary) from the state after step t."""
     N = A.shape[0]
@@ -248,19 +294,21 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
         gy += A[i, 1]
     gx /= N
     gy /= N
-    far_i, far_d, spread, nearest = 0, -1.0, 0.0, np.inf
+    far_i, far_d, spread, nearest2 = 0, -1.0, 0.0, np.inf
     for i in range(N):
         d = math.sqrt((A[i, 0] - gx) ** 2 + (A[i, 1] - gy) ** 2)
         spread += d
         if d > far_d:
             far_i, far_d = i, d
-        ds = math.sqrt((A[i, 0] - S[0]) ** 2 + (A[i, 1] - S[1]) ** 2)
-        if ds < nearest:
-            nearest = ds
+        q = (A[i, 0] - S[0]) ** 2 + (A[i, 1] - S[1]) ** 2
+        if q < nearest2:
+            nearest2 = q
+    nearest = math.sqrt(nearest2)  # the least root is the root of the least square: sqrt is monotone
     r_a = w[W_RA]
     frame[S_SHEPHERD] = S[0]
     frame[S_SHEPHERD + 1] = S[1]
-    frame[S_HEADING] = heading % TWO_PI
+    # the % is exact, and the identity on [0, 2 pi), where a network's heading already lies: skip its fmod
+    frame[S_HEADING] = heading if 0.0 <= heading < TWO_PI else heading % TWO_PI
     frame[S_SPEED] = speed
     frame[S_GCM] = gx
     frame[S_GCM + 1] = gy
@@ -269,14 +317,14 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
     frame[S_FURTHEST + 1] = fy
     frame[S_FURTHEST_DIST] = far_d
     # collecting point: r_a behind the furthest sheep, on the line from the GCM through it
-    _unit_into(fx - gx, fy - gy, frame, S_COLLECT)
-    frame[S_COLLECT] = fx + r_a * frame[S_COLLECT]
-    frame[S_COLLECT + 1] = fy + r_a * frame[S_COLLECT + 1]
+    ux, uy = _unit(fx - gx, fy - gy)
+    frame[S_COLLECT] = fx + r_a * ux
+    frame[S_COLLECT + 1] = fy + r_a * uy
     # driving point: r_a sqrt(N) behind the GCM, on the side away from the goal
-    _unit_into(gx - w[W_GOAL_X], gy - w[W_GOAL_Y], frame, S_DRIVE)
+    ux, uy = _unit(gx - w[W_GOAL_X], gy - w[W_GOAL_Y])
     back = r_a * math.sqrt(N)
-    frame[S_DRIVE] = gx + back * frame[S_DRIVE]
-    frame[S_DRIVE + 1] = gy + back * frame[S_DRIVE + 1]
+    frame[S_DRIVE] = gx + back * ux
+    frame[S_DRIVE + 1] = gy + back * uy
     frame[S_GOAL] = w[W_GOAL_X]
     frame[S_GOAL + 1] = w[W_GOAL_Y]
     frame[S_FN] = r_a * N ** (2.0 / 3.0)
@@ -292,3 +340,21 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
     frame[S_RS] = w[W_RS]
     frame[S_DELTA_S] = w[W_DELTA_S]
     frame[S_GOAL_RADIUS] = w[W_GOAL_RADIUS]
+
+
+@njit(cache=True)
+def noise_terms(sheep_noise, shepherd_noise, sheep_eps, shepherd_eps):
+    """The drawn noise as the steps use it: sheep_noise (E, T, N, 2) of [angle, grazing uniform] ->
+    sheep_eps (E, T, N, 3) of [cos, sin, uniform]; shepherd_noise (E, T) angles -> shepherd_eps (E, T, 2).
+    The same math.cos and math.sin the steps called before, so the same bits."""
+    E, T, N = sheep_noise.shape[0], sheep_noise.shape[1], sheep_noise.shape[2]
+    for e in range(E):
+        for t in range(T):
+            for i in range(N):
+                a = sheep_noise[e, t, i, 0]
+                sheep_eps[e, t, i, NOISE_COS] = math.cos(a)
+                sheep_eps[e, t, i, NOISE_SIN] = math.sin(a)
+                sheep_eps[e, t, i, NOISE_GRAZE] = sheep_noise[e, t, i, 1]
+            a = shepherd_noise[e, t]
+            shepherd_eps[e, t, 0] = math.cos(a)
+            shepherd_eps[e, t, 1] = math.sin(a)

@@ -10,13 +10,22 @@ from hypothesis import strategies as st
 from sim import reference
 from sim.settings import WorldSettings
 from sim.vocabulary import BY_NAME, FRAME_SIZE
-from sim.world import sheep_step, shepherd_step, write_frame
+from sim.world import noise_terms, sheep_step, shepherd_step, write_frame
+
+
+def _eps(noise):
+    """The sheep noise of one step, (N, 2) of [angle, uniform], as the step takes it: (1, N, 3)."""
+    N = noise.shape[0]
+    eps, unused = np.empty((1, 1, N, 3)), np.empty((1, 1, 2))
+    noise_terms(np.ascontiguousarray(noise).reshape(1, 1, N, 2), np.zeros((1, 1)), eps, unused)
+    return eps[0]
 
 
 def _numba_step(A, H, S, w, noise, guess=None):
     N = A.shape[0]
     A2, H2 = np.empty_like(A), np.empty_like(H)
-    sheep_step(A, H, S, w, noise, A2, H2, np.empty((N, N)), np.empty(N), np.zeros(N) if guess is None else guess)
+    guess = np.zeros(N) if guess is None else guess
+    sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, np.empty((N, N)), np.empty((N, 2)), np.empty(N), guess)
     return A2, H2
 
 
@@ -78,7 +87,8 @@ def test_shepherd_step_matches_reference(heading, speed, angle):
     w = WorldSettings().packed()
     S = np.array([3.0, 4.0])
     got = np.empty(2)
-    shepherd_step(S, heading, speed, angle, w, got)
+    eps = np.array([[np.cos(angle), np.sin(angle)]])
+    shepherd_step(S, heading, speed, eps, 0, w, got)
     np.testing.assert_allclose(got, reference.shepherd_step(S, heading, speed, angle, w), atol=1e-12)
     assert np.hypot(*(got - S)) <= WorldSettings().delta_s + 1e-12
 
@@ -133,11 +143,23 @@ def test_every_setting_is_described():
 
 
 @settings(max_examples=200, deadline=None)
-@given(values=st.lists(st.integers(0, 6) | st.floats(0, 100), min_size=1, max_size=40), data=st.data())
-def test_kth_smallest_is_exact_whatever_the_guess(values, data):
-    from sim.world import _kth_smallest
+@given(values=st.lists(st.integers(0, 6) | st.floats(0, 100), min_size=2, max_size=40), data=st.data())
+def test_neighbour_threshold_is_exact_whatever_the_guess(values, data):
+    from sim.world import _neighbour_threshold
 
+    # row 0 of D2 holds sheep 0's squared distances to the others, +inf to itself, as sheep_step leaves it
     x = np.array(values, dtype=np.float64)
+    D2 = np.zeros((x.size + 1, x.size + 1))
+    D2[0, 0], D2[0, 1:] = np.inf, x
     k = data.draw(st.integers(0, x.size - 1))
-    guess = data.draw(st.sampled_from([0.0, -1.0, 1e-9, 3.0, 50.0, 1e9]))
-    assert _kth_smallest(x.copy(), x.size, k, guess) == np.sort(x)[k]
+    guess = data.draw(st.sampled_from([0.0, -1.0, 1e-9, 3.0, 50.0, 1e9]) | st.sampled_from(list(x)))
+    assert _neighbour_threshold(D2, 0, k, guess, np.empty(x.size + 1)) == np.sort(x)[k]
+
+
+def test_neighbour_threshold_ends_on_a_row_with_nan():
+    from sim.world import _neighbour_threshold
+
+    D2 = np.zeros((4, 4))
+    D2[0] = [np.inf, np.nan, 2.0, np.nan]
+    for guess in (0.0, 1.0, 5.0):  # it returns (whatever a quickselect gives) instead of walking for ever
+        _neighbour_threshold(D2, 0, 1, guess, np.empty(4))

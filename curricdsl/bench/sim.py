@@ -4,14 +4,20 @@ from __future__ import annotations
 
 import time
 
-DESCRIPTION = ("microseconds per step for N = 25, 50, 100, 200 (n = N/2) on one thread, batch throughput on "
-               "all cores, each against the plain-numpy reference step measured in the same run")
+DESCRIPTION = ("microseconds per step for N = 10, 20, 50, 100, 200 (n = 0.6 N; N = 20, n = 12 is the shipped "
+               "curriculum's size) on one thread, batch throughput on all cores, each against the plain-numpy "
+               "reference step measured in the same run")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--sizes", type=int, nargs="+", default=[25, 50, 100, 200], help="flock sizes N")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50, 100, 200], help="flock sizes N")
     parser.add_argument("--steps", type=int, default=2000, help="steps per timed episode (default 2000)")
     parser.add_argument("--episodes", type=int, default=16, help="episodes in the batch measurement (default 16)")
+
+
+def neighbours(N: int) -> int:
+    """n = 0.6 N, above the 0.53 N where Strömbom's expert always herds (N = 20: the shipped n = 12)."""
+    return min(N - 1, max(1, round(0.6 * N)))
 
 
 def _timed(fn, repeat: int = 3) -> float:
@@ -50,7 +56,8 @@ def _measure(N: int, steps: int, episodes: int) -> dict:
     from sim.settings import WorldSettings
     from sim.starts import Clustered, ShepherdAt, draw_episodes
 
-    world = WorldSettings(N=N, n=N // 2)
+    n = neighbours(N)
+    world = WorldSettings(N=N, n=n)
     # a flock clustered within r_s of the shepherd, so every sheep runs the full update (the costly case)
     sheep, shepherd = Clustered(centre=(75.0, 75.0), radius=2.0 * N ** 0.5), ShepherdAt(point=(60.0, 60.0))
     params = expert_params(world)
@@ -75,7 +82,7 @@ def _measure(N: int, steps: int, episodes: int) -> dict:
     sheep_steps = N * steps * episodes
     return {
         "N": N,
-        "n": N // 2,
+        "n": n,
         "us_per_step": single * 1e6,
         "reference_us_per_step": reference * 1e6,
         "speedup_vs_reference": reference / single,

@@ -1,66 +1,145 @@
-"""`curricc bench train`: seconds per generation of SPANN-R and the share spent outside the batch rollout."""
+"""`curricc bench train`: the real thing, timed: the shipped curriculum's rows trained at the paper strategy.
+
+Each row (collecting, driving, the concurrent network, the baseline) is trained for G generations in a fresh
+process on one thread, as `curricc evaluate --workers 2` runs it on a 2-core machine, with its run store
+written as in an evaluation. The figures: seconds per generation per row, the shares of rollout, selection
+and I/O, and the paper experiment (the four rows x 10 runs x 250 generations) projected in minutes on this
+machine's cores. With --against DIR the same is run, row by row and alternately, by the code in DIR (a git
+worktree of an older commit, with its own .venv), and the ratios printed: the side-by-side measurement a
+speed-up claim needs.
+"""
 
 from __future__ import annotations
 
-DESCRIPTION = ("seconds per generation for population 50, one 1500-step episode each, N = 40, on all cores, "
-               "and the share of it outside the rollout (selection, reproduction, logging, checkpoint)")
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+DESCRIPTION = ("seconds per generation of the shipped curriculum's rows at the paper strategy (one thread each, "
+               "as an evaluation runs them), the shares of rollout, selection and I/O, the projected paper "
+               "experiment; --against DIR times an older checkout in the same run and prints the ratios")
+
+ROWS = ("collect", "drive", "concurrent", "baseline")
+
+# Run in a fresh interpreter, by this checkout or by --against's: only APIs both have.
+_WORKER = r"""
+import json, sys, tempfile, time
+from pathlib import Path
+from curricdsl.compiler import build
+from curricdsl.evaluate import plan, runs
+from curricdsl.learn.curriculum import line_settings, strategy_settings
+from curricdsl.learn.loop import train
+
+curriculum, name, generations, seed = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+compiled = build(curriculum)
+kinds = {"collect": "formative", "drive": "formative", "concurrent": "concurrent", "baseline": "baseline"}
+row = next(r for r in plan.rows(compiled) if r.kind == kinds[name] and (r.kind != "formative" or r.instruction == name))
+line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
+settings = strategy_settings(compiled, line, generations=generations, seed=seed)
+prob = runs._problem(compiled, row)
+with tempfile.TemporaryDirectory() as tmp:
+    t0 = time.perf_counter()
+    history = train(prob, settings, out=Path(tmp) / "run").history
+    wall = time.perf_counter() - t0
+print(json.dumps({"history": history, "wall": wall, "population": settings.population, "episodes": settings.episodes,
+                  "paper_generations": strategy_settings(compiled, line).generations}))
+"""
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--generations", type=int, default=6, help="generations timed (default 6)")
-    parser.add_argument("--population", type=int, default=50)
-    parser.add_argument("--steps", type=int, default=1500)
-    parser.add_argument("--sheep", type=int, default=40)
-    parser.add_argument("--checkpoint", action="store_true", help="also write the run store every generation")
+    parser.add_argument("--generations", type=int, default=20, help="generations timed per row (default 20)")
+    parser.add_argument("--rows", nargs="+", choices=ROWS, default=list(ROWS), help="rows to time (default all)")
+    parser.add_argument("--seed", type=int, default=1, help="run seed (default 1)")
+    parser.add_argument("--runs", type=int, default=10, help="runs per row in the projection (default 10)")
+    parser.add_argument("--curriculum", metavar="FILE", help="curriculum (default: the shipped "
+                        "curricula/shepherding.curric of this checkout)")
+    parser.add_argument("--against", metavar="DIR", help="also time the checkout in DIR (its .venv/bin/python) "
+                        "and print the ratios")
 
 
-def _problem(N: int, steps: int):
-    from curricdsl.bench.kernels import paper_inputs
-    from curricdsl.learn.problem import Assessment, Problem
-    from sim.criteria import goal_progress, never
-    from sim.settings import WorldSettings
-    from sim.starts import Scattered, ShepherdAt
+def _shipped() -> Path:
+    return Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
 
-    world = WorldSettings(N=N, n=N // 2 + 1)
-    assessment = Assessment("bench", Scattered(box=(75, 75, 150, 150)), ShepherdAt(point=(0.0, 0.0)), steps)
-    return Problem("bench", "goal_progress", world, paper_inputs, 9, goal_progress, never, assessment)
+
+def _time_row(python: str, root: Path, curriculum: Path, name: str, generations: int, seed: int) -> dict:
+    """Train one row in a fresh process of `python` with `root` first on its path; its figures."""
+    env = os.environ | {"NUMBA_NUM_THREADS": "1", "PYTHONPATH": str(root)}
+    done = subprocess.run([python, "-c", _WORKER, str(curriculum), name, str(generations + 1), str(seed)],
+                          cwd=root, env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        from curricdsl.errors import WorkError
+
+        raise WorkError(f"timing {name} in {root} failed:\n{done.stderr.strip()[-2000:]}")
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    rows = out["history"][1:]  # generation 0 includes loading the kernels
+    total = sum(r["seconds"] for r in rows)
+    rollout = sum(r.get("rollout_seconds", 0.0) for r in rows)
+    io = sum(r.get("io_seconds", 0.0) for r in rows)
+    per_gen = (out["wall"] - out["history"][0]["seconds"]) / len(rows)  # wall time: whatever the rows record
+    return {"row": name, "seconds_per_generation": per_gen, "rollout_share": rollout / total if total else 0.0,
+            "io_share": io / total if total else 0.0, "selection_share": max(0.0, 1 - (rollout + io) / total)
+            if total and io else None, "paper_generations": out["paper_generations"]}
+
+
+def _projection(rows: list[dict], runs: int, cores: int) -> float:
+    """Minutes of the paper experiment: every run of every row, spread over the cores one run per core."""
+    return sum(r["seconds_per_generation"] * r["paper_generations"] * runs for r in rows) / cores / 60
 
 
 def run(args) -> dict:
-    import tempfile
-    from pathlib import Path
+    from curricdsl.errors import UsageError
 
-    import numba
-    import numpy as np
-
-    from curricdsl.learn.loop import train
-    from curricdsl.learn.problem import TrainSettings
-
-    problem = _problem(args.sheep, args.steps)
-    settings = TrainSettings(population=args.population, generations=args.generations + 1, parents=8,
-                             hidden=20, episodes=1, seed=1)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "run" if args.checkpoint else None
-        rows = train(problem, settings, out=out).history[1:]  # generation 0 includes compiling or loading kernels
-    total = np.array([r["seconds"] for r in rows])
-    inside = np.array([r["rollout_seconds"] for r in rows])
-    figures = {
-        "population": args.population, "steps": args.steps, "N": args.sheep, "threads": numba.get_num_threads(),
-        "seconds_per_generation": float(np.median(total)),
-        "rollout_seconds_per_generation": float(np.median(inside)),
-        "share_outside_rollout": float(np.median((total - inside) / total)),
-        "sheep_steps_per_second": float(args.population * args.steps * args.sheep / np.median(inside)),
-        "paper_experiment_minutes": float(np.median(total)) * 3 * 10 * 250 / 60,
-        "checkpoint": bool(args.checkpoint),
-    }
+    curriculum = Path(args.curriculum) if args.curriculum else _shipped()
+    if not curriculum.is_file():
+        raise UsageError(f"no curriculum at {curriculum}", hint="give one with --curriculum FILE")
+    here = Path(__file__).resolve().parents[2]
+    sides = [("this checkout", sys.executable, here)]
+    if args.against:
+        other = Path(args.against).resolve()
+        python = other / ".venv" / "bin" / "python"
+        if not python.exists():
+            raise UsageError(f"{other} has no .venv/bin/python",
+                             hint=f"make one: python3 -m venv {other}/.venv && {other}/.venv/bin/pip install -e {other}")
+        sides.append(("--against", str(python), other))
+    results: dict[str, list[dict]] = {label: [] for label, _, _ in sides}
+    for name in args.rows:
+        for label, python, root in sides:  # alternately, so both meet the same load on a shared machine
+            results[label].append(_time_row(python, root, curriculum.resolve(), name, args.generations, args.seed))
+    cores = os.cpu_count() or 1
+    figures = {"generations": args.generations, "cores": cores, "runs": args.runs,
+               "sides": {label: {"rows": rows, "paper_experiment_minutes": _projection(rows, args.runs, cores)}
+                         for label, rows in results.items()}}
+    if args.against:
+        new, old = results["this checkout"], results["--against"]
+        figures["ratios"] = {n["row"]: o["seconds_per_generation"] / n["seconds_per_generation"]
+                             for n, o in zip(new, old)}
+        figures["ratio_paper_experiment"] = (figures["sides"]["--against"]["paper_experiment_minutes"]
+                                             / figures["sides"]["this checkout"]["paper_experiment_minutes"])
     if not args.json:
-        from rich.console import Console
-        from rich.table import Table
-
-        table = Table(title="curricc bench train (median over generations; episodes run to the step limit)")
-        table.add_column("figure")
-        table.add_column("value", justify="right")
-        for key, value in figures.items():
-            table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
-        Console().print(table)
+        _print(figures, args)
     return figures
+
+
+def _print(figures: dict, args) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    for label, side in figures["sides"].items():
+        table = Table(title=f"curricc bench train, {label}: {figures['generations']} generations per row, one "
+                      "thread, run store written")
+        for col in ("row", "s / generation", "rollout", "selection", "I/O"):
+            table.add_column(col, justify="right")
+        for r in side["rows"]:
+            share = lambda x: "-" if x is None else f"{100 * x:.1f}%"  # noqa: E731
+            table.add_row(r["row"], f"{r['seconds_per_generation']:.4f}", share(r["rollout_share"]),
+                          share(r["selection_share"]), share(r["io_share"]))
+        console.print(table)
+        console.print(f"projected paper experiment ({len(side['rows'])} rows x {figures['runs']} runs x 250 "
+                      f"generations on {figures['cores']} cores): {side['paper_experiment_minutes']:.1f} minutes")
+    if "ratios" in figures:
+        text = ", ".join(f"{k} {v:.2f}x" for k, v in figures["ratios"].items())
+        console.print(f"speed-up against {args.against}: {text}; paper experiment "
+                      f"{figures['ratio_paper_experiment']:.2f}x")

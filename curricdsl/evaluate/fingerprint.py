@@ -12,8 +12,11 @@ A run depends on
   instruction or adding an unrelated one does not change them, changing any number or operator does;
 - the world settings, the assessment's starts, steps, episodes and pass rate, and the network's inputs;
 - the effective training settings (seed included) and the held-out episodes;
-- the code that trains and simulates: every source file of `sim`, `curricdsl.learn` and `curricdsl.compiler`.
-  Any edit there makes every earlier run unusable for reuse, which is conservative on purpose.
+- the code that trains and simulates: every source file of `sim`, `curricdsl.learn` and `curricdsl.compiler`,
+  as its syntax tree without docstrings (comments are not in it): editing a comment or a docstring keeps every
+  earlier run reusable, any other edit there makes them unusable, which is conservative on purpose.
+  `curricc evaluate --restamp` gives the runs of an evaluation the fingerprint of the code now, once a sample
+  of them retrained comes out bit for bit the same (evaluate/restamp.py).
 """
 
 from __future__ import annotations
@@ -24,19 +27,31 @@ import json
 from functools import lru_cache
 from pathlib import Path
 
-FORMAT = 1
+FORMAT = 2  # 2: the code part hashes syntax trees, not bytes
 CODE_PACKAGES = ("sim", "curricdsl/learn", "curricdsl/compiler")
 
 
 @lru_cache(maxsize=1)
 def code_hash() -> str:
-    """sha256 over the source files of the packages whose code decides a run's numbers."""
+    """sha256 over the syntax trees (docstrings dropped) of the packages whose code decides a run's numbers."""
     root = Path(__file__).resolve().parents[2]
     digest = hashlib.sha256()
     for package in CODE_PACKAGES:
         for path in sorted((root / package).rglob("*.py")):
-            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + code_tree(path.read_text("utf-8")) + b"\0")
     return digest.hexdigest()
+
+
+def code_tree(source: str) -> bytes:
+    """The source's syntax tree without docstrings or positions: what an edit to a comment leaves alone."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body and \
+                isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) and \
+                isinstance(body[0].value.value, str):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, include_attributes=False).encode()
 
 
 @lru_cache(maxsize=8)

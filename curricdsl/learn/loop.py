@@ -3,8 +3,13 @@
 Fitness of a network = its summed reward averaged over the training episodes (REFERENCE §2); objectives
 (minimised) = (-fitness, active hidden units). By default the training starts are drawn once per run and
 reused every generation (common random numbers; REFERENCE §4), `resample` draws fresh ones each generation.
-The whole state after each generation (PDE state, the Generator, the history) is checkpointed atomically,
-so a resumed run ends exactly where an uninterrupted one would.
+With fixed starts a network's fitness is a function of the network alone, so the survivors, which come back
+unchanged in the next generation, are not rolled out again (Memo).
+
+Each generation's row is appended to history.jsonl; the whole state (PDE state, the Generator, the recorded
+best networks) is checkpointed atomically every CHECKPOINT_EVERY generations or CHECKPOINT_SECONDS seconds,
+and when the run is interrupted (Ctrl-C), so a resumed run ends exactly where an uninterrupted one would; a
+killed run loses at most the generations since its last checkpoint.
 """
 
 from __future__ import annotations
@@ -26,6 +31,8 @@ from sim.rollout import rollout
 from sim.starts import draw_episodes
 
 WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
+CHECKPOINT_EVERY = 10  # generations
+CHECKPOINT_SECONDS = 30.0
 
 
 @dataclass(frozen=True)
@@ -59,16 +66,54 @@ def pde_settings(settings: TrainSettings) -> pde.PDESettings:
                            rate_repair=settings.repair)
 
 
-def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSettings):
-    """Fitness (P,) of every network on every episode of `batch`, and the rollout itself."""
-    res = rollout(problem.world, batch, problem.observe, spann_policy, population, problem.reward,
-                  problem.passes, n_obs=problem.n_obs, stop_on_pass=True)
-    bad = res.nonfinite >= 0
-    if bad.any():
-        if settings.nonfinite == "error":
-            raise WorkError(_nonfinite_message(problem, population, batch, res))
-        res.fitness[bad] = WORST
-    return res.fitness.mean(axis=1), res
+@dataclass(frozen=True)
+class Outcome:
+    """Per (network, episode) results of a generation: fitness (P, E) (WORST where not finite, with
+    nonfinite = worst), passed (P, E)."""
+
+    fitness: np.ndarray
+    passed: np.ndarray
+
+
+class Memo:
+    """The outcomes of the networks rolled out on this run's fixed training starts, by the genes the policy
+    reads (all but the two self-adapted rates, which rate_restart may re-draw): a survivor comes back
+    unchanged, and its episodes would replay bit for bit."""
+
+    def __init__(self):
+        self.rows: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    @staticmethod
+    def key(row: np.ndarray) -> bytes:
+        return row[:-2].tobytes()
+
+    def keep(self, population: np.ndarray, outcome: Outcome, survivors: np.ndarray) -> None:
+        """Keep the outcomes of the survivors only: they are the rows the next generation brings back."""
+        wanted = {self.key(r) for r in survivors}
+        self.rows = {k: (outcome.fitness[i], outcome.passed[i]) for i, r in enumerate(population)
+                     if (k := self.key(r)) in wanted}
+
+
+def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSettings, memo: Memo | None = None):
+    """Fitness (P,) of every network on every episode of `batch`, and the per-episode Outcome; networks found
+    in `memo` are not rolled out again."""
+    known = [memo.rows.get(Memo.key(r)) if memo is not None else None for r in population]
+    todo = np.array([i for i, k in enumerate(known) if k is None], dtype=np.int64)
+    P, E = len(population), batch.episodes
+    fitness, passed = np.zeros((P, E)), np.zeros((P, E), dtype=np.bool_)
+    for i, k in enumerate(known):
+        if k is not None:
+            fitness[i], passed[i] = k
+    if todo.size:
+        res = rollout(problem.world, batch, problem.observe, spann_policy, population[todo], problem.reward,
+                      problem.passes, n_obs=problem.n_obs, stop_on_pass=True)
+        bad = res.nonfinite >= 0
+        if bad.any():
+            if settings.nonfinite == "error":
+                raise WorkError(_nonfinite_message(problem, population[todo], batch, res))
+            res.fitness[bad] = WORST
+        fitness[todo], passed[todo] = res.fitness, res.passed
+    return fitness.mean(axis=1), Outcome(fitness, passed)
 
 
 def _nonfinite_message(problem: Problem, population, batch, res) -> str:
@@ -76,21 +121,15 @@ def _nonfinite_message(problem: Problem, population, batch, res) -> str:
     t = int(res.nonfinite[p, e])
     text = f"instruction {problem.instruction!r} gave a non-finite reward at step {t} of a training episode"
     if problem.explain_nonfinite is not None:
-        replay = rollout(problem.world, _one_episode(batch, e), problem.observe, spann_policy, population[p:p + 1],
+        replay = rollout(problem.world, batch.subset(slice(e, e + 1)), problem.observe, spann_policy, population[p:p + 1],
                          problem.reward, problem.passes, n_obs=problem.n_obs, record=True)
         text += ": " + problem.explain_nonfinite(replay.frames[0, t - 1], replay.frames[0, t])
     return text + " (or set the strategy option nonfinite = worst to score such networks as the worst)"
 
 
-def _one_episode(batch, e: int):
-    from sim.starts import EpisodeBatch
-
-    sl = slice(e, e + 1)
-    return EpisodeBatch(batch.sheep0[sl], batch.shepherd0[sl], batch.sheep_noise[sl], batch.shepherd_noise[sl],
-                        batch.seeds[sl])
 
 
-def _row(g, fitness, state, pop, layout, res, seconds) -> dict:
+def _row(g, fitness, state, pop, layout, outcome: Outcome) -> dict:
     hidden = active_hidden(pop, layout)
     div = pde.survivor_diversity(state)
     best = int(np.argmax(fitness))
@@ -106,8 +145,7 @@ def _row(g, fitness, state, pop, layout, res, seconds) -> dict:
         "distinct_survivors": div.distinct,
         "crossover_mean": div.mean_crossover,
         "mutation_mean": div.mean_mutation,
-        "best_train_pass_rate": float(res.passed[best].mean()),
-        "seconds": seconds,
+        "best_train_pass_rate": float(outcome.passed[best].mean()),
     }
 
 
@@ -126,27 +164,67 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
             state, history, kept = _load_checkpoint(store, rng, genome, pde_settings(settings), settings)
         else:
             _start_store(store, problem, settings, layout)
+    saver = _Checkpointer(store, state, rng)
+    memo = None if settings.resample else Memo()
     batch = None
     recorded = set(settings.recorded_generations())
-    for g in range(state.generation, settings.generations):
-        t0 = time.perf_counter()
-        if batch is None or settings.resample:
-            batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
-                                  training_seeds(settings, g), problem.assessment.steps)
-        pop = pde.ask(rng, state)
-        t1 = time.perf_counter()
-        fitness, res = evaluate(problem, pop, batch, settings)
-        rollout_seconds = time.perf_counter() - t1
-        state = pde.tell(state, pop, pde.spann_objectives(fitness, active_hidden(pop, layout)))
-        row = _row(g, fitness, state, pop, layout, res, time.perf_counter() - t0) | {"rollout_seconds": rollout_seconds}
-        history.append(row)
-        if g in recorded:
-            kept[f"gen_{g:05d}"] = pop[int(np.argmax(fitness))].copy()
-        if store is not None:
-            _checkpoint(store, state, rng, history, kept)
-        if on_generation is not None:
-            on_generation(row)
+    try:
+        for g in range(state.generation, settings.generations):
+            t0 = time.perf_counter()
+            if batch is None or settings.resample:
+                batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
+                                      training_seeds(settings, g), problem.assessment.steps)
+            pop = pde.ask(rng, state)
+            t1 = time.perf_counter()
+            fitness, outcome = evaluate(problem, pop, batch, settings, memo)
+            t2 = time.perf_counter()
+            state = pde.tell(state, pop, pde.spann_objectives(fitness, active_hidden(pop, layout)))
+            if memo is not None:
+                memo.keep(pop, outcome, state.survivors)
+            row = _row(g, fitness, state, pop, layout, outcome)
+            if g in recorded:
+                kept[f"gen_{g:05d}"] = pop[int(np.argmax(fitness))].copy()
+            row |= {"rollout_seconds": t2 - t1, "select_seconds": time.perf_counter() - t0 - (t2 - t1),
+                    "io_seconds": saver.io_seconds}
+            row["seconds"] = row["select_seconds"] + row["rollout_seconds"] + saver.io_seconds
+            history.append(row)
+            saver.done(state, rng, history, kept)
+            if on_generation is not None:
+                on_generation(row)
+    except KeyboardInterrupt:
+        saver.checkpoint()  # the last finished generation: a resume goes on from there exactly
+        raise
+    saver.checkpoint()
     return _finish(store, state, history, kept, layout, settings)
+
+
+class _Checkpointer:
+    """Appends each generation's row to the history and checkpoints every CHECKPOINT_EVERY generations or
+    CHECKPOINT_SECONDS seconds; io_seconds is the time the last generation's writing took."""
+
+    def __init__(self, store: RunStore | None, state, rng):
+        self.store, self.state, self.history, self.kept = store, state, [], {}
+        self.rng_state = rng.bit_generator.state
+        self.saved_generation, self.saved_at, self.io_seconds = state.generation, time.perf_counter(), 0.0
+
+    def done(self, state, rng, history, kept) -> None:
+        """Generation state.generation - 1 is finished: keep its state, append its row, checkpoint if due."""
+        t = time.perf_counter()
+        self.state, self.history, self.kept = state, history, kept
+        self.rng_state = rng.bit_generator.state  # before the next ask draws from it
+        if self.store is not None:
+            self.store.append_history(history[-1])
+            if state.generation - self.saved_generation >= CHECKPOINT_EVERY or \
+                    t - self.saved_at >= CHECKPOINT_SECONDS:
+                self.checkpoint()
+        self.io_seconds = time.perf_counter() - t
+
+    def checkpoint(self) -> None:
+        if self.store is None or self.saved_generation == self.state.generation and \
+                self.store.file("checkpoint.npz").exists():
+            return
+        _checkpoint(self.store, self.state, self.rng_state, self.kept)
+        self.saved_generation, self.saved_at = self.state.generation, time.perf_counter()
 
 
 def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, layout: NetworkLayout) -> None:
@@ -171,21 +249,21 @@ def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, lay
         "source_path": problem.source_path,
         "versions": {"curricdsl": __version__, "numpy": np.__version__, "numba": numba.__version__},
     })
+    store.write_history([])
     store.write_json("run.json", {"status": "running", "generations_done": 0, "skill": problem.skill,
                                   "instruction": problem.instruction, "seed": settings.seed})
 
 
-def _checkpoint(store: RunStore, state, rng, history, kept) -> None:
+def _checkpoint(store: RunStore, state, rng_state: dict, kept) -> None:
     """Write the run's state; checkpoint.npz, written last and atomically, is the commit point.
 
     It carries the PDE state and the Generator's state together, so an interruption at any moment leaves
-    either the old or the new checkpoint, never a mix. History and best networks are written first and
-    may run one generation ahead; a resume truncates them to the checkpoint.
+    either the old or the new checkpoint, never a mix. The history (flushed to disk first) and the best
+    networks may run ahead of it; a resume truncates them to the checkpoint.
     """
-    store.write_history(history)
+    store.sync_history()
     store.write_npz("best_networks.npz", kept)
-    rng_state = np.array(json.dumps(rng.bit_generator.state))
-    store.write_npz("checkpoint.npz", pde.state_arrays(state) | {"rng_state": rng_state})
+    store.write_npz("checkpoint.npz", pde.state_arrays(state) | {"rng_state": np.array(json.dumps(rng_state))})
     store.write_json("run.json", store.read_json("run.json") | {"generations_done": state.generation})
 
 
@@ -194,6 +272,7 @@ def _load_checkpoint(store: RunStore, rng, genome, pde_cfg, settings: TrainSetti
     state = pde.state_from_arrays(arrays, genome, pde_cfg)
     rng.bit_generator.state = json.loads(str(arrays["rng_state"]))
     history = store.read_history()[: state.generation]
+    store.write_history(history)  # drop the rows a killed run wrote after its last checkpoint
     kept = store.read_npz("best_networks.npz") if store.file("best_networks.npz").exists() else {}
     kept = {k: v for k, v in kept.items() if k.startswith("gen_") and int(k[4:]) < state.generation}
     if len(history) != state.generation:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -68,14 +69,37 @@ class RunStore:
             return {k: data[k] for k in data.files}
 
     def write_history(self, rows: list[dict]) -> None:
-        """The whole history, rewritten atomically (a few hundred short lines: cheap, never torn)."""
+        """The whole history, rewritten atomically (at the start of a run, and when a resume truncates it)."""
         write_atomic(self.file("history.jsonl"), "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
+
+    def append_history(self, row: dict) -> None:
+        """One generation's row at the end of the history: one line, flushed (a killed run leaves at most a
+        torn last line, which read_history skips and a resume drops)."""
+        with open(self.file("history.jsonl"), "a", encoding="utf-8") as f:
+            f.write(json.dumps(row, sort_keys=True) + "\n")
+
+    def sync_history(self) -> None:
+        """Make the appended rows durable before a checkpoint that counts them commits."""
+        path = self.file("history.jsonl")
+        if path.exists():
+            fd = os.open(path, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
 
     def read_history(self) -> list[dict]:
         path = self.file("history.jsonl")
         if not path.exists():
             return []
-        return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+        rows = []
+        for line in path.read_text(encoding="utf-8").split("\n"):
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:  # a blank line, or the torn last line of a killed run
+                if line.strip():
+                    break
+        return rows
 
 
 def _plain(value):
