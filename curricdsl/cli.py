@@ -3,62 +3,122 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import os
+import re
 import sys
 
 from curricdsl import __version__
 from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 
-# Each name is a module curricdsl.commands.<name> with `add_parser(subparsers)` and `run(args) -> int`.
-# Listed in the order `curricc --help` shows them.
-COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "bench")
+# Each name is a module curricdsl.commands.<name> with `add_parser(subparsers)` setting `run(args) -> int` on its
+# parser, and (to keep start-up fast) a one-line `HELP`. Listed in the order `curricc --help` shows them.
+COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "bench", "lsp")
+
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
+_TOP_FLAGS = ("-h", "--help", "--version", "-V")
+_INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that exits 2 with a one-line message instead of its usage dump on stderr."""
+    """argparse that exits 2 with a one-line message (and a did-you-mean) instead of its usage dump on stderr."""
 
     def error(self, message: str):  # noqa: D401 - argparse's name
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n(try '{self.prog} --help')\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{_suggestion(message)}(try '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _suggestion(message: str) -> str:
+    match = _INVALID_CHOICE.search(message)
+    if not match:
+        return ""
+    choices = [c.strip().strip("'\"") for c in match["choices"].split(",")]
+    close = difflib.get_close_matches(match["value"], choices, n=1, cutoff=0.6)
+    return f"  hint: did you mean '{close[0]}'?\n" if close else ""
+
+
+def command_word(argv: list[str]) -> str | None:
+    """The subcommand named in argv: its first word that is not a top-level flag."""
+    for word in argv:
+        if word not in _TOP_FLAGS:
+            return word
+    return None
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of `curricc`; only `command`'s subparser is built whole, the others carry their help line."""
     parser = _Parser(
         prog="curricc",
         description="Check, compile, train and evaluate machine-teaching curricula (.curric files).",
     )
-    parser.add_argument("--version", action="version", version=f"curricc {__version__}")
+    parser.add_argument("-V", "--version", action="version", version=f"curricc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
-        importlib.import_module(f"curricdsl.commands.{name}").add_parser(sub)
+        module = importlib.import_module(f"curricdsl.commands.{name}")
+        if name == command or getattr(module, "HELP", None) is None:
+            module.add_parser(sub)
+        else:  # listed in --help without importing what the command needs to run
+            sub.add_parser(name, help=module.HELP)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    word = command_word(argv)
+    if word is not None and not word.startswith("-") and word not in COMMANDS:
+        close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.5)
+        hint = f"  hint: did you mean '{close[0]}'?\n" if close else ""
+        sys.stderr.write(f"curricc: error: unknown command '{word}'\n{hint}(try 'curricc --help')\n")
+        return EXIT_USAGE
+    parser = build_parser(word)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
+    from curricdsl.commands.options import colour_for_libraries
+
     try:
-        return int(args.run(args) or 0)
+        with colour_for_libraries(args):
+            status = int(args.run(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler, rather than at exit
+        return status
+    except BrokenPipeError:
+        return _quiet_after_broken_pipe()
     except CurricError as err:
-        print(f"curricc {args.command}: error: {err.message}", file=sys.stderr)
-        if err.hint:
-            print(f"  hint: {err.hint}", file=sys.stderr)
+        _say(f"curricc {args.command}: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""))
         return err.exit_code
     except KeyboardInterrupt:
-        print(f"curricc {args.command}: interrupted", file=sys.stderr)
+        _say(f"curricc {args.command}: interrupted")
         return EXIT_INTERRUPTED
+    except OSError as err:  # a path the command could not use: the user's to fix, not a bug of ours
+        from curricdsl.commands.paths import os_error
+
+        _say(f"curricc {args.command}: error: {os_error(err).message}")
+        return EXIT_USAGE
     except Exception as err:  # a bug of ours: one line, and the traceback only on request
         if os.environ.get("CURRICC_DEBUG"):
             raise
-        print(
-            f"curricc {args.command}: internal error: {type(err).__name__}: {err} "
-            "(set CURRICC_DEBUG=1 for the traceback)",
-            file=sys.stderr,
-        )
+        _say(f"curricc {args.command}: internal error: {type(err).__name__}: {err} "
+             "(set CURRICC_DEBUG=1 for the traceback)")
         return 1
+
+
+def _say(message: str) -> None:
+    try:
+        print(message, file=sys.stderr)
+    except BrokenPipeError:  # stderr closed too: nothing left to tell
+        pass
+
+
+def _quiet_after_broken_pipe() -> int:
+    """The reader went away (`curricc check x | head -1`): stop without a word, and keep Python's exit-time
+    flush of stdout from failing again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

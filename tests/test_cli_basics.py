@@ -46,7 +46,7 @@ def test_simulate_table_and_random(cli):
         (["simulate", "--episodes", "0"], "--episodes"),
         (["simulate", "--controller", "wolf"], "invalid choice"),
         (["simulate", "--sheep", "many"], "invalid int"),
-        (["nonsense"], "invalid choice"),
+        (["nonsense"], "unknown command"),
     ],
 )
 def test_usage_errors_exit_2_with_one_line_and_no_traceback(cli, args, words):

@@ -5,17 +5,22 @@ from __future__ import annotations
 import importlib
 import json
 
-from curricdsl.bench import BENCHES
+from curricdsl.commands.options import add_command, add_shared_flags
+
+HELP = "measure speed: figures and ratios, one benchmark at a time"
 
 
 def add_parser(sub) -> None:
-    parser = sub.add_parser("bench", help="measure speed: figures and ratios, one benchmark at a time")
+    from curricdsl.bench import BENCHES
+
+    parser = add_command(sub, "bench", HELP, "Run one benchmark and print its figures and ratios.", shared=False)
     benches = parser.add_subparsers(dest="bench", metavar="NAME", required=True, parser_class=type(parser))
     for name in BENCHES:
         module = importlib.import_module(f"curricdsl.bench.{name}")
         p = benches.add_parser(name, help=module.DESCRIPTION, description=module.DESCRIPTION)
         p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
         module.add_arguments(p)
+        add_shared_flags(p)
         p.set_defaults(run=lambda args, m=module: _run(m, args))
 
 

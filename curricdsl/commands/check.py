@@ -4,38 +4,27 @@ from __future__ import annotations
 
 import sys
 
-from curricdsl.check import check as check_curriculum
-from curricdsl.diagnostics import render_all, to_json
+from curricdsl.commands.options import FILE, add_command, status, use_colour
 from curricdsl.errors import EXIT_FAILURE, EXIT_OK, UsageError
-from curricdsl.syntax import CurricSyntaxError, parse_bytes
+
+HELP = "check curricula: syntax, names, types, method, values"
 
 
 def add_parser(sub) -> None:
-    parser = sub.add_parser("check", help="check curricula: syntax, names, types, method, values",
-                            description="Parse and check .curric files; exit 0 when clean (warnings allowed), "
-                                        "1 when there are errors, 2 when a file cannot be read.")
-    parser.add_argument("files", nargs="+", metavar="FILE", help="a .curric file")
+    parser = add_command(sub, "check", HELP,
+                         "Parse and check .curric files, every one of them; exit 0 when all are clean (warnings "
+                         "allowed), 1 when one has errors, 2 when one cannot be read (the worst of the files).")
+    parser.add_argument("files", nargs="+", metavar=FILE, help="a .curric file")
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="text for people (default), json for editors: a list of diagnostics")
-    parser.add_argument("--colour", "--color", choices=("auto", "always", "never"), default="auto",
-                        help="colour the text output (auto: only on a terminal)")
     parser.set_defaults(run=run)
 
 
-def read(path: str) -> bytes:
-    """The bytes of a file, or a UsageError (exit 2) saying why it cannot be read."""
-    try:
-        with open(path, "rb") as handle:
-            return handle.read()
-    except FileNotFoundError:
-        raise UsageError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise UsageError(f"{path}: is a directory, not a .curric file") from None
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot read it ({exc.strerror or exc})") from None
-
-
 def diagnose(path: str, data: bytes) -> list:
+    """Every diagnostic of one file's bytes: its syntax errors, or the checker's findings."""
+    from curricdsl.check import check as check_curriculum
+    from curricdsl.syntax import CurricSyntaxError, parse_bytes
+
     try:
         curriculum = parse_bytes(data, path)
     except CurricSyntaxError as exc:
@@ -44,20 +33,29 @@ def diagnose(path: str, data: bytes) -> list:
 
 
 def run(args) -> int:
-    found, sources = [], {}
-    for path in args.files:
-        data = read(path)
+    from curricdsl.commands.paths import read
+    from curricdsl.diagnostics import render_all, to_json
+
+    found, sources, worst = [], {}, EXIT_OK
+    for path in args.files:  # an unreadable file is told at once; the others are still checked
+        try:
+            data = read(path)
+        except UsageError as err:
+            print(f"curricc check: error: {err.message}", file=sys.stderr)
+            worst = max(worst, err.exit_code)
+            continue
         sources[path] = data.decode("utf-8", errors="replace")
         found.extend(diagnose(path, data))
     if args.format == "json":
         print(to_json(found))
-    else:
-        colour = args.colour == "always" or (args.colour == "auto" and sys.stdout.isatty())
+    elif sources:  # nothing read: the one-line errors above said it all
         if found:
-            print(render_all(found, sources, colour=colour))
+            print(render_all(found, sources, colour=use_colour(args)))
         errors = sum(d.is_error for d in found)
         warnings = len(found) - errors
-        files = len(args.files)
-        print(f"{files} file{'s' * (files != 1)} checked: {errors} error{'s' * (errors != 1)}, "
-              f"{warnings} warning{'s' * (warnings != 1)}", file=sys.stderr)
-    return EXIT_FAILURE if any(d.is_error for d in found) else EXIT_OK
+        files = len(sources)
+        unread = len(args.files) - files
+        status(args, f"{files} file{'s' * (files != 1)} checked: {errors} error{'s' * (errors != 1)}, "
+                     f"{warnings} warning{'s' * (warnings != 1)}"
+                     + (f"; {unread} could not be read" if unread else ""))
+    return max(worst, EXIT_FAILURE if any(d.is_error for d in found) else EXIT_OK)

@@ -1,4 +1,4 @@
-"""`curricc compile FILE [-o OUT.py] [--emit python|ir|ast|json]`: the generated kernels of a curriculum."""
+"""`curricc compile FILE [-o FILE] [--emit python|ir|ast|json]`: the generated kernels of a curriculum."""
 
 from __future__ import annotations
 
@@ -6,39 +6,43 @@ import json
 import sys
 from pathlib import Path
 
-from curricdsl.commands.check import read
-from curricdsl.diagnostics import render_all
-from curricdsl.errors import EXIT_FAILURE, EXIT_OK, UsageError, WorkError
+from curricdsl.commands.options import FILE, add_command, use_colour
+from curricdsl.errors import EXIT_FAILURE, EXIT_OK, WorkError
+
+HELP = "compile a curriculum to numba kernels and print (or write) the generated module"
 
 
 def add_parser(sub) -> None:
-    parser = sub.add_parser(
-        "compile", help="compile a curriculum to numba kernels and print (or write) the generated module",
-        description="Parse, check and compile a .curric file. Prints the generated Python module (or, with "
-                    "--emit, the typed IR, the AST as JSON, or a JSON summary of the kernels); exit 1 on "
-                    "curriculum errors (shown as `curricc check` shows them), 2 when the file cannot be read.")
-    parser.add_argument("file", metavar="FILE", help="a .curric file")
-    parser.add_argument("-o", "--output", metavar="OUT", default=None, help="write to OUT instead of stdout")
+    parser = add_command(
+        sub, "compile", HELP,
+        "Parse, check and compile a .curric file. Prints the generated Python module (or, with --emit, the "
+        "typed IR, the AST as JSON, or a JSON summary of the kernels); exit 1 on curriculum errors (shown as "
+        "`curricc check` shows them), 2 when the file cannot be read or the output cannot be written.")
+    parser.add_argument("file", metavar=FILE, help="a .curric file")
+    parser.add_argument("-o", "--output", metavar=FILE, default=None, help="write to this file instead of stdout")
     parser.add_argument("--emit", choices=("python", "ir", "ast", "json"), default="python",
                         help="python: the generated module (default); ir: the typed IR of every kernel; "
                              "ast: the checked AST as JSON; json: a summary of kernels, rules and settings")
-    parser.add_argument("--colour", "--color", choices=("auto", "always", "never"), default="auto",
-                        help="colour the diagnostics (auto: only on a terminal)")
     parser.set_defaults(run=run)
 
 
 def run(args) -> int:
+    from curricdsl.commands.paths import output_file, read
     from curricdsl.compiler import api
+    from curricdsl.diagnostics import render_all
+    from curricdsl.files import write_atomic
 
     data = read(args.file)
+    if args.output is not None:
+        output_file(args.output)
     try:
         g = api.generate(data, args.file)
     except WorkError as err:
         diagnostics = getattr(err, "diagnostics", None)
         if diagnostics is None:
             raise
-        colour = args.colour == "always" or (args.colour == "auto" and sys.stderr.isatty())
-        print(render_all(diagnostics, {args.file: data.decode("utf-8", errors="replace")}, colour=colour),
+        print(render_all(diagnostics, {args.file: data.decode("utf-8", errors="replace")},
+                         colour=use_colour(args, sys.stderr)),
               file=sys.stderr)
         count = len(diagnostics)
         print(f"{args.file}: {count} error{'s' * (count != 1)}; nothing compiled", file=sys.stderr)
@@ -48,10 +52,7 @@ def run(args) -> int:
     if args.output is None:
         sys.stdout.write(text)
     else:
-        try:
-            Path(args.output).write_text(text, encoding="utf-8")
-        except OSError as exc:
-            raise UsageError(f"{args.output}: cannot write it ({exc.strerror or exc})") from None
+        write_atomic(Path(args.output), text)  # an OSError is a usage error (curricdsl.cli)
     return EXIT_OK
 
 

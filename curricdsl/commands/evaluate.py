@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-import sys
-
+from curricdsl.commands.options import DIR, FILE, add_command
 from curricdsl.errors import EXIT_INTERRUPTED, UsageError
+
+HELP = "formative and summative evaluation of a curriculum"
 
 
 def add_common(p) -> None:
-    p.add_argument("file", help="the .curric file")
+    """The flags of an evaluation, shared by `evaluate` and `run`."""
+    p.add_argument("file", metavar=FILE, help="the .curric file")
     p.add_argument("--preset", default="quick", choices=("smoke", "quick", "paper"),
                    help="smoke: seconds, checks the pipeline; quick: minutes, to see every table and figure; "
                    "paper: the curriculum's own strategy (default quick)")
     p.add_argument("--runs", type=int, help="independent runs per trained row (default: the preset's)")
-    p.add_argument("--out", default=None, help="results directory (default ./curricc-results/<curriculum>)")
+    p.add_argument("--out", default=None, metavar=DIR,
+                   help="results directory (default ./curricc-results/<curriculum>)")
     p.add_argument("--executor", default="local", choices=("local", "dask"),
                    help="where runs execute: local, a process pool on this machine; dask, a Dask distributed "
                    "cluster (--scheduler, or a local cluster of --workers processes)")
@@ -24,49 +28,58 @@ def add_common(p) -> None:
                    "the curriculum and --out at the same absolute paths (a shared filesystem)")
     p.add_argument("--workers", type=int, default=None,
                    help="processes of the local pool (default: 1, numba threads over all cores)")
-    p.add_argument("--reuse", action="append", default=[], metavar="DIR",
+    p.add_argument("--reuse", action="append", default=[], metavar=DIR,
                    help="another evaluation directory whose finished runs stand in for runs with the same "
                    "fingerprint (same kernels, settings, seed and code), copied instead of retrained; "
                    "give it more than once to search several")
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("evaluate", help="formative and summative evaluation of a curriculum",
-                       description="Train every formative row and the summative variants, evaluate each run on "
-                       "held-out episodes, and write DIR/summary.json. Finished runs are never redone: run the "
-                       "same command again to resume.")
-    add_common(p)
     p.add_argument("--formative", action="store_true", help="only the formative evaluation")
     p.add_argument("--summative", action="store_true", help="only the summative evaluation (trains the "
                    "hierarchy's skills as well)")
+
+
+def add_parser(sub) -> None:
+    p = add_command(sub, "evaluate", HELP,
+                    "Train every formative row and the summative variants, evaluate each run on held-out "
+                    "episodes, and write DIR/summary.json. Finished runs are never redone: run the same command "
+                    "again to resume.")
+    add_common(p)
     p.set_defaults(run=run)
 
 
 def resolve(args) -> tuple[Path, Path]:
-    path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"cannot read {args.file}: no such file")
+    """The curriculum and the results directory, checked before any work."""
+    from curricdsl.commands.paths import curriculum_file, existing_directory, output_directory
+
+    path = curriculum_file(args.file)
     if args.runs is not None and args.runs < 1:
         raise UsageError(f"--runs must be >= 1, got {args.runs}")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.scheduler and args.executor != "dask":
         raise UsageError("--scheduler needs --executor dask", hint="add `--executor dask`")
-    out = Path(args.out) if args.out else Path("curricc-results") / path.stem
+    for old in args.reuse:
+        existing_directory(old, "an evaluation directory")
+    out = output_directory(Path(args.out) if args.out else Path("curricc-results") / path.stem)
     return path, out
 
 
-def run(args) -> int:
+def evaluation(args, path: Path, out: Path) -> dict:
+    """Run the evaluation the flags ask for (progress lines on stdout unless -q)."""
     from curricdsl.evaluate.evaluation import evaluate
+
+    both = not (args.formative or args.summative)
+    log = (lambda *a, **k: None) if args.quiet else print
+    return evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
+                    summative=both or args.summative, workers=args.workers or 1, log=log,
+                    reuse=tuple(Path(d) for d in args.reuse), executor=args.executor, scheduler=args.scheduler)
+
+
+def run(args) -> int:
     from curricdsl.evaluate.table import print_summary
 
     path, out = resolve(args)
-    both = not (args.formative or args.summative)
     try:
-        summary = evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
-                           summative=both or args.summative, workers=args.workers or 1,
-                           reuse=tuple(Path(d) for d in args.reuse), executor=args.executor,
-                           scheduler=args.scheduler)
+        summary = evaluation(args, path, out)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
               "command again to resume", file=sys.stderr)

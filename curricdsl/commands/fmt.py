@@ -3,50 +3,72 @@
 from __future__ import annotations
 
 import difflib
+import os
+import stat
 import sys
 
-from curricdsl.commands.check import read
-from curricdsl.diagnostics import render_all
+from curricdsl.commands.options import FILE, add_command, status, use_colour
 from curricdsl.errors import EXIT_FAILURE, EXIT_OK, UsageError
-from curricdsl.syntax import CurricSyntaxError, parse_bytes
-from curricdsl.syntax.formatter import print_curriculum
+
+HELP = "format curricula canonically (idempotent; keeps comments)"
 
 
 def add_parser(sub) -> None:
-    parser = sub.add_parser("fmt", help="format curricula canonically (idempotent; keeps comments)",
-                            description="Rewrite .curric files in canonical form. With --check, change nothing "
-                                        "and exit 1 if any file is not canonical.")
-    parser.add_argument("files", nargs="+", metavar="FILE", help="a .curric file")
+    parser = add_command(sub, "fmt", HELP,
+                         "Rewrite .curric files in canonical form. With --check, change nothing and exit 1 if any "
+                         "file is not canonical. Every file is tried; the exit status is the worst of them.")
+    parser.add_argument("files", nargs="+", metavar=FILE, help="a .curric file")
     parser.add_argument("--check", action="store_true", help="do not write; exit 1 when a file would change")
     parser.add_argument("--diff", action="store_true", help="with --check: print what would change")
     parser.set_defaults(run=run)
 
 
+def formatted(data: bytes, path: str) -> str:
+    """The canonical text of a curriculum's bytes; CurricSyntaxError when it does not parse."""
+    from curricdsl.syntax import parse_bytes
+    from curricdsl.syntax.formatter import print_curriculum
+
+    curriculum = parse_bytes(data, path)
+    return print_curriculum(curriculum, data.decode("utf-8"))
+
+
 def run(args) -> int:
-    status = EXIT_OK
+    worst = EXIT_OK
     for path in args.files:
-        data = read(path)
         try:
-            curriculum = parse_bytes(data, path)
-            text = data.decode("utf-8")
-            formatted = print_curriculum(curriculum, text)
-        except CurricSyntaxError as exc:
-            print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}))
-            status = EXIT_FAILURE
-            continue
-        if formatted == text:
-            continue
-        if args.check:
-            print(f"{path}: not in canonical form (run `curricc fmt {path}`)", file=sys.stderr)
-            if args.diff:
-                sys.stdout.writelines(difflib.unified_diff(text.splitlines(True), formatted.splitlines(True),
-                                                           path, path + " (formatted)"))
-            status = EXIT_FAILURE
-            continue
-        try:
-            with open(path, "w", encoding="utf-8") as handle:
-                handle.write(formatted)
-        except OSError as exc:
-            raise UsageError(f"{path}: cannot write it ({exc.strerror or exc})") from None
-        print(f"formatted {path}", file=sys.stderr)
-    return status
+            worst = max(worst, _one(args, path))
+        except UsageError as err:  # unreadable or unwritable: say so, go on with the others
+            print(f"curricc fmt: error: {err.message}", file=sys.stderr)
+            worst = max(worst, err.exit_code)
+    return worst
+
+
+def _one(args, path: str) -> int:
+    from curricdsl.commands.paths import read
+    from curricdsl.diagnostics import render_all
+    from curricdsl.files import write_atomic
+    from curricdsl.syntax import CurricSyntaxError
+
+    data = read(path)
+    try:
+        text, canonical = data.decode("utf-8"), formatted(data, path)
+    except CurricSyntaxError as exc:
+        print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}, colour=use_colour(args)))
+        return EXIT_FAILURE
+    if canonical == text:
+        return EXIT_OK
+    if args.check:
+        print(f"{path}: not in canonical form (run `curricc fmt {path}`)", file=sys.stderr)
+        if args.diff:
+            sys.stdout.writelines(difflib.unified_diff(text.splitlines(True), canonical.splitlines(True),
+                                                       path, path + " (formatted)"))
+        return EXIT_FAILURE
+    try:
+        target = os.path.realpath(path)  # through a symlink to the file itself, keeping its permissions
+        mode = os.stat(target).st_mode
+        write_atomic(target, canonical)
+        os.chmod(target, stat.S_IMODE(mode))
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot write it ({exc.strerror or exc})") from None
+    status(args, f"formatted {path}")
+    return EXIT_OK

@@ -5,34 +5,46 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from curricdsl.errors import UsageError
+from curricdsl.commands.options import DIR, FILE, add_command
+
+HELP = "HTML and Markdown report of an evaluation directory"
+
+
+def add_report_flags(p) -> None:
+    """The flags of a report, shared by `report` and `run`."""
+    p.add_argument("-o", "--output", default=None, metavar=FILE,
+                   help="the HTML file (default DIR/report/report.html)")
+    p.add_argument("--no-animation", action="store_true",
+                   help="show the recorded generations as a still figure only, without the GIF (faster)")
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("report", help="HTML and Markdown report of an evaluation directory",
-                       description="Build a self-contained HTML page (figures embedded) and a Markdown twin "
-                       "(DIR/report/report.md beside its PNG and GIF files) from the results of `curricc "
-                       "evaluate`, without re-running anything. Missing runs are shown as missing.")
-    p.add_argument("dir", help="the evaluation directory (holds summary.json)")
-    p.add_argument("-o", "--output", default=None, help="the HTML file (default DIR/report/report.html)")
-    p.add_argument("--no-animation", action="store_true",
-                   help="show the recorded generations as a still figure only, without the GIF (faster)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p = add_command(sub, "report", HELP,
+                    "Build a self-contained HTML page (figures embedded) and a Markdown twin "
+                    "(DIR/report/report.md beside its PNG and GIF files) from the results of `curricc "
+                    "evaluate`, without re-running anything. Missing runs are shown as missing.")
+    p.add_argument("dir", metavar=DIR, help="the evaluation directory (holds summary.json)")
+    add_report_flags(p)
     p.set_defaults(run=run)
 
 
-def run(args) -> int:
+def write_report(args, directory: Path):
+    """Build the report of `directory` as the flags ask (progress lines on stderr unless -q)."""
+    from curricdsl.commands.paths import output_file
     from curricdsl.report.build import report
 
     def log(message: str) -> None:
         if not args.quiet:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
-    try:
-        written = report(Path(args.dir), Path(args.output) if args.output else None, log=log,
-                         animate=not args.no_animation)
-    except OSError as err:  # an unwritable -o or report directory
-        raise UsageError(f"cannot write {err.filename or 'the report'}: {err.strerror or err}") from None
+    html = output_file(args.output) if args.output else None
+    return report(directory, html, log=log, animate=not args.no_animation)  # OSError: a usage error (cli)
+
+
+def run(args) -> int:
+    from curricdsl.commands.paths import existing_directory
+
+    written = write_report(args, existing_directory(args.dir, "an evaluation directory"))
     print(f"wrote {written.html}")
     print(f"wrote {written.markdown} and {len(written.files)} figures beside it")
     if written.missing:

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import json
 
-from pydantic import ValidationError
-
+from curricdsl.commands.options import DIR, add_command
 from curricdsl.errors import UsageError
+
+HELP = "run a hand-written shepherd in the Strömbom world and report its success"
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "simulate",
-        help="run a hand-written shepherd in the Strömbom world and report its success",
-        description="Run seeded episodes of a hand-written controller from sheep scattered in the upper-right "
+    p = add_command(
+        sub, "simulate", HELP,
+        "Run seeded episodes of a hand-written controller from sheep scattered in the upper-right "
         "quarter of the field to the goal at the origin; report the success rate and completion steps.",
     )
     p.add_argument("--controller", choices=("strombom", "random"), default="strombom",
@@ -28,7 +28,7 @@ def add_parser(sub) -> None:
                    help="near sheep the expert slows to 0.3 r_a per step instead of stopping")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     sweep = p.add_argument_group("validation sweep (the expert over a grid of N and n)")
-    sweep.add_argument("--sweep", metavar="DIR", default=None,
+    sweep.add_argument("--sweep", metavar=DIR, default=None,
                        help="run the expert over the grid below and write validation.md, .png and .json to DIR")
     sweep.add_argument("--grid-sheep", type=int, nargs="+", default=[10, 20, 40, 60, 80],
                        help="flock sizes N of the sweep (default 10 20 40 60 80)")
@@ -39,6 +39,8 @@ def add_parser(sub) -> None:
 
 
 def _world(args):
+    from pydantic import ValidationError
+
     from sim.settings import WorldSettings
 
     n = args.neighbours if args.neighbours is not None else min(args.sheep - 1, args.sheep // 2 + 1)
@@ -81,20 +83,21 @@ def run(args) -> int:
 def _sweep(args) -> int:
     import shlex
     import sys
-    from pathlib import Path
 
     from rich.progress import Progress
 
+    from curricdsl.commands.paths import output_directory
     from curricdsl.report import validation
     from sim.validation import sweep
 
     if any(N < 2 for N in args.grid_sheep):
         raise UsageError("--grid-sheep sizes must be >= 2 (a sweep needs at least one neighbour)")
     command = "curricc " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    with Progress(transient=True, disable=not sys.stderr.isatty()) as bar:
+    output_directory(args.sweep)
+    with Progress(transient=True, disable=args.quiet or not sys.stderr.isatty()) as bar:
         task = bar.add_task("expert over (N, n)", total=None)
         cells = sweep(args.grid_sheep, args.grid_fractions, args.episodes, args.seed, args.steps,
                       progress=lambda done, total: bar.update(task, completed=done, total=total))
-    for path in validation.write(cells, Path(args.sweep), command, args.steps):
+    for path in validation.write(cells, output_directory(args.sweep), command, args.steps):
         print(f"wrote {path}")
     return 0

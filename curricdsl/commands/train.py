@@ -5,20 +5,20 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from pydantic import ValidationError
-
+from curricdsl.commands.options import DIR, FILE, add_command
 from curricdsl.errors import EXIT_INTERRUPTED, UsageError
+
+HELP = "train one skill of a curriculum with its instruction (SPANN-R)"
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "train",
-        help="train one skill of a curriculum with its instruction (SPANN-R)",
-        description="Evolve networks for one skill with its instruction on its assessment, as the formative "
+    p = add_command(
+        sub, "train", HELP,
+        "Evolve networks for one skill with its instruction on its assessment, as the formative "
         "plan says; strategy values come from the curriculum, flags override them. Each run keeps a run store "
         "(docs/runs.md) under --out and can be resumed after an interruption.",
     )
-    p.add_argument("file", help="the .curric file")
+    p.add_argument("file", metavar=FILE, help="the .curric file")
     p.add_argument("--skill", required=True, help="the skill to train (as named in the formative plan)")
     p.add_argument("--instruction", help="the instruction (or revision) to train it with (default: the plan's first)")
     p.add_argument("--runs", type=int, help="independent runs, seeds seed, seed+1, ... (default: the strategy's)")
@@ -26,18 +26,22 @@ def add_parser(sub) -> None:
     p.add_argument("--generations", type=int, help="generations per run")
     p.add_argument("--population", type=int, help="networks per generation")
     p.add_argument("--episodes", type=int, help="training episodes per network")
-    p.add_argument("--out", default="curricc-runs", help="directory of the run stores (default ./curricc-runs)")
+    p.add_argument("--out", default="curricc-runs", metavar=DIR, help="directory of the run stores (default ./curricc-runs)")
     p.add_argument("--resume", action="store_true", help="continue interrupted runs; finished runs are kept")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
+    from curricdsl.commands.paths import curriculum_file, output_directory
+
+    source = curriculum_file(args.file)
+    output_directory(args.out)
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, line_settings, problem, strategy_settings
     from curricdsl.learn.loop import held_out, train
     from curricdsl.learn.runstore import RunStore
 
-    compiled = build(_readable(args.file))
+    compiled = build(source)
     skill, instruction, assessment = formative_line(compiled, args.skill, args.instruction)
     base = _settings(strategy_settings, compiled, args, line_settings(compiled, skill, instruction, assessment))
     runs = args.runs if args.runs is not None else int(compiled.strategy.get("runs", 1))
@@ -60,7 +64,7 @@ def run(args) -> int:
             raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
                              "choose another --out")
         try:
-            result = _train_with_progress(train, prob, settings, run_dir, args.resume, r, runs)
+            result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
         except KeyboardInterrupt:
             done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
             print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
@@ -74,14 +78,9 @@ def run(args) -> int:
     return 0
 
 
-def _readable(path: str) -> Path:
-    p = Path(path)
-    if not p.is_file():
-        raise UsageError(f"cannot read {path}: no such file")
-    return p
-
-
 def _settings(strategy_settings, compiled, args, line):
+    from pydantic import ValidationError
+
     try:
         return strategy_settings(compiled, line, generations=args.generations, population=args.population,
                                  episodes=args.episodes, seed=args.seed)
@@ -91,8 +90,11 @@ def _settings(strategy_settings, compiled, args, line):
         raise UsageError(f"invalid strategy setting {field}: {first['msg']}") from None
 
 
-def _train_with_progress(train, prob, settings, run_dir, resume, r, runs):
+def _train_with_progress(train, prob, settings, run_dir, args, r, runs):
     label = f"{prob.skill} with {prob.instruction}, run {r + 1}/{runs}"
+    resume = args.resume
+    if args.quiet:
+        return train(prob, settings, out=run_dir, resume=resume)
     if not sys.stdout.isatty():
         def line(row):
             print(f"{label} gen {row['generation'] + 1}/{settings.generations}: fitness min "

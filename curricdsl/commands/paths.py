@@ -1,0 +1,80 @@
+"""Files and directories named on the command line: checked before any work, each problem a one-line UsageError."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from curricdsl.errors import UsageError
+
+
+def os_error(exc: OSError) -> UsageError:
+    """An OSError as the usage error it is, one line: `PATH: CAUSE` (exit 2)."""
+    where = exc.filename if exc.filename is not None else "a file"
+    cause = exc.strerror or str(exc) or type(exc).__name__
+    if exc.filename2 is not None:
+        where = f"{where} -> {exc.filename2}"
+    return UsageError(f"{where}: {cause[:1].lower() + cause[1:]}")
+
+
+def read(path: str) -> bytes:
+    """The bytes of a file, or a UsageError saying why it cannot be read."""
+    try:
+        with open(path, "rb") as handle:
+            return handle.read()
+    except FileNotFoundError:
+        raise UsageError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise UsageError(f"{path}: is a directory, not a .curric file") from None
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+
+
+def curriculum_file(path: str) -> Path:
+    """`path` as a readable file (a directory or a missing file is a usage error)."""
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{path}: is a directory, not a .curric file")
+    if not p.exists():
+        raise UsageError(f"{path}: no such file")
+    if not os.access(p, os.R_OK):
+        raise UsageError(f"{path}: cannot read it (permission denied)")
+    return p
+
+
+def existing_directory(path: str, what: str = "a directory") -> Path:
+    """`path` as an existing directory (a file or a missing path is a usage error); `what` names it."""
+    p = Path(path)
+    if p.is_dir():
+        return p
+    if p.exists():
+        raise UsageError(f"{path}: is a file, not {what}")
+    raise UsageError(f"{path}: no such directory")
+
+
+def output_directory(path: str | Path) -> Path:
+    """`path` as a directory that exists or can be made, without making it (a run that stops early leaves none).
+
+    Refused: a path where a file is, one below a file, one under an ancestor that cannot be written.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{path}: is a file, not a directory", hint="choose another output directory")
+    ancestor = p
+    while not ancestor.exists():
+        if ancestor.parent == ancestor:
+            break
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UsageError(f"{path}: cannot make this directory: {ancestor} is a file")
+    if ancestor != p and not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UsageError(f"{path}: cannot make this directory: {ancestor} is not writable")
+    return p
+
+
+def output_file(path: str | Path) -> Path:
+    """`path` as a file that can be written (a directory in its place is a usage error)."""
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{path}: is a directory, not a file", hint="name a file to write")
+    return p
