@@ -38,13 +38,13 @@ class Episodes:
         self.passed = np.zeros(E, dtype=np.bool_)
         self.rules = np.zeros((E, max(len(task.rule_names), 1)))
         self._step = kernels.step_parallel if parallel else kernels.step_serial
-        self._kernels = (task.observe, task.reward, task.rules, task.passes)
+        self._kernels = kernels.first_class((task.observe, task.reward, task.rules, task.passes))
 
     def begin(self, seeds, which: np.ndarray | None = None) -> None:
         """Start the episodes marked in `which` (all by default) from the given seeds, one per marked episode."""
         which = np.ones(self.count, dtype=np.bool_) if which is None else np.asarray(which, dtype=np.bool_)
         seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
-        task = self.task
+        task, (observe, _, _, passes) = self.task, self._kernels
         drawn = draw_episodes(task.world, task.spec.sheep, task.spec.shepherd, seeds, task.steps)
         sheep0 = np.zeros((self.count, task.world.N, 2))
         shepherd0 = np.zeros((self.count, 2))
@@ -53,7 +53,7 @@ class Episodes:
         self.sheep_noise[index], self.shepherd_noise[index] = drawn.sheep_noise, drawn.shepherd_noise
         self.seeds[index] = seeds
         self.rules[index] = 0.0
-        kernels.begin(task.observe, task.passes, self.w, task.steps, sheep0, shepherd0, self.sheep, self.headings,
+        kernels.begin(observe, passes, self.w, task.steps, sheep0, shepherd0, self.sheep, self.headings,
                       self.shepherd, self.frames, self.parity, self.t, self.guess, which, self.obs, self.passed)
 
     def step(self, actions: np.ndarray, active: np.ndarray) -> None:

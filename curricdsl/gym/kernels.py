@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange, types
 
-from sim.kernel_types import ObserveFn, PassesFn, RewardFn
+from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG, ObserveFn, PassesFn, RewardFn
 from sim.world import sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
@@ -25,6 +25,14 @@ _i1, _b1 = types.int64[::1], types.boolean[::1]
 # rules_<instruction>(prev, cur, out): out[k] = the contribution of rule k + 1 (curricdsl.compiler.api)
 RULES_SIG = types.void(_f1, _f1, _f1)
 RulesFn = types.FunctionType(RULES_SIG)
+
+
+def first_class(kernels) -> tuple:
+    """(observe, reward, rules, passes) as first-class function values whose addresses are looked up once:
+    numba's own lookup of a jitted function passed as an argument costs tens of microseconds a call, more than
+    a step of a small flock."""
+    signatures = (OBSERVE_SIG, REWARD_SIG, RULES_SIG, PASSES_SIG)
+    return tuple(types.CompileResultWAP(k.get_compile_result(sig)) for k, sig in zip(kernels, signatures))
 
 
 @njit(cache=True)
