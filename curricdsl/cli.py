@@ -80,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with colour_for_libraries(args):
             status = int(args.run(args) or 0)
-        sys.stdout.flush()  # a closed pipe shows here, inside the handler, rather than at exit
+        if not sys.stdout.closed:  # (the language server closes it on exit)
+            sys.stdout.flush()  # a closed pipe shows here, inside the handler, rather than at exit
         return status
     except BrokenPipeError:
         return _quiet_after_broken_pipe()
