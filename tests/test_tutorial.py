@@ -298,10 +298,10 @@ def _subparsers(parser):
 def test_cli_md_documents_every_command_and_flag():
     """Every subcommand (and bench's benchmarks) has a section or row in docs/cli.md, and every long flag of
     every parser is mentioned there."""
-    from curricdsl.cli import build_parser
+    from curricdsl.cli import COMMANDS, build_parser
 
     text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
-    commands = _subparsers(build_parser())
+    commands = {name: _subparsers(build_parser(name))[name] for name in COMMANDS}  # each one built whole
     missing = []
     for name, parser in commands.items():
         if f"## curricc {name}\n" not in text:
