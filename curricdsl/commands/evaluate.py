@@ -58,7 +58,8 @@ def resolve(args) -> tuple[Path, Path]:
     if args.scheduler and args.executor != "dask":
         raise UsageError("--scheduler needs --executor dask", hint="add `--executor dask`")
     for old in args.reuse:
-        existing_directory(old, "an evaluation directory")
+        existing_directory(old, "an evaluation directory", "--reuse",
+                           hint="name an evaluation directory (the --out of an earlier `curricc evaluate`)")
     out = output_directory(Path(args.out) if args.out else Path("curricc-results") / path.stem)
     return path, out
 

@@ -59,7 +59,7 @@ def colour_for_libraries(args):
                 os.environ[key] = value
 
 
-def status(args, message: str) -> None:
-    """A progress or status line on stderr, unless -q."""
+def status(args, message: str, stream=None) -> None:
+    """A progress or status line (on stderr unless `stream` says otherwise), unless -q."""
     if not getattr(args, "quiet", False):
-        print(message, file=sys.stderr, flush=True)
+        print(message, file=stream if stream is not None else sys.stderr, flush=True)

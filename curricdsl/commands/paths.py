@@ -42,14 +42,16 @@ def curriculum_file(path: str) -> Path:
     return p
 
 
-def existing_directory(path: str, what: str = "a directory") -> Path:
-    """`path` as an existing directory (a file or a missing path is a usage error); `what` names it."""
+def existing_directory(path: str, what: str = "a directory", flag: str = "", hint: str | None = None) -> Path:
+    """`path` as an existing directory (a file or a missing path is a usage error); `what` names it, `flag` is
+    the option that gave it."""
     p = Path(path)
     if p.is_dir():
         return p
+    where = f"{flag} {path}" if flag else path
     if p.exists():
-        raise UsageError(f"{path}: is a file, not {what}")
-    raise UsageError(f"{path}: no such directory")
+        raise UsageError(f"{where}: is a file, not {what}", hint=hint)
+    raise UsageError(f"{where}: no such directory", hint=hint)
 
 
 def output_directory(path: str | Path) -> Path:

@@ -44,7 +44,8 @@ def write_report(args, directory: Path):
 def run(args) -> int:
     from curricdsl.commands.paths import existing_directory
 
-    written = write_report(args, existing_directory(args.dir, "an evaluation directory"))
+    written = write_report(args, existing_directory(args.dir, "an evaluation directory",
+                                                      hint="name the --out of a `curricc evaluate` or `run`"))
     print(f"wrote {written.html}")
     print(f"wrote {written.markdown} and {len(written.files)} figures beside it")
     if written.missing:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 
 from curricdsl.commands.evaluate import add_common, evaluation, resolve
@@ -29,7 +30,7 @@ def run(args) -> int:
 
     t0 = time.perf_counter()
     compiled = build(path)  # errors in the curriculum stop here, before any training
-    status(args, f"compiled {path} -> {compiled.module_path} ({time.perf_counter() - t0:.1f} s)")
+    status(args, f"compiled {path} -> {compiled.module_path} ({time.perf_counter() - t0:.1f} s)", sys.stdout)
     summary = evaluation(args, path, out)
     print_summary(summary)
     written = write_report(args, out)
