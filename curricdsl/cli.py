@@ -17,7 +17,6 @@ from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "bench", "lsp")
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
-_TOP_FLAGS = ("-h", "--help", "--version", "-V")
 _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
 
 
@@ -38,9 +37,9 @@ def _suggestion(message: str) -> str:
 
 
 def command_word(argv: list[str]) -> str | None:
-    """The subcommand named in argv: its first word that is not a top-level flag."""
-    for word in argv:
-        if word not in _TOP_FLAGS:
+    """The subcommand named in argv: its first word that is not a flag (nor the value of a misplaced --colour)."""
+    for k, word in enumerate(argv):
+        if not word.startswith("-") and (k == 0 or argv[k - 1] not in ("--colour", "--color")):
             return word
     return None
 
@@ -65,10 +64,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     word = command_word(argv)
-    if word is not None and not word.startswith("-") and word not in COMMANDS:
-        close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.5)
-        hint = f"  hint: did you mean '{close[0]}'?\n" if close else ""
-        sys.stderr.write(f"curricc: error: unknown command '{word}'\n{hint}(try 'curricc --help')\n")
+    problem = _misplaced(argv, word)
+    if problem:
+        sys.stderr.write(problem)
         return EXIT_USAGE
     parser = build_parser(word)
     args = parser.parse_args(argv)
@@ -102,6 +100,21 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"curricc {args.command}: internal error: {type(err).__name__}: {err} "
              "(set CURRICC_DEBUG=1 for the traceback)")
         return 1
+
+
+def _misplaced(argv: list[str], word: str | None) -> str | None:
+    """The message for an unknown command word, or for a shared flag written before the command."""
+    if word is not None and word not in COMMANDS:
+        close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.5)
+        hint = f"  hint: did you mean '{close[0]}'?\n" if close else ""
+        return f"curricc: error: unknown command '{word}'\n{hint}(try 'curricc --help')\n"
+    early = argv[:argv.index(word)] if word is not None else argv
+    shared = [w for k, w in enumerate(early) if w.split("=")[0] in ("-q", "--quiet", "--colour", "--color")
+              or (k > 0 and early[k - 1] in ("--colour", "--color"))]
+    if shared:
+        return (f"curricc: error: {shared[0].split('=')[0]} goes after the command\n"
+                f"  hint: curricc {word or 'COMMAND'} {' '.join(shared)} ...\n")
+    return None
 
 
 def _say(message: str) -> None:

@@ -100,6 +100,13 @@ def test_every_command_takes_colour_and_quiet(words):
     assert tuple(by_flag["--colour"].choices) == ("auto", "always", "never") and by_flag["-q"].dest == "quiet"
 
 
+def test_shared_flags_before_the_command_are_told_where_they_go():
+    result = curricc("-q", "check", TUTORIAL)
+    one_usage_error(result, "-q goes after the command")
+    assert "curricc check -q" in result.stderr
+    one_usage_error(curricc("--colour", "never", "fmt", TUTORIAL), "--colour goes after the command")
+
+
 def test_files_and_directories_have_one_spelling():
     for words, parser in LEAVES.items():
         for action in parser._actions:

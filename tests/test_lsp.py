@@ -251,15 +251,15 @@ def test_shutdown_and_exit(client):
 
 
 def test_columns_are_counted_in_utf16_code_units():
-    from curricdsl.lsp.server import _Units
+    from curricdsl.lsp.server import PositionUnits
 
     text = 'objective driving: "🐑 drive é home"\n'
-    units = _Units(text, "utf-16")
+    units = PositionUnits(text, "utf-16")
     column = text.index("home") + 1
     assert units.position(1, column).character == column - 1 + 1  # the sheep is two code units
     assert units.column(units.position(1, column)) == (1, column)
-    assert _Units(text, "utf-8").position(1, column).character == column - 1 + 3 + 1
-    assert _Units(text, "utf-32").position(1, column).character == column - 1
+    assert PositionUnits(text, "utf-8").position(1, column).character == column - 1 + 3 + 1
+    assert PositionUnits(text, "utf-32").position(1, column).character == column - 1
 
 
 _LINES = [line + "\n" for line in SHIPPED.splitlines() + TUTORIAL.splitlines()]

@@ -39,10 +39,10 @@ class CurricServer(LanguageServer):
         self.analyses[uri] = (doc, good)
         return doc
 
-    def units(self, doc: Document) -> "_Units":
+    def units(self, doc: Document) -> "PositionUnits":
         """Position conversions for the text `doc` was analysed from."""
         encoding = getattr(self.workspace, "position_encoding", None) or T.PositionEncodingKind.Utf16
-        return _Units(doc.text, getattr(encoding, "value", encoding))
+        return PositionUnits(doc.text, getattr(encoding, "value", encoding))
 
 
 def _path(uri: str) -> str:
@@ -50,7 +50,7 @@ def _path(uri: str) -> str:
     return unquote(parsed.path) if parsed.scheme == "file" else uri
 
 
-class _Units:
+class PositionUnits:
     """Converts between the checker's columns (characters) and the editor's (code units of `encoding`)."""
 
     def __init__(self, text: str, encoding: str):
@@ -190,7 +190,7 @@ def formatting(ls: CurricServer, params: T.DocumentFormattingParams):
 _SYMBOL_KINDS = {"File", "Namespace", "Class", "String", "Struct", "Constant", "Function", "Variable", "Event"}
 
 
-def _symbol(entry: Entry, units: _Units) -> T.DocumentSymbol:
+def _symbol(entry: Entry, units: PositionUnits) -> T.DocumentSymbol:
     full, selection = units.range(entry.span), units.range(entry.selection)
     if not (_before(full.start, selection.start) and _before(selection.end, full.end)):
         selection = full  # the protocol wants the name inside the whole
