@@ -28,10 +28,11 @@ class Episodes:
         self.parity = np.zeros(E, dtype=np.int64)
         self.t = np.zeros(E, dtype=np.int64)
         self.D2 = np.zeros((E, N, N))
+        self.R = np.zeros((E, N, 2))
         self.buf = np.zeros((E, N))
         self.guess = np.zeros((E, N))
-        self.sheep_noise = np.zeros((E, T, N, 2))
-        self.shepherd_noise = np.zeros((E, T))
+        self.sheep_eps = np.zeros((E, T, N, 3))
+        self.shepherd_eps = np.zeros((E, T, 2))
         self.seeds = np.zeros(E, dtype=np.int64)
         self.obs = np.zeros((E, max(task.n_obs, 1)))
         self.rewards = np.zeros(E)
@@ -50,7 +51,7 @@ class Episodes:
         shepherd0 = np.zeros((self.count, 2))
         index = np.flatnonzero(which)
         sheep0[index], shepherd0[index] = drawn.sheep0, drawn.shepherd0
-        self.sheep_noise[index], self.shepherd_noise[index] = drawn.sheep_noise, drawn.shepherd_noise
+        self.sheep_eps[index], self.shepherd_eps[index] = drawn.sheep_eps, drawn.shepherd_eps
         self.seeds[index] = seeds
         self.rules[index] = 0.0
         kernels.begin(observe, passes, self.w, task.steps, sheep0, shepherd0, self.sheep, self.headings,
@@ -60,8 +61,8 @@ class Episodes:
         """Every episode marked in `active` takes one step with its row of actions (E, 2)."""
         observe, reward, rules, passes = self._kernels
         self._step(observe, reward, rules, passes, self.w, self.task.steps, self.sheep, self.headings, self.shepherd,
-                   self.frames, self.parity, self.t, self.D2, self.buf, self.guess, self.sheep_noise,
-                   self.shepherd_noise, actions, active, self.rule_rewards, self.obs, self.rewards, self.passed,
+                   self.frames, self.parity, self.t, self.D2, self.R, self.buf, self.guess, self.sheep_eps,
+                   self.shepherd_eps, actions, active, self.rule_rewards, self.obs, self.rewards, self.passed,
                    self.rules)
 
     def frame(self, e: int) -> np.ndarray:

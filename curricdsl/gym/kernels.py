@@ -7,8 +7,8 @@ rollout's episode, bit for bit.
 
 State of E episodes, each double-buffered (index [e, parity[e]] holds the current half):
 sheep, headings (E, 2, N, 2); shepherd (E, 2, 2); frames (E, 2, FRAME_SIZE); parity, t (E,) int64 (t = steps
-taken). Scratch of the sheep step: D2 (E, N, N), buf and guess (E, N). Noise (drawn by sim.starts, never
-here): sheep_noise (E, T, N, 2), shepherd_noise (E, T).
+taken). Scratch of the sheep step: D2 (E, N, N), R (E, N, 2), buf and guess (E, N). Noise (drawn by
+sim.starts, never here), as the steps take it: sheep_eps (E, T, N, 3), shepherd_eps (E, T, 2).
 """
 
 from __future__ import annotations
@@ -36,15 +36,15 @@ def first_class(kernels) -> tuple:
 
 
 @njit(cache=True)
-def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity, t, D2, buf,
-             guess, sheep_noise, shepherd_noise, heading, speed, with_rules, obs_out, rules_out):
+def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity, t, D2, R, buf,
+             guess, sheep_eps, shepherd_eps, heading, speed, with_rules, obs_out, rules_out):
     """Episode e takes one step with the action (heading, speed): returns (reward, passed)."""
     p = parity[e]
     q = 1 - p
     k = t[e]  # steps taken so far: this is step k + 1, moved by the noise drawn for it
-    sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_noise[e, k], sheep[e, q], headings[e, q],
-               D2[e], buf[e], guess[e])
-    shepherd_step(shepherd[e, p], heading, speed, shepherd_noise[e, k], w, shepherd[e, q])
+    sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q],
+               D2[e], R[e], buf[e], guess[e])
+    shepherd_step(shepherd[e, p], heading, speed, shepherd_eps[e], k, w, shepherd[e, q])
     write_frame(sheep[e, q], shepherd[e, q], heading, min(max(speed, 0.0), 1.0), k + 1, steps, w, frames[e, q])
     r = reward(frames[e, p], frames[e, q])
     if with_rules:
@@ -56,13 +56,13 @@ def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, sheph
 
 
 _STEP_SIG = types.void(
-    ObserveFn, RewardFn, RulesFn, PassesFn, _f1, types.int64, _f4, _f4, _f3, _f3, _i1, _i1, _f3, _f2, _f2, _f4,
-    _f2, _f2, _b1, types.boolean, _f2, _f1, _b1, _f2,
+    ObserveFn, RewardFn, RulesFn, PassesFn, _f1, types.int64, _f4, _f4, _f3, _f3, _i1, _i1, _f3, _f3, _f2, _f2,
+    _f4, _f3, _f2, _b1, types.boolean, _f2, _f1, _b1, _f2,
 )
 
 
-def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shepherd, frames, parity, t, D2, buf,
-               guess, sheep_noise, shepherd_noise, actions, active, with_rules, obs_out, rewards_out, passed_out,
+def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shepherd, frames, parity, t, D2, R, buf,
+               guess, sheep_eps, shepherd_eps, actions, active, with_rules, obs_out, rewards_out, passed_out,
                rules_out):
     """Every active episode takes one step: actions (E, 2) of [heading, speed]; obs_out (E, n_obs),
     rewards_out (E,), passed_out (E,), rules_out (E, K) are written for the active ones only."""
@@ -70,7 +70,7 @@ def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shephe
         e = np.int64(ee)  # the parfor index may be unsigned; keep index arithmetic in int64
         if active[e]:
             r, ok = _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity,
-                             t, D2, buf, guess, sheep_noise, shepherd_noise, actions[e, 0], actions[e, 1],
+                             t, D2, R, buf, guess, sheep_eps, shepherd_eps, actions[e, 0], actions[e, 1],
                              with_rules, obs_out, rules_out)
             rewards_out[e] = r
             passed_out[e] = ok
