@@ -17,7 +17,7 @@ from sim.kernel_types import ObserveFn, PassesFn, PolicyFn, RewardFn
 from sim.settings import WorldSettings
 from sim.starts import EpisodeBatch
 from sim.vocabulary import FRAME_SIZE
-from sim.world import sheep_step, shepherd_step, write_frame
+from sim.world import sheep_scratch, sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
@@ -34,7 +34,7 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
     N = sheep0.shape[0]
     return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
                   rec_sheep, rec_shepherd, rec_frames, record, sheep0.copy(), np.zeros((N, 2)), np.empty((N, 2)),
-                  np.empty((N, 2)), shepherd0.copy(), np.empty(2), np.empty((N, N)), np.empty((N, 2)), np.empty(N), np.zeros(N),
+                  np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
                   np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(max(n_obs, 1)), np.zeros(2))
 
 
@@ -54,7 +54,7 @@ def _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, frame):
 # the caller's): counting the references of the arrays handed to every kernel call took a fifth of a step.
 @njit(cache=True, _nrt=False)
 def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass, rec_sheep,
-           rec_shepherd, rec_frames, record, A, H, A2, H2, S, S2, D2, R, buf, guess, prev, cur, obs, action):
+           rec_shepherd, rec_frames, record, A, H, A2, H2, S, S2, work, prev, cur, obs, action):
     """The steps of one episode from its start in A, H = 0, S. Step t moves the sheep from the state at t-1
     (the shepherd where it was), then the shepherd by the action chosen from the frame at t-1, then writes
     the frame at t and scores it. prev and cur, the frames of t-1 and t, swap by name each step."""
@@ -67,7 +67,7 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
     for t in range(1, steps + 1):
         observe(cur, obs)
         policy(obs, params, action)
-        sheep_step(A, H, S, w, sheep_eps, t - 1, A2, H2, D2, R, buf, guess)
+        sheep_step(A, H, S, w, sheep_eps, t - 1, A2, H2, work)
         shepherd_step(S, action[0], action[1], shepherd_eps, t - 1, w, S2)
         A, A2 = A2, A
         H, H2 = H2, H

@@ -9,6 +9,7 @@ episode exactly and every kernel can be checked against a plain-numpy reference 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -28,6 +29,19 @@ from sim.vocabulary import (
 # direction, and the uniform of its grazing decision.
 NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
+
+# The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, N), the sheep's
+# coordinates apart (x, y: (N,), contiguous so the distance rows vectorise), buf (N,) for a quickselect, and
+# nth (N,) int64, the one that carries over between steps: the index of each sheep's n-th nearest neighbour
+# at the last step, a hint that only speeds the LCM up (-1 at an episode's start; any values give the same
+# result).
+SheepScratch = namedtuple("SheepScratch", ["D2", "x", "y", "buf", "nth"])
+
+
+@njit(cache=True)
+def sheep_scratch(N):
+    """Work arrays of sheep_step for N sheep, as at the start of an episode."""
+    return SheepScratch(np.zeros((N, N)), np.zeros(N), np.zeros(N), np.zeros(N), np.full(N, -1, dtype=np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -145,13 +159,14 @@ def _neighbour_threshold(D2, i, k, guess, buf):
 
 
 @njit(cache=True, inline="always")
-def _local_centre_of_mass(A, D2, i, n, guess, buf):
+def _local_centre_of_mass(A, D2, i, n, nth, buf):
     """The centre of mass of the n sheep nearest to sheep i (itself excluded), as (x, y).
 
-    Ties in distance go to the lower index, as a stable argsort would choose. guess[i] holds the squared
-    distance of sheep i's n-th neighbour from the last call (0 if unknown) and is updated. The sum runs in
-    index order over the sheep strictly inside the threshold, then over tied ones, so that it is the same
-    sum, bit for bit, however the threshold was found.
+    Ties in distance go to lower indices, as a stable argsort would choose. nth[i] holds the index of sheep
+    i's n-th nearest neighbour at the last call (-1 if unknown) and is updated: its distance now is a guess
+    at the threshold that is exact unless a sheep crossed it. The sum runs in index order over the sheep
+    strictly inside the threshold, then over tied ones, so that it is the same sum, bit for bit, however the
+    threshold was found.
     """
     N = A.shape[0]
     sx, sy = 0.0, 0.0
@@ -161,21 +176,22 @@ def _local_centre_of_mass(A, D2, i, n, guess, buf):
                 sx += A[j, 0]
                 sy += A[j, 1]
         return sx / n, sy / n
-    threshold = _neighbour_threshold(D2, i, n - 1, guess[i], buf)
-    guess[i] = threshold
+    guess = D2[i, nth[i]] if nth[i] >= 0 else 0.0
+    threshold = _neighbour_threshold(D2, i, n - 1, guess, buf)
     count = 0
     for j in range(N):  # branch-free: with n near N/2 this test is a coin toss the predictor cannot learn
         inside = (D2[i, j] < threshold) & (j != i)
         sx += inside * A[j, 0]
         sy += inside * A[j, 1]
         count += inside
-    for j in range(N):
+    for j in range(N):  # then the tied, lowest index first; the last one taken is the n-th neighbour
         if count == n:
             break
         if j != i and D2[i, j] == threshold:
             sx += A[j, 0]
             sy += A[j, 1]
             count += 1
+            nth[i] = j
     return sx / n, sy / n
 
 
@@ -191,44 +207,44 @@ def _within(dx, dy, r, r2_below, r2_above):
     return math.sqrt(q) <= r
 
 
-@njit(cache=True)
-def distances_and_repulsion(A, r_a, D2, R):
-    """D2 = squared distances between sheep (+inf on the diagonal), R = each sheep's summed unit vectors
-    away from sheep closer than r_a.
-
-    One pass over the pairs: R[i] gathers its terms in the order j = 0..N-1 (pairs (j, i) with j < i come
-    from earlier rows, then (i, j) with j > i), the order of a sum over j, so the sum is the same bit for bit.
-    """
-    N = A.shape[0]
-    r_a2 = r_a * r_a
-    for i in range(N):
-        R[i, 0] = 0.0
-        R[i, 1] = 0.0
-    for i in range(N):
-        D2[i, i] = np.inf
-        for j in range(i + 1, N):
-            dx = A[i, 0] - A[j, 0]
-            dy = A[i, 1] - A[j, 1]
-            d2 = dx * dx + dy * dy
-            D2[i, j] = d2
-            D2[j, i] = d2
-            if d2 < r_a2:
-                d = math.sqrt(d2)
-                if d > 0.0:
-                    R[i, 0] += dx / d
-                    R[i, 1] += dy / d
-                    R[j, 0] += (A[j, 0] - A[i, 0]) / d
-                    R[j, 1] += (A[j, 1] - A[i, 1]) / d
+@njit(cache=True, inline="always")
+def _distances_from(i, work, r_a2):
+    """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i), from the coordinates in
+    work.x, work.y; returns how many others are closer than r_a. Row by row over contiguous arrays, so the
+    loop vectorises; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
+    x, y, D2 = work.x, work.y, work.D2
+    xi, yi = x[i], y[i]
+    close = 0
+    for j in range(x.shape[0]):
+        dx = xi - x[j]
+        dy = yi - y[j]
+        q = dx * dx + dy * dy
+        D2[i, j] = q
+        close += q < r_a2
+    D2[i, i] = np.inf
+    return close - (0.0 < r_a2)  # sheep i itself was counted
 
 
 @njit(cache=True, inline="always")
-def sheep_step(A, H, S, w, eps, step, A_out, H_out, D2, R, buf, guess):
+def _repulsion(A, i, D2, r_a2):
+    """The sum over sheep j closer than r_a of unit(A_i - A_j), in index order (the order of the sum)."""
+    rx, ry = 0.0, 0.0
+    for j in range(A.shape[0]):
+        if D2[i, j] < r_a2:
+            d = math.sqrt(D2[i, j])
+            if d > 0.0:
+                rx += (A[i, 0] - A[j, 0]) / d
+                ry += (A[i, 1] - A[j, 1]) / d
+    return rx, ry
+
+
+@njit(cache=True, inline="always")
+def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     """Move every sheep one step (Strömbom 2014): A, H -> A_out, H_out.
 
     A, H, A_out, H_out: (N, 2); S: (2,) shepherd position; w: packed world parameters; eps: (N, 3) of this
     step's noise as the step uses it, [cos, sin] of the drawn direction angle and the grazing uniform
-    (sim.starts.noise_terms); D2: (N, N) and R: (N, 2) scratch; guess: (N,) each sheep's last n-th-neighbour
-    distance, kept between steps to speed up the LCM (zeros at the start; any values give the same result).
+    (sim.starts.noise_terms); work: the episode's SheepScratch (sheep_scratch; its nth carries over).
     A sheep within r_s of the shepherd takes H' = h H + c C + rho_a Ra + rho_s Rs + e eps and steps delta
     along unit(H'). A sheep farther away grazes: it is still repelled by sheep closer than r_a, and with
     probability p it also takes a random step; H' = rho_a Ra (+ eps when it grazes), a step of delta along
@@ -239,9 +255,15 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, D2, R, buf, guess):
     r_s = w[W_RS]
     # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
     r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
-    distances_and_repulsion(A, w[W_RA], D2, R)
+    r_a2 = w[W_RA] * w[W_RA]
+    D2, buf = work.D2, work.buf
+    for j in range(N):
+        work.x[j] = A[j, 0]
+        work.y[j] = A[j, 1]
     for i in range(N):
-        rax, ray = _unit(R[i, 0], R[i, 1])
+        close = _distances_from(i, work, r_a2)
+        rx, ry = _repulsion(A, i, D2, r_a2) if close > 0 else (0.0, 0.0)
+        rax, ray = _unit(rx, ry)
         ex = eps[step, i, NOISE_COS]
         ey = eps[step, i, NOISE_SIN]
         sdx = A[i, 0] - S[0]
@@ -249,7 +271,7 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, D2, R, buf, guess):
         if _within(sdx, sdy, r_s, r_s2_below, r_s2_above):
             cx, cy = 0.0, 0.0
             if n > 0:
-                lx, ly = _local_centre_of_mass(A, D2, i, n, guess, buf)
+                lx, ly = _local_centre_of_mass(A, D2, i, n, work.nth, buf)
                 cx, cy = _unit(lx - A[i, 0], ly - A[i, 1])
             awx, awy = _unit(sdx, sdy)
             hx = w[W_H] * H[i, 0] + w[W_C] * cx + w[W_RHO_A] * rax + w[W_RHO_S] * awx + w[W_E] * ex

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from sim import reference
 from sim.settings import WorldSettings
 from sim.vocabulary import BY_NAME, FRAME_SIZE
-from sim.world import noise_terms, sheep_step, shepherd_step, write_frame
+from sim.world import SheepScratch, noise_terms, sheep_step, shepherd_step, write_frame
 
 
 def _eps(noise):
@@ -24,8 +24,9 @@ def _eps(noise):
 def _numba_step(A, H, S, w, noise, guess=None):
     N = A.shape[0]
     A2, H2 = np.empty_like(A), np.empty_like(H)
-    guess = np.zeros(N) if guess is None else guess
-    sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, np.empty((N, N)), np.empty((N, 2)), np.empty(N), guess)
+    nth = np.full(N, -1, dtype=np.int64) if guess is None else guess
+    work = SheepScratch(np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), nth)
+    sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, work)
     return A2, H2
 
 
@@ -47,8 +48,8 @@ def test_sheep_step_matches_reference(N, n_frac, spread, seed, shepherd_far, p):
     A, H, noise = _random_state(rng, N, spread)
     S = np.array([500.0, 500.0]) if shepherd_far else rng.uniform(0, spread, 2)
     want_A, want_H = reference.sheep_step(A, H, S, world.packed(), noise)
-    # the neighbour-distance guesses only speed the selection up: unknown, good and bad guesses agree
-    for guess in (None, rng.uniform(0, spread**2, N), np.full(N, 1e-9), np.full(N, 1e9)):
+    # the n-th-neighbour hints only speed the selection up: unknown, right and wrong hints agree
+    for guess in (None, rng.integers(0, N, N), np.zeros(N, dtype=np.int64), np.arange(N)[::-1].copy()):
         got_A, got_H = _numba_step(A, H, S, world.packed(), noise, guess)
         np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
         np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)

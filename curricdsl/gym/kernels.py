@@ -7,7 +7,8 @@ rollout's episode, bit for bit.
 
 State of E episodes, each double-buffered (index [e, parity[e]] holds the current half):
 sheep, headings (E, 2, N, 2); shepherd (E, 2, 2); frames (E, 2, FRAME_SIZE); parity, t (E,) int64 (t = steps
-taken). Scratch of the sheep step: D2 (E, N, N), R (E, N, 2), buf and guess (E, N). Noise (drawn by
+taken). Scratch of the sheep step (sim.world.SheepScratch): D2 (E, N, N), R (E, 2, N) (the sheep's x and y
+apart), buf (E, N) and nth (E, N) int64. Noise (drawn by
 sim.starts, never here), as the steps take it: sheep_eps (E, T, N, 3), shepherd_eps (E, T, 2).
 """
 
@@ -17,10 +18,10 @@ import numpy as np
 from numba import njit, prange, types
 
 from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG, ObserveFn, PassesFn, RewardFn
-from sim.world import sheep_step, shepherd_step, write_frame
+from sim.world import SheepScratch, sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
-_i1, _b1 = types.int64[::1], types.boolean[::1]
+_i1, _i2, _b1 = types.int64[::1], types.int64[:, ::1], types.boolean[::1]
 
 # rules_<instruction>(prev, cur, out): out[k] = the contribution of rule k + 1 (curricdsl.compiler.api)
 RULES_SIG = types.void(_f1, _f1, _f1)
@@ -37,13 +38,13 @@ def first_class(kernels) -> tuple:
 
 @njit(cache=True)
 def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity, t, D2, R, buf,
-             guess, sheep_eps, shepherd_eps, heading, speed, with_rules, obs_out, rules_out):
+             nth, sheep_eps, shepherd_eps, heading, speed, with_rules, obs_out, rules_out):
     """Episode e takes one step with the action (heading, speed): returns (reward, passed)."""
     p = parity[e]
     q = 1 - p
     k = t[e]  # steps taken so far: this is step k + 1, moved by the noise drawn for it
-    sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q],
-               D2[e], R[e], buf[e], guess[e])
+    work = SheepScratch(D2[e], R[e, 0], R[e, 1], buf[e], nth[e])
+    sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q], work)
     shepherd_step(shepherd[e, p], heading, speed, shepherd_eps[e], k, w, shepherd[e, q])
     write_frame(sheep[e, q], shepherd[e, q], heading, min(max(speed, 0.0), 1.0), k + 1, steps, w, frames[e, q])
     r = reward(frames[e, p], frames[e, q])
@@ -56,13 +57,13 @@ def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, sheph
 
 
 _STEP_SIG = types.void(
-    ObserveFn, RewardFn, RulesFn, PassesFn, _f1, types.int64, _f4, _f4, _f3, _f3, _i1, _i1, _f3, _f3, _f2, _f2,
+    ObserveFn, RewardFn, RulesFn, PassesFn, _f1, types.int64, _f4, _f4, _f3, _f3, _i1, _i1, _f3, _f3, _f2, _i2,
     _f4, _f3, _f2, _b1, types.boolean, _f2, _f1, _b1, _f2,
 )
 
 
 def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shepherd, frames, parity, t, D2, R, buf,
-               guess, sheep_eps, shepherd_eps, actions, active, with_rules, obs_out, rewards_out, passed_out,
+               nth, sheep_eps, shepherd_eps, actions, active, with_rules, obs_out, rewards_out, passed_out,
                rules_out):
     """Every active episode takes one step: actions (E, 2) of [heading, speed]; obs_out (E, n_obs),
     rewards_out (E,), passed_out (E,), rules_out (E, K) are written for the active ones only."""
@@ -70,7 +71,7 @@ def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shephe
         e = np.int64(ee)  # the parfor index may be unsigned; keep index arithmetic in int64
         if active[e]:
             r, ok = _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity,
-                             t, D2, R, buf, guess, sheep_eps, shepherd_eps, actions[e, 0], actions[e, 1],
+                             t, D2, R, buf, nth, sheep_eps, shepherd_eps, actions[e, 0], actions[e, 1],
                              with_rules, obs_out, rules_out)
             rewards_out[e] = r
             passed_out[e] = ok
@@ -81,9 +82,9 @@ step_parallel = njit(_STEP_SIG, cache=True, parallel=True)(_step_body)
 step_serial = njit(_STEP_SIG, cache=True)(_step_body)
 
 
-@njit(types.void(ObserveFn, PassesFn, _f1, types.int64, _f3, _f2, _f4, _f4, _f3, _f3, _i1, _i1, _f2, _b1, _f2,
+@njit(types.void(ObserveFn, PassesFn, _f1, types.int64, _f3, _f2, _f4, _f4, _f3, _f3, _i1, _i1, _i2, _b1, _f2,
                  _b1), cache=True)
-def begin(observe, passes, w, steps, sheep0, shepherd0, sheep, headings, shepherd, frames, parity, t, guess,
+def begin(observe, passes, w, steps, sheep0, shepherd0, sheep, headings, shepherd, frames, parity, t, nth,
           which, obs_out, passed_out):
     """Start the episodes marked in `which` from sheep0 (E, N, 2) and shepherd0 (E, 2): frame 0, its
     observation, and whether the criterion already holds."""
@@ -95,7 +96,7 @@ def begin(observe, passes, w, steps, sheep0, shepherd0, sheep, headings, shepher
         sheep[e, 0] = sheep0[e]
         headings[e, 0] = 0.0
         shepherd[e, 0] = shepherd0[e]
-        guess[e] = 0.0
+        nth[e] = -1
         write_frame(sheep[e, 0], shepherd[e, 0], 0.0, 0.0, 0, steps, w, frames[e, 0])
         observe(frames[e, 0], obs_out[e])
         passed_out[e] = passes(frames[e, 0])
