@@ -37,7 +37,7 @@ def find(directories, fingerprint: str) -> Path | None:
 
 def adopt(source: Path, target: Path, fingerprint: str, rule_labels: dict | None = None) -> None:
     """Copy the run `source` to `target` (replacing an unfinished run there) and record where it came from.
-    `rule_labels` (evaluate.runs.rule_labels) renames the rules of its attribution, if it has one: equal
+    `rule_labels` (evaluate.replay.rule_labels) renames the rules of its attribution, if it has one: equal
     kernels may sit on other lines of this curriculum.
 
     The copy goes to a sibling directory first and is renamed into place, so an interruption leaves either

@@ -15,15 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from curricdsl.evaluate import plan
-from curricdsl.evaluate.runs import _held_out, _problem, compiled_for
-from curricdsl.learn.network import spann_policy
+from curricdsl.evaluate import replay
+from curricdsl.evaluate.runs import compiled_for
 from curricdsl.learn.runstore import RunStore
 
 
 def main(out: Path) -> int:
     compiled = compiled_for(str(out / "curriculum.curric"))
     for row in (r for r in plan.rows(compiled) if r.kind in ("concurrent", "baseline")):
-        prob = _problem(compiled, row)
+        prob = replay.problem(compiled, row)
         for run in sorted((out / row.key).glob("seed-*"), key=lambda p: int(p.name[5:])):
             store = RunStore(run)
             old = store.read_npz("episodes.npz")
@@ -31,7 +31,7 @@ def main(out: Path) -> int:
                 continue  # recorded with the run's reward already
             seed = int(run.name[5:])
             best = store.read_npz("best_networks.npz")["final"]
-            _, new = _held_out(prob, prob.observe, spann_policy, best.reshape(1, -1), seed, None)
+            new = replay.episodes_npz(replay.held_out(prob, best, seed, None))
             same = [k for k in old if k != "fitness" and not np.array_equal(old[k], new[k])]
             if same:
                 print(f"{run}: differs in {same}; left alone", file=sys.stderr)
