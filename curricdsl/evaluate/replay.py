@@ -126,8 +126,9 @@ def final_network(out: Path, row: Row, seed: int) -> np.ndarray:
     return store.read_npz("best_networks.npz")["final"]
 
 
-def summative_variants(compiled, out: Path, seed: int) -> list[Variant]:
-    """The summative's variants of run `seed`, in SUMMATIVE_ORDER: the policies and their inputs."""
+def summative_variants(compiled, out: Path, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER) -> list[Variant]:
+    """The summative's variants of run `seed` (those in `names`), in SUMMATIVE_ORDER: the policies and their
+    inputs."""
     from sim.controllers import expert_params, observe_frame, strombom_policy
     from sim.vocabulary import FRAME_SIZE
 
@@ -135,26 +136,27 @@ def summative_variants(compiled, out: Path, seed: int) -> list[Variant]:
 
     spec, all_rows = compiled.summative, rows(compiled)
     variants = []
-    if spec.hierarchy_skills:
+    if spec.hierarchy_skills and "hierarchy" in names:
         nets = [final_network(out, r, seed) for r in hierarchy_rows(compiled, all_rows)]
         variants.append(Variant("hierarchy", compiled.observe_hierarchy, hierarchy_policy, pack_hierarchy(nets),
                                 compiled.n_obs + 1))
     for kind in ("concurrent", "baseline"):
         row = next((r for r in all_rows if r.kind == kind), None)
-        if row is not None:
+        if row is not None and kind in names:
             variants.append(Variant(kind, compiled.observe, spann_policy, final_network(out, row, seed),
                                     compiled.n_obs))
-    if spec.expert:
+    if spec.expert and "expert" in names:
         variants.append(Variant("expert", observe_frame, strombom_policy, expert_params(compiled.world)[0],
                                 FRAME_SIZE))
     return variants
 
 
-def summative(compiled, out: Path, seed: int, episodes: int | None) -> dict[str, HeldOut]:
-    """Every summative variant of run `seed` on the summative assessment's held-out episodes."""
+def summative(compiled, out: Path, seed: int, episodes: int | None,
+              names: tuple[str, ...] = SUMMATIVE_ORDER) -> dict[str, HeldOut]:
+    """The summative variants of run `seed` (those in `names`) on the summative assessment's held-out episodes."""
     prob = summative_problem(compiled, compiled.summative.assessment)
     return {v.name: held_out(prob, v.params, seed, episodes, v.observe, v.policy, v.n_obs)
-            for v in summative_variants(compiled, out, seed)}
+            for v in summative_variants(compiled, out, seed, names)}
 
 
 def summative_file(name: str) -> str:
@@ -237,8 +239,8 @@ class Replay:
         held = held or self.run(key, seed)
         return attribution(self.compiled, row.instruction, episodes_npz(held))
 
-    def summative(self, seed: int) -> dict[str, HeldOut]:
-        return summative(self.compiled, self.directory, seed, self.episodes)
+    def summative(self, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER) -> dict[str, HeldOut]:
+        return summative(self.compiled, self.directory, seed, self.episodes, names)
 
 
 def _json(path: Path):
