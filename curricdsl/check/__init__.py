@@ -17,7 +17,7 @@ from curricdsl.syntax import CurricSyntaxError, parse_bytes
 from curricdsl.syntax.ast import Curriculum, Span
 
 # Run order: tables first; names before types (types skip what names reported); values need the world.
-PASSES = ("symbols", "names", "types", "method", "values", "usage")
+PASSES = ("symbols", "names", "types", "method", "values", "usage", "reproduction")
 
 
 def analyse(curriculum: Curriculum) -> Context:

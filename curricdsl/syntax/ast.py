@@ -13,7 +13,8 @@ Curriculum (one field per Dick-and-Carey step; ``body`` keeps every top-level it
     formative: Formative | None, revisions, summative: Summative | None, body
 
 Sections
-    Goal(world: World | None, expert: Expert | None)   World(name, params: (Param(name, value),...))
+    Goal(world: World | None, expert: Expert | None, reproduces: Reproduces | None)
+        World(name, params: (Param(name, value),...))   Reproduces(paper, rates: (PaperRate(row, rate),...))
     Analysis(skills: (Skill,...))   Skill(name, measure: Expr | None, subskills: (Skill,...))  a leaf has none
     Entry(senses: (Expr,...) (the name ``bias`` is the constant input 1), actions: (Action(name, low, high),...),
           limits: (Limit(name, value),...) e.g. hidden <= 20)
@@ -193,11 +194,29 @@ class Expert(Node):
     name_span: Span = NOWHERE
 
 
+class PaperRate(Node):
+    """`collect = 0.9` of a `reproduces` line: the paper's success rate of a row."""
+
+    kind: ClassVar[str] = "paper_rate"
+    row: str  # an instruction trained by the formative plan, or hierarchy | concurrent | baseline | expert
+    row_span: Span = NOWHERE
+    rate: float
+
+
+class Reproduces(Node):
+    """`reproduces "paper" success a = 0.9, ...`: the curriculum reproduces a paper, whose rates the report shows."""
+
+    kind: ClassVar[str] = "reproduces"
+    paper: str
+    rates: tuple[PaperRate, ...] = ()
+
+
 class Goal(Node):
     kind: ClassVar[str] = "goal"
     world: World | None = None
     expert: Expert | None = None
-    extra: tuple[Node, ...] = ()  # a second world or expert line, reported by the checker
+    reproduces: Reproduces | None = None
+    extra: tuple[Node, ...] = ()  # a second world, expert or reproduces line, reported by the checker
 
 
 class Skill(Node):

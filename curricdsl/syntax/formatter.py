@@ -111,11 +111,14 @@ class Printer:
     # 1
     def _goal(self, g: A.Goal, d: int) -> None:
         self.emit(d, "goal:", g)
-        for item in sorted([x for x in (g.world, g.expert) if x is not None] + list(g.extra),
+        for item in sorted([x for x in (g.world, g.expert, g.reproduces) if x is not None] + list(g.extra),
                            key=lambda x: (x.span.line, x.span.column)):
             if isinstance(item, A.World):
                 params = ", ".join(f"{p.name} = {expr(p.value)}" for p in item.params)
                 self.emit(d + 1, f"world {item.name}({params})" if item.params else f"world {item.name}", item)
+            elif isinstance(item, A.Reproduces):
+                rates = ", ".join(f"{r.row} = {number(r.rate)}" for r in item.rates)
+                self.emit(d + 1, f"reproduces {string(item.paper)}" + (f" success {rates}" if rates else ""), item)
             else:
                 self.emit(d + 1, f"expert {item.name}", item)
 

@@ -233,8 +233,9 @@ class ToAst:
         stmts = children[1:]
         world = next((c for c in stmts if isinstance(c, A.World)), None)
         expert = next((c for c in stmts if isinstance(c, A.Expert)), None)
-        extra = tuple(c for c in stmts if c is not world and c is not expert)
-        return make(A.Goal, world=world, expert=expert, extra=extra, span=self.sp(children))
+        reproduces = next((c for c in stmts if isinstance(c, A.Reproduces)), None)
+        extra = tuple(c for c in stmts if c is not world and c is not expert and c is not reproduces)
+        return make(A.Goal, world=world, expert=expert, reproduces=reproduces, extra=extra, span=self.sp(children))
 
     def world(self, children):
         _, name, params = children
@@ -251,6 +252,15 @@ class ToAst:
     def expert(self, children):
         _, name = children
         return make(A.Expert, name=str(name), name_span=self.tsp(name), span=self.sp(children))
+
+    def reproduces(self, children):
+        _, paper, *rates = children
+        return make(A.Reproduces, paper=unquote(paper), rates=tuple(r for r in rates if r is not None),
+                    span=self.sp(children))
+
+    def paper_rate(self, children):
+        name, rate = children
+        return make(A.PaperRate, row=str(name), rate=float(rate), row_span=self.tsp(name), span=self.sp(children))
 
     # ------------------------------------------------------------ 2. analysis
     def analysis(self, children):

@@ -1,0 +1,38 @@
+"""Reproduction: a `reproduces` line names rows the evaluation will have, each with a rate between 0 and 1."""
+
+from __future__ import annotations
+
+from curricdsl.check.context import Context
+from curricdsl.diagnostics import did_you_mean, error
+
+
+def rows(ctx: Context) -> list[str]:
+    """The names a paper's rate may take: the formative plan's instructions and the summative's variants."""
+    c = ctx.curriculum
+    names = [t.instruction for t in c.formative.trains] if c.formative else []
+    s = c.summative
+    if s is not None:
+        names += [kind for kind, present in (("hierarchy", s.hierarchy), ("concurrent", s.concurrent),
+                                             ("baseline", s.baseline), ("expert", s.expert)) if present is not None]
+    return names
+
+
+def reproduction(ctx: Context) -> None:
+    goal = ctx.curriculum.goal
+    if goal is None or goal.reproduces is None:
+        return
+    known, seen = rows(ctx), {}
+    for rate in goal.reproduces.rates:
+        if rate.row not in known:
+            ctx.report(error("E080", f"the paper's rate names `{rate.row}`, which is no row of this evaluation",
+                             rate.row_span, did_you_mean(rate.row, known) or "",
+                             "name an instruction of the formative plan, or hierarchy, concurrent, baseline or "
+                             f"expert of the summative; rows here: {', '.join(known) or '(none)'}"))
+        elif rate.row in seen:
+            ctx.report(error("E080", f"the paper's rate of `{rate.row}` is given twice", rate.row_span,
+                             "keep one", related=(("given first here", seen[rate.row]),)))
+        seen.setdefault(rate.row, rate.row_span)
+        if not 0.0 <= rate.rate <= 1.0:
+            ctx.report(error("E081", f"the paper's rate of `{rate.row}` is {rate.rate:g}: a success rate is from 0 "
+                             "to 1", rate.span, f"write a share: {rate.row} = {rate.rate / 100:g} for "
+                             f"{rate.rate:g}%" if 1 < rate.rate <= 100 else "write a share from 0 to 1"))
