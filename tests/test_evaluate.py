@@ -22,7 +22,8 @@ def test_every_row_of_the_shipped_curriculum_is_evaluated(smoke_evaluation):
     assert rows["formative/collect_literal"]["revises"] == "collect"
     assert rows["summative/expert"]["fitness"] is None and rows["formative/drive"]["fitness"] is not None
     # Strömbom's expert herds N = 20, n = 12 (n > 0.53 N) in the summative environment
-    assert rows["summative/expert"]["pass_rates"]["1"] >= 2 / 3
+    assert rows["summative/expert"]["pass_rates"][0]["seed"] == 1
+    assert rows["summative/expert"]["pass_rates"][0]["pass_rate"] >= 2 / 3
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk["rows"] == summary["rows"]
     run = out / "formative" / "drive" / "seed-1"

@@ -265,7 +265,7 @@ def test_evaluations_summarise_the_rows_the_tutorial_compares(walk):
         assert 0 <= row["successful_runs"] <= 2 and row["ci95"][0] <= row["success_rate"] <= row["ci95"][1]
     assert revised["curriculum"]["hash"] != first["curriculum"]["hash"]
     # --reuse copied the unchanged instruction's run: the same held-out result, and it says where it came from
-    assert rows["drive"]["pass_rates"]["1"] == first["rows"][0]["pass_rates"]["1"]
+    assert rows["drive"]["pass_rates"][0] == first["rows"][0]["pass_rates"][0]
     info = json.loads((work / "results-revised" / "formative" / "drive" / "seed-1" / "run.json").read_text())
     assert info["reused_from"] == "results/formative/drive/seed-1"
 

@@ -8,7 +8,7 @@ import numpy as np
 from curricdsl.diagnose.evidence import RowEvidence, positive_share
 from curricdsl.diagnose.finding import Diagnosis, Finding
 
-SHARE = 0.5  # of the reward earned in the episodes that did not pass
+SHARE = 0.75  # of the reward earned in the episodes that did not pass (with two rules, one always has half)
 FAILING = 0.5  # of the held-out episodes not passed, for the check to speak
 
 

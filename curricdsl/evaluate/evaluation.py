@@ -47,9 +47,27 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         f"{len(summative_jobs)} summative comparisons -> {out}")
     outcomes = run_all(train_jobs, workers, "training", log, executor, scheduler)
     outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
-    summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes})
+    summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes}, _diagnoses(out, compiled, rows, seeds, log))
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary
+
+
+def _diagnoses(out: Path, compiled, rows, seeds: list[int], log) -> list[dict]:
+    """The formative diagnoses of the finished runs (curricdsl.diagnose), as summary.json lists them."""
+    from curricdsl.diagnose import diagnose
+    from curricdsl.evaluate.evidence import gather
+    from curricdsl.evaluate.replay import Replay
+
+    try:
+        gathered = gather(Replay(out, compiled, seeds), [{"key": r.key} for r in rows])
+    except Exception as err:  # a diagnosis must not cost the summary of a finished evaluation
+        log(f"diagnoses skipped: {type(err).__name__}: {err}")
+        return []
+    findings = diagnose(gathered.rows)
+    faults = [f for f in findings if f.fault]
+    log(f"diagnosed: {len(findings)} checks, {len(faults)} found a fault" + "".join(
+        f"\n  {f.row}: {f.name}: {f.finding}" for f in faults))
+    return [f.as_json() for f in findings]
 
 
 def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:

@@ -13,9 +13,6 @@ from curricdsl.diagnose.evidence import HandOver, Recorded, RowEvidence, RunEvid
 from curricdsl.evaluate.replay import HeldOut, Replay, episodes_npz, problem
 from sim.vocabulary import S_FORCE, S_GCM, S_GOAL, S_SHEPHERD
 
-RARE = 0.1  # a rule paying on at most this share of an episode's steps may be a completion reward
-
-
 @dataclass
 class Gathered:
     rows: list[RowEvidence]
@@ -125,17 +122,16 @@ class Completion:
         return any(p(frames[t]) and not p(frames[t - 1]) for p in self.passes)
 
     def see(self, per_step: np.ndarray, frames: np.ndarray) -> None:
-        steps = per_step.shape[0]
+        """Take in one episode: per_step (steps, R) rewards of steps 1.., frames (steps + 1, F)."""
         cache: dict[int, bool] = {}
         for k in range(per_step.shape[1]):
             at = np.flatnonzero(per_step[:, k] != 0) + 1  # step numbers
             if not len(at):
                 continue
             self.paid[k] = True
-            if len(at) > max(RARE * steps, 1) or self.elsewhere[k]:
-                self.elsewhere[k] = True
+            if self.elsewhere[k]:
                 continue
-            for t in at:
+            for t in at:  # a rule paying every step stops at its first step: cheap
                 if t not in cache:
                     cache[t] = self.turned(frames, int(t))
                 if not cache[t]:

@@ -186,10 +186,13 @@ def curriculum_path(directory: Path) -> Path:
 class Replay:
     """The replays of one evaluation directory, from its curriculum, evaluation.json and run stores."""
 
-    def __init__(self, directory: Path, compiled=None):
+    def __init__(self, directory: Path, compiled=None, seeds: list[int] | None = None):
         self.directory = Path(directory)
         self._compiled = compiled
         self.plan = _json(self.directory / "evaluation.json") or {}
+        if seeds is None:
+            seeds = (_json(self.directory / "summary.json") or {}).get("seeds", [])
+        self.seeds = [int(s) for s in seeds]
 
     @cached_property
     def compiled(self):
@@ -207,11 +210,6 @@ class Replay:
     def episodes(self) -> int | None:
         """Held-out episodes per run: the preset's, else (None) each assessment's own."""
         return (self.plan.get("preset") or {}).get("held_out")
-
-    @property
-    def seeds(self) -> list[int]:
-        summary = _json(self.directory / "summary.json") or {}
-        return [int(s) for s in summary.get("seeds", [])]
 
     def store(self, key: str, seed: int) -> RunStore:
         return RunStore(self.directory / key / f"seed-{seed}")
