@@ -12,7 +12,7 @@ from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 
 # Each name is a module curricdsl.commands.<name> with `add_parser(subparsers)` and `run(args) -> int`.
 # Listed in the order `curricc --help` shows them.
-COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "bench")
+COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "verify", "bench")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -81,11 +81,11 @@ def _nontrivial_png(data: bytes) -> None:
     assert len(np.unique(packed)) > 20, "a figure of a few flat colours"
 
 
-def test_the_html_holds_table_1_of_every_row_of_summary_json(built):
+def test_the_html_holds_the_results_of_every_row_of_summary_json(built):
     _, _, page, summary = built
     for row in summary["rows"]:
         matches = [r for r in page.rows if r and r[0] == row["label"] and len(r) == 8]
-        assert matches, f"no Table 1 row for {row['label']}"
+        assert matches, f"no results row for {row['label']}"
         cells = matches[0]
         assert cells[1] == row["assessment"]
         assert cells[2].startswith(f"{row['evaluated_runs']}/{row['runs']}")
@@ -98,7 +98,7 @@ def test_the_html_holds_table_1_of_every_row_of_summary_json(built):
             assert cells[3] == f"{row['fitness']['min']:,.1f}"
             assert cells[4] == f"{row['fitness']['mean']:,.1f} ± {row['fitness']['sd']:,.1f}"
             assert cells[5] == f"{row['fitness']['max']:,.1f}"
-        assert cells[7].split() == [f"{v:.2f}" for v in row["pass_rates"].values()]
+        assert cells[7] == ", ".join(f"{r['seed']}: {r['pass_rate']:.2f}" for r in row["pass_rates"])
 
 
 def test_the_html_is_self_contained_and_every_figure_is_a_real_png(built):
@@ -136,8 +136,8 @@ def test_each_section_of_the_report_is_there(built):
     out, written, _, _ = built
     html = written.html.read_text(encoding="utf-8")
     evaluation = load(out)
-    for name in ("Results (the paper&#x27;s Table 1)", "Revisions beside their originals", "Settings",
-                 "The compiled reward code", "Versions, seeds and hashes"):
+    for name in ("Verdict", "Results", "Diagnoses (formative evaluation)", "Revisions beside their originals",
+                 "Settings", "The compiled reward code", "Versions, seeds and hashes"):
         assert name in html
     pairs = evaluation.revision_pairs()
     assert pairs, "the shipped curriculum has revisions"

@@ -39,6 +39,12 @@ class Diagnosis:
     measures: str  # what the value is
     fires: str  # the threshold, in words
     check: Callable  # (RowEvidence) -> Finding | None (None: it does not apply to the row)
+    share: bool = True  # the value is a share (shown as a percentage); else a plain number
+
+    def show(self, value: float) -> str:
+        if value != value:
+            return "-"
+        return f"{100 * value:.0f}%" if self.share else f"{value:.2f}"
 
 
 def _plain(value: float):

@@ -49,4 +49,4 @@ def over_fitting(row: RowEvidence) -> Finding | None:
 OVER_FITTING = Diagnosis("over_fitting", "Over-fitting to the training starts",
                          "fall of the held-out pass rate of the recorded generations' best networks, from its best "
                          "generation to the last, where the training fitness rose in between (mean over runs)",
-                         f"at {DROP:g} or more", over_fitting)
+                         f"at {DROP:g} or more", over_fitting, share=False)

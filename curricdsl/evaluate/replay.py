@@ -230,12 +230,12 @@ class Replay:
             return None
         return generations(problem(self.compiled, self.rows[key]), kept, seed)
 
-    def attribution(self, key: str, seed: int, held: HeldOut | None = None) -> dict[str, np.ndarray] | None:
+    def attribution(self, key: str, seed: int, episodes: dict | None = None) -> dict[str, np.ndarray] | None:
+        """attribution.npz of a run, from its episodes (episodes_npz; replayed when not given)."""
         row = self.rows[key]
         if row.kind == "concurrent":
             return None
-        held = held or self.run(key, seed)
-        return attribution(self.compiled, row.instruction, episodes_npz(held))
+        return attribution(self.compiled, row.instruction, episodes or episodes_npz(self.run(key, seed)))
 
     def summative(self, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER) -> dict[str, HeldOut]:
         return summative(self.compiled, self.directory, seed, self.episodes, names)

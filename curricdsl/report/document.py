@@ -1,5 +1,6 @@
 """The report as a list of blocks, written once and rendered twice: as HTML (html.py) and as Markdown
-(markdown.py). Text may hold `code` spans in backticks; both renderers understand them."""
+(markdown.py). Text may hold `code` spans in backticks and links to the report's own sections,
+[text](#anchor); both renderers understand them."""
 
 from __future__ import annotations
 
@@ -32,14 +33,16 @@ class Image:
     name: str  # file name beside report.md
     data: bytes  # PNG
     caption: str
+    alt: str = ""  # what the figure shows, for a reader who cannot see it (the caption when empty)
 
 
 @dataclass(frozen=True)
 class Animation:
     name: str  # the GIF's file name
     data: bytes  # GIF
-    still: Image | None  # the static small multiples the Markdown shows
+    still: Image | None  # the static small multiples the Markdown shows (the HTML shows the GIF alone)
     caption: str
+    alt: str = ""
 
 
 @dataclass(frozen=True)

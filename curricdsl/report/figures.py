@@ -119,7 +119,7 @@ def revision_curves(original_label: str, original: list[list[dict]], revision_la
     return fig
 
 
-# ---------------------------------------------------------------- overview (the paper's Figure 2, bottom)
+# ---------------------------------------------------------------- overview: success rate and final fitness per row
 
 
 def overview(rows: list[dict]):

@@ -22,6 +22,9 @@ th, td { border: 1px solid #ccc; padding: .25em .55em; vertical-align: top; }
 th { background: #eceef2; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr.revision td { background: #f6effa; }
+tr.fault td { background: #fdecea; }
+tr.pass td:nth-child(2) { color: #1a7f37; font-weight: 600; }
+tr.fail td:nth-child(2) { color: #b42318; font-weight: 600; }
 figure { margin: 1em 0 1.6em; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: .9em; color: #444; }
@@ -35,8 +38,9 @@ code { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace; 
 
 
 def inline(text: str) -> str:
-    """Escaped text with `code` spans."""
-    return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(text))
+    """Escaped text with `code` spans and [links](#anchor) to the page's own sections."""
+    text = re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(text, quote=False))
+    return re.sub(r"\[([^\]]+)\]\(#([A-Za-z0-9_.:-]+)\)", r'<a href="#\2">\1</a>', text)
 
 
 def _uri(data: bytes, mime: str) -> str:
@@ -57,8 +61,8 @@ def table(t: Table) -> str:
     return "\n".join(out)
 
 
-def figure(data: bytes, mime: str, caption: str, name: str) -> str:
-    return (f"<figure><img src=\"{_uri(data, mime)}\" alt=\"{html.escape(name)}\">"
+def figure(data: bytes, mime: str, caption: str, alt: str) -> str:
+    return (f"<figure><img src=\"{_uri(data, mime)}\" alt=\"{html.escape(alt)}\">"
             f"<figcaption>{inline(caption)}</figcaption></figure>")
 
 
@@ -71,13 +75,9 @@ def block(b) -> str:
     if isinstance(b, Table):
         return table(b)
     if isinstance(b, Image):
-        return figure(b.data, "image/png", b.caption, b.name)
-    if isinstance(b, Animation):
-        out = figure(b.data, "image/gif", b.caption + " (animation)", b.name)
-        if b.still is not None:
-            out += ("<details><summary>the same generations as a still</summary>"
-                    + figure(b.still.data, "image/png", b.still.caption, b.still.name) + "</details>")
-        return out
+        return figure(b.data, "image/png", b.caption, b.alt or b.caption)
+    if isinstance(b, Animation):  # the still shows the same generations: the page carries the GIF alone
+        return figure(b.data, "image/gif", b.caption + " (animation)", b.alt or b.caption)
     if isinstance(b, Code):
         pre = f"<pre><code>{html.escape(b.text)}</code></pre>"
         return f"<details><summary>{inline(b.summary)}</summary>{pre}</details>" if b.summary else pre

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from curricdsl.errors import UsageError
+from curricdsl.evaluate.summary import pass_rates
 
 
 @dataclass
@@ -182,8 +183,9 @@ def load(path: Path) -> Evaluation:
         if not isinstance(entry, dict):
             raise UsageError(f"{summary_path}: row {number} is not an object: not a summary of `curricc evaluate`")
         entry = {"key": f"row-{number}", "kind": "?", "assessment": "", "runs": 0, "evaluated_runs": 0,
-                 "successful_runs": 0, "success_rate": None, "fitness": None, "pass_rates": {}} | entry
+                 "successful_runs": 0, "success_rate": None, "fitness": None, "pass_rates": []} | entry
         entry.setdefault("label", entry["key"])
+        entry["pass_rates"] = pass_rates(entry)  # either schema, in seed order
         trained = _trained(plan, entry["key"], entry["kind"])
         runs = [load_run(path / entry["key"] / f"seed-{s}", s, trained) for s in seeds]
         rows.append(Row(entry, runs))

@@ -1,5 +1,6 @@
-"""Maps of the field, from stored episodes only: footprint heat maps (the paper's Figure 3) and the
-trajectories of the recorded generations (the still; animation.py makes the GIF).
+"""Maps of the field, from stored (or replayed) episodes only: footprint heat maps of where the shepherd and
+the flock spent the held-out episodes, and the trajectories of the recorded generations (the still;
+animation.py makes the GIF).
 
 Every function returns a matplotlib Figure, or None when its data are missing.
 """
@@ -10,8 +11,11 @@ import numpy as np
 
 from curricdsl.report.figures import GOAL, SHEEP, SHEPHERD, pyplot
 
+ENTITY = {"gcm": "GCM of the flock", "furthest": "furthest sheep"}
+CONTOURS = (0.01, 0.1, 0.5)  # the blue entity's contours, as shares of its densest cell
 
-# ---------------------------------------------------------------- footprints (the paper's Figure 3)
+
+# ---------------------------------------------------------------- footprints
 
 
 def valid_positions(array: np.ndarray, steps: np.ndarray) -> np.ndarray:
@@ -32,11 +36,11 @@ def extent(points: list[np.ndarray], world: dict | None) -> tuple[float, float, 
     return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
-def _density(points: np.ndarray, box, bins: tuple[int, int]) -> np.ndarray:
+def shares(points: np.ndarray, box, cells: tuple[int, int]) -> np.ndarray:
+    """(ny, nx): the share of `points` in each cell of `box`, in percent of all of them."""
     x0, x1, y0, y1 = box
-    h, _, _ = np.histogram2d(points[:, 0], points[:, 1], bins=bins, range=[[x0, x1], [y0, y1]])
-    h = np.log1p(h.T)
-    return h / h.max() if h.max() > 0 else h
+    h, _, _ = np.histogram2d(points[:, 0], points[:, 1], bins=cells, range=[[x0, x1], [y0, y1]])
+    return 100.0 * h.T / max(len(points), 1)
 
 
 def draw_goal(ax, world: dict | None):
@@ -46,31 +50,48 @@ def draw_goal(ax, world: dict | None):
     ax.plot([gx], [gy], marker="*", color=GOAL, ms=9, ls="none")
 
 
-def _footprint_image(episodes: list[dict], blue: str, world: dict | None, bins: int):
-    """(RGB image, box, ratio): red where the shepherd was, blue where `blue` was, dark where both were."""
+def _layout(episodes: list[dict], blue: str, world: dict | None, bins: int):
+    """(shepherd points, blue points, box, cells (nx, ny), ratio)."""
     red_pts = np.concatenate([valid_positions(e["shepherd"], e["steps"]) for e in episodes])
     blue_pts = np.concatenate([valid_positions(e[blue], e["steps"]) for e in episodes])
     box = extent([red_pts, blue_pts], world)
     ratio = (box[3] - box[2]) / max(box[1] - box[0], 1e-9)
     cells = (bins, max(10, round(bins * ratio))) if ratio <= 1 else (max(10, round(bins / ratio)), bins)
-    s, b = _density(red_pts, box, cells), _density(blue_pts, box, cells)
-    return np.stack([1 - b, (1 - s) * (1 - b), 1 - s], axis=-1), box, ratio
+    return red_pts, blue_pts, box, cells, ratio
 
 
-def _footprint_axes(ax, title: str, episodes: list[dict], blue: str, world: dict | None, bins: int) -> None:
+def _footprint_axes(fig, ax, title: str, episodes: list[dict], blue: str, world: dict | None, bins: int) -> None:
+    """The shepherd's share of steps per cell as a heat map with its colour bar, the blue entity's as contours."""
+    from matplotlib.colors import LogNorm
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    image, box, _ = _footprint_image(episodes, blue, world, bins)
-    ax.imshow(image, origin="lower", extent=box, interpolation="nearest", aspect="equal")
+    red_pts, blue_pts, box, cells, _ = _layout(episodes, blue, world, bins)
+    red = shares(red_pts, box, cells)
+    positive = red[red > 0]
+    norm = LogNorm(vmin=max(float(positive.min()), 1e-4), vmax=float(positive.max())) if positive.size else None
+    image = ax.imshow(np.ma.masked_less_equal(red, 0), origin="lower", extent=box, interpolation="nearest",
+                      aspect="equal", cmap="Reds", norm=norm)
+    bar = fig.colorbar(image, ax=ax, shrink=0.82, pad=0.02)
+    bar.set_label("shepherd: % of its steps in the cell (log scale)", fontsize=8)
+    bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    bar.ax.yaxis.set_minor_formatter(NullFormatter())
+    bar.ax.tick_params(labelsize=7)
+    flock = shares(blue_pts, box, cells)
+    name = ENTITY.get(blue, blue)
+    if flock.max() > 0 and min(flock.shape) > 1:
+        xs = np.linspace(box[0], box[1], cells[0] + 1)
+        ys = np.linspace(box[2], box[3], cells[1] + 1)
+        ax.contour((xs[:-1] + xs[1:]) / 2, (ys[:-1] + ys[1:]) / 2, flock, levels=[c * flock.max() for c in CONTOURS],
+                   colors=SHEEP, linewidths=(0.6, 0.9, 1.4))
     draw_goal(ax, world)
     count = sum(len(e["steps"]) for e in episodes)
-    name = {"gcm": "GCM of the flock", "furthest": "furthest sheep"}.get(blue, blue)
-    ax.set_title(f"{title}\nfootprint over {count} held-out episodes", fontsize=10)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.legend(handles=[Patch(color=SHEPHERD, label="shepherd"), Patch(color=SHEEP, label=name),
-                       Line2D([], [], color=GOAL, ls="--", label="goal")], fontsize=8, loc="upper left")
+    width, height = (box[1] - box[0]) / cells[0], (box[3] - box[2]) / cells[1]
+    ax.set_title(f"{title}\n{count} held-out episodes, cells of {width:.1f} x {height:.1f} units", fontsize=9)
+    ax.set_xlabel("x (world units)")
+    ax.set_ylabel("y (world units)")
+    ax.legend(handles=[Line2D([], [], color=SHEEP, label=f"{name}: contours at 1%, 10%, 50% of its densest cell"),
+                       Line2D([], [], color=GOAL, ls="--", label="goal")], fontsize=7, loc="upper left")
 
 
 def _usable(episodes, blue: str) -> list[dict]:
@@ -78,30 +99,30 @@ def _usable(episodes, blue: str) -> list[dict]:
 
 
 def footprint(label: str, episodes: list[dict], blue: str, world: dict | None, bins: int = 80):
-    """Heat map of where the shepherd (red) and the `blue` entity (gcm or furthest) spent the episodes."""
+    """Where the shepherd (heat map) and the `blue` entity (gcm or furthest, contours) spent the episodes."""
     episodes = _usable(episodes, blue)
     if not episodes:
         return None
     plt = pyplot()
-    _, _, ratio = _footprint_image(episodes, blue, world, 10)
+    ratio = _layout(episodes, blue, world, 10)[4]
     shape = min(max(ratio, 0.3), 1.6)
-    fig, ax = plt.subplots(figsize=(5.6 if shape <= 1 else 5.6 / shape + 0.8, 5.6 * min(shape, 1) + 0.9),
+    fig, ax = plt.subplots(figsize=(6.4 if shape <= 1 else 5.6 / shape + 1.6, 5.6 * min(shape, 1) + 0.9),
                            constrained_layout=True)
-    _footprint_axes(ax, label, episodes, blue, world, bins)
+    _footprint_axes(fig, ax, label, episodes, blue, world, bins)
     return fig
 
 
 def footprints(panels: list[tuple[str, list[dict], str]], world: dict | None, bins: int = 80):
-    """The paper's Figure 3: one footprint per (label, episodes, blue entity), side by side."""
+    """One footprint per (label, episodes, blue entity), side by side."""
     panels = [(label, _usable(eps, blue), blue) for label, eps, blue in panels]
     panels = [p for p in panels if p[1]]
     if not panels:
         return None
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.9), constrained_layout=True,
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.4 * len(panels), 5.0), constrained_layout=True,
                              squeeze=False)
     for ax, (label, eps, blue) in zip(axes[0], panels):
-        _footprint_axes(ax, label, eps, blue, world, bins)
+        _footprint_axes(fig, ax, label, eps, blue, world, bins)
     return fig
 
 

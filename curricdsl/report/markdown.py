@@ -21,6 +21,11 @@ def table(t: Table) -> str:
     return "\n".join(lines)
 
 
+def alt(text: str) -> str:
+    """An image's alt text, without what would end it early."""
+    return re.sub(r"[\[\]`]", "", text).replace("\n", " ")
+
+
 def fence(text: str, language: str) -> str:
     ticks = "```"
     while ticks in text:
@@ -37,9 +42,9 @@ def block(b) -> str:
     if isinstance(b, Table):
         return table(b)
     if isinstance(b, Image):
-        return f"![{b.caption}]({b.name})\n\n*{b.caption}*"
+        return f"![{alt(b.alt or b.caption)}]({b.name})\n\n*{b.caption}*"
     if isinstance(b, Animation):
-        still = f"![{b.still.caption}]({b.still.name})\n\n" if b.still is not None else ""
+        still = f"![{alt(b.still.alt or b.still.caption)}]({b.still.name})\n\n" if b.still is not None else ""
         return f"{still}*{b.caption}* Animated: [{b.name}]({b.name})."
     if isinstance(b, Code):
         text = fence(b.text, b.language)

@@ -1,8 +1,10 @@
-"""The report's content, section by section, as document blocks: the results table, one section per row, the
-revisions beside their originals, the settings, the compiled code, and the provenance."""
+"""The report's content, section by section, as document blocks: the verdict, the results table, the
+diagnoses, one section per row, the revisions beside their originals, the settings, the compiled code, and the
+provenance."""
 
 from __future__ import annotations
 
+from curricdsl.report import diagnoses, verdict
 from curricdsl.report import figures as F
 from curricdsl.report import maps as M
 from curricdsl.report import tables as T
@@ -10,6 +12,8 @@ from curricdsl.report.animation import generations_gif
 from curricdsl.report.code import Compiled, reward_function, regenerate
 from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
 from curricdsl.report.load import Evaluation, Row
+from curricdsl.report.paper import Paper, paper_of
+from curricdsl.report.replayed import Replayed, replay
 
 KIND_TEXT = {
     "formative": "formative: the skill trained alone with its instruction on its assessment",
@@ -20,10 +24,10 @@ KIND_TEXT = {
 }
 
 
-def image(fig, name: str, caption: str, missing: str):
+def image(fig, name: str, caption: str, missing: str, alt: str = ""):
     if fig is None:
         return Missing(missing)
-    return Image(name, F.png(fig), caption)
+    return Image(name, F.png(fig), caption, alt)
 
 
 def world_of(evaluation: Evaluation) -> dict | None:
@@ -32,7 +36,7 @@ def world_of(evaluation: Evaluation) -> dict | None:
 
 
 def blue_entity(row: Row) -> str:
-    """The paper's Figure 3: the furthest sheep for collecting, the GCM for driving (and the summative task)."""
+    """What the footprint shows beside the shepherd: the furthest sheep for collecting, else the GCM."""
     skill = (row.summary.get("skill") or "").split(".")[-1]
     return "furthest" if row.kind == "formative" and "collect" in skill else "gcm"
 
@@ -41,11 +45,16 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
     cur = evaluation.summary.get("curriculum") or {}
     doc = Document(f"Evaluation of {cur.get('name', 'a curriculum')}")
     compiled = regenerate(evaluation.source, str(cur.get("path") or "curriculum.curric"))
+    paper = paper_of(evaluation.source)
+    replayed = replay(evaluation, log)
     world = world_of(evaluation)
-    results(doc, evaluation)
+    intro(doc, evaluation, replayed)
+    doc.add(Heading(2, "Verdict", "verdict"), *verdict.blocks(evaluation, replayed.findings, paper, replayed.error))
+    results(doc, evaluation, paper)
+    doc.add(*diagnoses.section(evaluation, replayed.findings, replayed.error))
     for row in evaluation.rows:
         log(f"row {row.key}")
-        row_section(doc, evaluation, row, compiled, world, animate)
+        row_section(doc, evaluation, row, compiled, world, animate, replayed.findings)
     revisions(doc, evaluation, compiled)
     settings(doc, evaluation)
     code(doc, evaluation, compiled)
@@ -53,38 +62,57 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
     return doc
 
 
-def results(doc: Document, evaluation: Evaluation) -> None:
+def intro(doc: Document, evaluation: Evaluation, replayed: Replayed) -> None:
     s = evaluation.summary
     cur, preset = s.get("curriculum") or {}, s.get("preset") or {}
     doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({cur.get('path', '?')}), preset `{preset.get('name', '?')}`, "
                  f"{len(evaluation.seeds)} run(s) per trained row (seeds {', '.join(map(str, evaluation.seeds))}). "
-                 "Built from the evaluation directory alone; nothing was re-run."))
-    doc.add(Heading(2, "Results (the paper's Table 1)", "results"))
+                 "Built from the evaluation directory: what a run store lacks (held-out episodes, recorded "
+                 "generations, reward attribution) is replayed from its networks and seeds, bit for bit; nothing "
+                 "is trained."))
+    for problem in replayed.problems:
+        doc.add(Missing(f"replay: {problem}"))
+
+
+def results(doc: Document, evaluation: Evaluation, paper: Paper | None) -> None:
+    layout = f" (the layout of {paper.title})" if paper is not None else ""
+    doc.add(Heading(2, "Results", "results"))
     formative = [r.summary for r in evaluation.rows if r.kind == "formative"]
     summative = [r.summary for r in evaluation.rows if r.kind != "formative"]
     if formative:
-        doc.add(Heading(3, "Formative: each skill trained alone"), T.table1(formative))
+        doc.add(Heading(3, "Formative: each skill trained alone"),
+                T.results(formative, T.RESULTS_CAPTION.replace("Min,", f"Formative rows{layout}: min,", 1)))
     if summative:
         doc.add(Heading(3, "Summative: the composed behaviour on the summative assessment"),
-                T.table1(summative, "Summative variants, in the paper's Table 1 layout (fitness: of the "
-                         "training runs; the hierarchy and the expert are not trained)."))
+                T.results(summative, f"Summative variants{layout} (fitness: of the training runs; the hierarchy "
+                          "and the expert are not trained)."))
     doc.add(T.summative_variants(evaluation))
     failed = [(r.label, f) for r in evaluation.rows for f in r.summary.get("failed") or []]
     for label, f in failed:
         doc.add(Missing(f"{label}, seed {f.get('seed', '?')}: the run failed: {f.get('error', '?')}"))
     doc.add(image(F.overview([r.summary for r in evaluation.rows]), "overview.png",
-                  "Success rate of every row with its 95% interval, and the final best fitness of every run "
-                  "(the paper's Figure 2, bottom).", "overview: summary.json has no rows"))
-    originals = [r for r in evaluation.rows if r.kind == "formative" and not r.summary.get("revises")]
+                  "Success rate of every row with its 95% interval, and the final best fitness of every run.",
+                  "overview: summary.json has no rows",
+                  "Two panels, one row per line of the results: left, horizontal bars of each row's success rate "
+                  "with its interval; right, each run's final best fitness as a dot, the mean in red."))
+    originals = footprint_rows(evaluation)
     if originals:
         panels = [(r.label, [x.episodes for x in r.runs], blue_entity(r)) for r in originals]
         doc.add(image(M.footprints(panels, world_of(evaluation)), "footprints.png",
-                      "Footprints of the formative skills (the paper's Figure 3): the shepherd in red, the furthest "
-                      "sheep (collecting) or the GCM (driving) in blue, over every run's held-out episodes.",
-                      "footprints: no held-out episodes of the formative rows"))
+                      "Footprints of the formative skills: where the shepherd spent its steps over every run's held-out "
+                      "episodes (heat map, % of its steps per cell), and the furthest sheep (collecting) or the GCM "
+                      "(driving) as blue contours.", "footprints: no held-out episodes of the formative rows",
+                      "Side-by-side heat maps of the field, one per formative skill, showing where the shepherd "
+                      "was over the held-out episodes, with the flock's positions as contours and the goal circled."))
 
 
-def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world, animate: bool) -> None:
+def footprint_rows(evaluation: Evaluation) -> list[Row]:
+    """The rows whose footprints the results show side by side: the formative lines that are no revision."""
+    return [r for r in evaluation.rows if r.kind == "formative" and not r.summary.get("revises")]
+
+
+def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compiled, world, animate: bool,
+                findings=()) -> None:
     s = row.summary
     doc.add(Heading(2, s["label"], row.anchor))
     facts = [KIND_TEXT.get(row.kind, row.kind)]
@@ -93,21 +121,31 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
     if row.instruction and row.kind != "concurrent":
         facts.append(f"instruction `{row.instruction}`" + (f" (revises `{s['revises']}`)" if s.get("revises") else ""))
     facts.append(f"assessment `{s.get('assessment', '?')}`")
-    doc.add(Para("; ".join(facts) + "."), T.table1([s], "This row in the Table 1 layout."),
-            T.runs_table(row, evaluation))
+    doc.add(Para("; ".join(facts) + "."), T.results([s], "This row in the results' layout."),
+            T.runs_table(row, evaluation), diagnoses.row_table(row, findings))
     label = s["label"]
     if row.kind not in ("hierarchy", "expert"):
         doc.add(image(F.fitness_curves(label, [r.history for r in row.runs]), f"{row.anchor}-fitness.png",
-                      "Population fitness per generation: min, mean and max (the paper's Figure 2, top).",
-                      "fitness curves: no history.jsonl in any run of this row"))
+                      "Population fitness per generation: min, mean and max.",
+                      "fitness curves: no history.jsonl in any run of this row",
+                      f"Line chart of {label}'s population fitness per generation: the median over runs of the "
+                      "min, mean and max, with the range over runs shaded."))
         doc.add(image(F.pareto_fronts(label, [(r.seed, r.front) for r in row.runs]), f"{row.anchor}-front.png",
                       "The final Pareto front of every run: fitness against active hidden units.",
-                      "Pareto front: no front.npz in any run of this row"))
+                      "Pareto front: no front.npz in any run of this row",
+                      f"Step plot of each run's final Pareto front for {label}: fitness against active hidden "
+                      "units, one colour per seed."))
     blue = blue_entity(row)
-    doc.add(image(M.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",
-                  f"Footprint of the shepherd (red) and of the {'furthest sheep' if blue == 'furthest' else 'GCM'} "
-                  "(blue) over every run's held-out episodes (the paper's Figure 3); log-scaled visit counts.",
-                  "footprint: no episodes.npz in any run of this row"))
+    if row in footprint_rows(evaluation):
+        doc.add(Para(f"This row's footprint is in the [results](#results), beside the other skills'."))
+    else:
+        who = "furthest sheep" if blue == "furthest" else "GCM"
+        doc.add(image(M.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",
+                      f"Footprint over every run's held-out episodes: where the shepherd spent its steps (heat map, % "
+                      f"of its steps per cell, log scale) and the {who} (blue contours).",
+                      "footprint: no episodes.npz in any run of this row",
+                      f"Heat map of the field showing where the shepherd of {label} was over the held-out "
+                      f"episodes, with the {who}'s positions as contours and the goal circled."))
     if row.kind not in ("hierarchy", "expert"):
         generations(doc, row, world, animate)
         attribution(doc, row)
@@ -128,11 +166,14 @@ def generations(doc: Document, row: Row, world, animate: bool = True) -> None:
     gif = generations_gif(row.label, gens, world) if animate else None
     caption = (f"The best network of each recorded generation of seed {first.seed}, on held-out episode 0: "
                "shepherd in red, sheep in blue, the goal dashed green.")
-    still_image = Image(f"{row.anchor}-generations.png", F.png(still), caption) if still is not None else None
+    alt = (f"Small multiples, one panel per recorded generation of {row.label}: the paths of the shepherd and "
+           "of every sheep over held-out episode 0, each titled with its generation, outcome and fitness.")
+    still_image = Image(f"{row.anchor}-generations.png", F.png(still), caption, alt) if still is not None else None
     if gif is None:
         doc.add(still_image or Missing("trajectories: generations.npz holds no generation"))
     else:
-        doc.add(Animation(f"{row.anchor}-generations.gif", gif, still_image, caption))
+        doc.add(Animation(f"{row.anchor}-generations.gif", gif, still_image, caption,
+                          alt.replace("Small multiples", "Animation, in step") + " Played step by step."))
 
 
 def attribution(doc: Document, row: Row) -> None:
@@ -145,7 +186,9 @@ def attribution(doc: Document, row: Row) -> None:
         return
     doc.add(image(F.attribution(row.label, att), f"{row.anchor}-attribution.png",
                   "Each rule's reward over held-out episode 0 of the final best network: where the fitness comes "
-                  "from.", "reward attribution: attribution.npz holds no rules"))
+                  "from.", "reward attribution: attribution.npz holds no rules",
+                  f"Two panels for {row.label}: each rule's cumulative reward over the steps of held-out episode 0, "
+                  "and a horizontal bar of each rule's total."))
     per_rule = att["per_rule"]
     totals = per_rule.sum(axis=0) if per_rule.ndim == 2 else []
     body = tuple((str(int(i)), str(lab), str(int(line)), str(text), T.number(tot))
@@ -160,18 +203,20 @@ def revisions(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None
     if not pairs:
         return
     doc.add(Heading(2, "Revisions beside their originals", "revisions"),
-            Para("The paper's step 9: each revision of an instruction trained on the same assessment as its "
+            Para("Dick and Carey's step 9: each revision of an instruction trained on the same assessment as its "
                  "original, with the same seeds."))
     for original, revision in pairs:
         o, r = original.instruction, revision.instruction
         doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"),
-                T.table1([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
+                T.results([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
         doc.add(image(F.revision_curves(o, [x.history for x in original.runs], r, [x.history for x in revision.runs]),
                       f"{revision.anchor}-vs-{original.anchor}.png", f"`{o}` (grey) and `{r}` (purple) per "
                       "generation: the criterion's pass rate of the best network on the training episodes "
                       "(left, the measure both share), and the best (solid) and mean (dashed) population fitness "
                       "of each on its own scale, since the two sum different rewards.",
-                      "revision curves: neither row has a fitness history"))
+                      "revision curves: neither row has a fitness history",
+                      f"Three panels per generation: the training pass rate of {o}'s and {r}'s best networks on one "
+                      "axis, then each one's best and mean fitness on its own axis."))
         doc.add(rule_diff(compiled, o, r))
 
 

@@ -1,19 +1,20 @@
-"""The report's tables: the paper's Table 1 layout, the runs of a row, the settings (generated from the
-settings models' field descriptions), versions and hashes."""
+"""The report's tables: the results (fitness and success rate over runs), the runs of a row, the settings
+(generated from the settings models' field descriptions), versions and hashes."""
 
 from __future__ import annotations
 
 import hashlib
 import json
 
+from curricdsl.evaluate.summary import pass_rates
 from curricdsl.report.document import Table
 from curricdsl.report.load import Evaluation, Row
 
-TABLE1_HEADER = ("row", "assessment", "runs", "min", "mean ± sd", "max", "success rate [95% CI]",
-                 "held-out pass rate per run")
-TABLE1_CAPTION = ("The paper's Table 1: min, mean ± sd and max of the final best fitness over runs; a run "
-                  "succeeds when its final best network passes its assessment on the required share of "
-                  "held-out episodes; 95% Wilson interval of the success rate.")
+RESULTS_HEADER = ("row", "assessment", "runs", "min", "mean ± sd", "max", "success rate [95% CI]",
+                  "held-out pass rate by seed")
+RESULTS_CAPTION = ("Min, mean ± sd and max of the final best fitness over runs; a run succeeds when its final "
+                   "best network passes its assessment on the required share of held-out episodes; 95% Wilson "
+                   "interval of the success rate; each run's held-out pass rate after its seed.")
 
 
 def number(x, digits: int = 1) -> str:
@@ -40,12 +41,17 @@ def success(row: dict) -> str:
     return f"{rate(row['success_rate'])} ({row['successful_runs']}/{row['evaluated_runs']}) [{rate(lo)}, {rate(hi)}]"
 
 
-def table1_cells(row: dict) -> tuple[str, ...]:
+def by_seed(row: dict) -> str:
+    """Each run's held-out pass rate after its seed, in seed order: "1: 0.95, 2: 0.90"."""
+    return ", ".join(f"{r['seed']}: {number(r['pass_rate'], 2)}" for r in pass_rates(row)) or "-"
+
+
+def results_cells(row: dict) -> tuple[str, ...]:
     f = row.get("fitness")
     runs = f"{row.get('evaluated_runs', 0)}/{row.get('runs', 0)}"
     if row.get("failed"):
         runs += f" ({len(row['failed'])} failed)"
-    passes = " ".join(number(v, 2) for v in (row.get("pass_rates") or {}).values()) or "-"
+    passes = by_seed(row)
     if f is None:
         fit = ("-", "-", "-")
     else:
@@ -53,8 +59,8 @@ def table1_cells(row: dict) -> tuple[str, ...]:
     return (row["label"], row.get("assessment", ""), runs, *fit, success(row), passes)
 
 
-def table1(rows: list[dict], caption: str = TABLE1_CAPTION) -> Table:
-    return Table(TABLE1_HEADER, tuple(table1_cells(r) for r in rows), caption, numeric=(2, 3, 4, 5),
+def results(rows: list[dict], caption: str = RESULTS_CAPTION) -> Table:
+    return Table(RESULTS_HEADER, tuple(results_cells(r) for r in rows), caption, numeric=(2, 3, 4, 5),
                  classes=tuple("revision" if r.get("revises") else "" for r in rows))
 
 
@@ -97,9 +103,9 @@ def summative_variants(evaluation: Evaluation) -> Table | None:
     """Held-out pass rate of every summative variant per seed: the four compared on the same episodes."""
     if not evaluation.summative:
         return None
+    order = ("hierarchy", "concurrent", "baseline", "expert")
     kinds = sorted({k for data in evaluation.summative.values() for k in data.get("variants", {})},
-                   key=lambda k: ("hierarchy", "concurrent", "baseline", "expert").index(k)
-                   if k in ("hierarchy", "concurrent", "baseline", "expert") else 9)
+                   key=lambda k: order.index(k) if k in order else len(order))
     body = []
     for seed in evaluation.seeds:
         variants = (evaluation.summative.get(seed) or {}).get("variants", {})
