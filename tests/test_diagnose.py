@@ -92,6 +92,8 @@ def test_standing_still_fires_on_a_shepherd_that_never_engages_and_is_silent_on_
     # one still run in five is under the quarter
     runs = [run(seed=s) for s in range(1, 5)] + [run(seed=5, travel=0.0)]
     assert not finding("standing_still", row(*runs)).fault
+    # a shepherd that passes without moving far has done its job
+    assert not finding("standing_still", row(run(travel=0.01, passed=True))).fault
     assert BY_NAME["standing_still"].check(row(run(), kind="expert")) is None
 
 

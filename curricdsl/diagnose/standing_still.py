@@ -13,14 +13,15 @@ ENGAGED = 0.01  # of the steps exerting force on some sheep: below it, the sheph
 SHARE = 0.25  # of the runs standing still
 
 
-def still(travel: np.ndarray, engaged: np.ndarray) -> np.ndarray:
-    """(E,) bool: episodes in which the shepherd hardly moved or never engaged."""
-    return (np.asarray(travel) < TRAVEL) | (np.asarray(engaged) < ENGAGED)
+def still(travel: np.ndarray, engaged: np.ndarray, passed: np.ndarray) -> np.ndarray:
+    """(E,) bool: episodes not passed in which the shepherd hardly moved or never engaged (a shepherd that
+    passes without moving far has done its job)."""
+    return ((np.asarray(travel) < TRAVEL) | (np.asarray(engaged) < ENGAGED)) & ~np.asarray(passed, dtype=bool)
 
 
-def stands_still(travel: np.ndarray, engaged: np.ndarray) -> bool:
+def stands_still(travel: np.ndarray, engaged: np.ndarray, passed: np.ndarray) -> bool:
     """A run stands still when more than half of its held-out episodes are still."""
-    return bool(np.mean(still(travel, engaged)) > 0.5) if len(travel) else False
+    return bool(np.mean(still(travel, engaged, passed)) > 0.5) if len(travel) else False
 
 
 def still_span(generations: np.ndarray, travel: np.ndarray) -> tuple[int, int] | None:
@@ -40,7 +41,7 @@ def still_span(generations: np.ndarray, travel: np.ndarray) -> tuple[int, int] |
 def standing_still(row: RowEvidence) -> Finding | None:
     if row.kind == "expert" or not row.runs:
         return None
-    flags = [stands_still(r.travel, r.engaged) for r in row.runs]
+    flags = [stands_still(r.travel, r.engaged, r.passed) for r in row.runs]
     value = float(np.mean(flags))
     data = {"seeds": [r.seed for r in row.runs], "travel": [r.travel for r in row.runs],
             "engaged": [r.engaged for r in row.runs]}
@@ -56,7 +57,8 @@ def standing_still(row: RowEvidence) -> Finding | None:
             f"{np.median(np.concatenate([r.engaged for r in idle])):.1%} of steps")
     span = _recorded_span(idle)
     if span:
-        text += f"; in seed {span[0]} the best network stood still from generation {span[1]} to {span[2]}"
+        when = f"in generation {span[1]}" if span[1] == span[2] else f"from generation {span[1]} to {span[2]}"
+        text += f"; in seed {span[0]} the best network stood still {when}"
     payers = _payers(row, idle)
     if payers:
         text += "; its reward came from " + ", ".join(f"`{name}` ({share:.0%})" for name, share in payers)
@@ -79,13 +81,14 @@ def _payers(row: RowEvidence, runs) -> list[tuple[str, float]]:
     """The rules that earned most in the still episodes: the two largest shares, when they earned anything."""
     if not row.rules:
         return []
-    totals = [r.rule_total[still(r.travel, r.engaged)] for r in runs]
+    totals = [r.rule_total[still(r.travel, r.engaged, r.passed)] for r in runs]
     share = positive_share(np.concatenate(totals)) if totals else np.zeros(len(row.rules))
     order = [int(k) for k in np.argsort(-share)[:2] if share[k] > 0]
     return [(row.rules[k], float(share[k])) for k in order]
 
 
 STANDING_STILL = Diagnosis("standing_still", "Standing still",
-                           f"share of runs whose network, in most held-out episodes, travels under {TRAVEL:.0%} of "
-                           f"what full speed covers or exerts force on a sheep on under {ENGAGED:.0%} of the steps",
+                           f"share of runs whose network, in most held-out episodes, fails while it travels under "
+                           f"{TRAVEL:.0%} of what full speed covers or exerts force on a sheep on under "
+                           f"{ENGAGED:.0%} of the steps",
                            f"at {SHARE:.0%} of the runs or more", standing_still)

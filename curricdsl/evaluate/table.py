@@ -27,7 +27,7 @@ def print_summary(summary: dict) -> None:
     for col in ("row", "assessment", "runs", "min", "mean ± sd", "max", "success", "held-out pass rate by seed"):
         table.add_column(col, justify="left" if col in ("row", "assessment") else "right")
     for row in summary["rows"]:
-        rates = " ".join(f"{r['seed']}: {r['pass_rate']:.2f}" for r in pass_rates(row)) or "-"
+        rates = ", ".join(f"{r['seed']}: {r['pass_rate']:.2f}" for r in pass_rates(row)) or "-"
         table.add_row(row["label"], row["assessment"], f"{row['evaluated_runs']}/{row['runs']}",
                       *fmt_fitness(row["fitness"]), fmt_rate(row), rates)
     Console(width=None if __import__("sys").stdout.isatty() else 160).print(table)
