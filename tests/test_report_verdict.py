@@ -224,6 +224,8 @@ def test_footprints_have_a_colour_bar_and_units(evaluation_dir):
     assert "world units" in field.get_xlabel() and "world units" in field.get_ylabel()
     assert "%" in bar.get_ylabel() and "log" in bar.get_ylabel()
     assert "cells of" in field.get_title()
+    assert len(bar.get_yticks()) >= 2
+    assert maps.log_ticks(0.03, 12.0) == [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0]
 
 
 def test_pass_rates_are_in_numeric_seed_order_with_their_seeds(tmp_path):

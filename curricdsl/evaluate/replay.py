@@ -189,9 +189,10 @@ class Replay:
     def __init__(self, directory: Path, compiled=None, seeds: list[int] | None = None):
         self.directory = Path(directory)
         self._compiled = compiled
-        self.plan = _json(self.directory / "evaluation.json") or {}
+        summary = _json(self.directory / "summary.json") or {}
+        self.plan = _json(self.directory / "evaluation.json") or summary  # both hold the preset
         if seeds is None:
-            seeds = (_json(self.directory / "summary.json") or {}).get("seeds", [])
+            seeds = summary.get("seeds", [])
         self.seeds = [int(s) for s in seeds]
 
     @cached_property

@@ -195,16 +195,19 @@ def over_fitting(findings, labels):
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
     colours = plt.get_cmap("tab10")
     for k, f in enumerate(found):
-        colour = colours(k % 10)
-        for j, rec in enumerate(f.data["recorded"]):
-            ax.plot(rec.generations, rec.held_out_pass_rate, color=colour, lw=1.2, alpha=0.7,
-                    label=labels[f.row] if j == 0 else None)
-            ax.plot(rec.generations, rec.train_pass_rate, color=colour, lw=0.8, ls=":", alpha=0.6)
+        colour, records = colours(k % 10), f.data["recorded"]
+        for rec in records:
+            ax.plot(rec.generations, rec.held_out_pass_rate, color=colour, lw=0.7, alpha=0.25)
+        gens = records[0].generations
+        same = [r for r in records if np.array_equal(r.generations, gens)]
+        ax.plot(gens, np.median([r.held_out_pass_rate for r in same], axis=0), color=colour, lw=2,
+                label=labels[f.row])
+        ax.plot(gens, np.median([r.train_pass_rate for r in same], axis=0), color=colour, lw=1.4, ls=":")
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel("recorded generation")
     ax.set_ylabel("pass rate of the generation's best network")
-    ax.set_title("Over-fitting: held-out pass rate (solid) and training pass rate (dotted)\nof each recorded "
-                 "generation's best network, one line per run", fontsize=10)
+    ax.set_title("Over-fitting: held-out pass rate (solid: median over runs, faint: each run)\nand training "
+                 "pass rate (dotted: median) of each recorded generation's best network", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best")
     return fig
@@ -227,8 +230,8 @@ ALT = {
                  "green and failed in red, against the next skill's training starts as grey crosses.",
     "diversity": "Two line charts per generation: the share of distinct survivors and the survivors' mean "
                  "mutation rate, with dashed thresholds.",
-    "over_fitting": "Line chart of the held-out and training pass rates of each recorded generation's best network, "
-                    "one line per run.",
+    "over_fitting": "Line chart per instruction of the held-out pass rate of each recorded generation's best "
+                    "network, the median over runs bold and each run faint, and the training pass rate dotted.",
 }
 
 

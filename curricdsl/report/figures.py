@@ -28,11 +28,21 @@ def pyplot():
 
 
 def png(fig, dpi: int = 100) -> bytes:
-    """The figure as PNG bytes (no timestamp in the metadata), and the figure closed."""
+    """The figure as PNG bytes, and the figure closed. The image is mapped onto a palette of 256 colours (charts
+    are flat colours and smooth ramps, which it keeps): a third of the bytes of a full-colour PNG, and no
+    timestamp in the file."""
+    from PIL import Image
+
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     pyplot().close(fig)
-    return buf.getvalue()
+    buf.seek(0)
+    with Image.open(buf) as image:
+        palette = image.convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE,
+                                                dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    palette.save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
 # ---------------------------------------------------------------- fitness per generation

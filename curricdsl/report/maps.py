@@ -50,6 +50,13 @@ def draw_goal(ax, world: dict | None):
     ax.plot([gx], [gy], marker="*", color=GOAL, ms=9, ls="none")
 
 
+def log_ticks(low: float, high: float) -> list[float]:
+    """Round values (1, 2 and 5 times a power of ten) between low and high, for a log colour bar."""
+    ticks = [m * 10.0 ** k for k in range(int(np.floor(np.log10(low))), int(np.ceil(np.log10(high))) + 1)
+             for m in (1, 2, 5)]
+    return [float(f"{t:.3g}") for t in ticks if low <= t <= high] or [low, high]
+
+
 def _layout(episodes: list[dict], blue: str, world: dict | None, bins: int):
     """(shepherd points, blue points, box, cells (nx, ny), ratio)."""
     red_pts = np.concatenate([valid_positions(e["shepherd"], e["steps"]) for e in episodes])
@@ -74,6 +81,8 @@ def _footprint_axes(fig, ax, title: str, episodes: list[dict], blue: str, world:
                       aspect="equal", cmap="Reds", norm=norm)
     bar = fig.colorbar(image, ax=ax, shrink=0.82, pad=0.02)
     bar.set_label("shepherd: % of its steps in the cell (log scale)", fontsize=8)
+    if norm is not None:
+        bar.set_ticks(log_ticks(norm.vmin, norm.vmax))
     bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     bar.ax.yaxis.set_minor_formatter(NullFormatter())
     bar.ax.tick_params(labelsize=7)
