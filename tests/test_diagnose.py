@@ -255,7 +255,7 @@ def test_the_criterion_gap_reads_the_pass_test_as_distances_past_bounds():
 
 
 def test_the_flock_frame_measures_the_shepherd_from_behind_the_flock():
-    from curricdsl.evaluate.evidence import flock_frame
+    from curricdsl.evaluate.hand_overs import flock_frame
 
     goal, gcm = np.array([0.0, 0.0]), np.array([100.0, 0.0])
     d, a, rel = flock_frame(np.array([130.0, 0.0]), gcm, goal)
@@ -266,7 +266,7 @@ def test_the_flock_frame_measures_the_shepherd_from_behind_the_flock():
 
 
 def test_completion_rewards_are_the_rules_that_pay_only_as_a_criterion_first_holds():
-    from curricdsl.evaluate.evidence import Completion
+    from curricdsl.evaluate.rule_rewards import Completion
 
     frames = np.zeros((7, 1))
     frames[3:5, 0] = 1.0  # the criterion (frame value > 0.5) turns true at step 3, false at 5

@@ -27,7 +27,7 @@ def dominant_rule(row: RowEvidence) -> Finding | None:
         (f"`{row.rules[k]}`", f"{share[k]:.0%} of the reward earned in them") for k in order if share[k] > 0)
     mostly_failing = failed_count >= FAILING * episodes
     if value < SHARE or not mostly_failing:
-        why = "" if mostly_failing else f", and most episodes passed"
+        why = "" if mostly_failing else ", and most episodes passed"
         return Finding("dominant_rule", row.key, value, SHARE, False, f"the largest share of the reward in "
                        f"episodes not passed is {value:.0%} (`{row.rules[top]}`){why}", evidence, data=data)
     text = (f"`{row.rules[top]}` earned {value:.0%} of the reward in the {failed_count} of {episodes} held-out "

@@ -33,12 +33,12 @@ def over_fitting(row: RowEvidence) -> Finding | None:
         f"{int(g)}: {h:.2f}" for g, h in zip(r.recorded.generations, r.recorded.held_out_pass_rate))
         + f"; training pass rate at the last {r.recorded.train_pass_rate[-1]:.2f}") for r in runs)
     worst = int(np.argmax([d for d, _ in drops]))
-    w, (fell, peak) = runs[worst].recorded, drops[worst]
+    w, peak = runs[worst].recorded, drops[worst][1]
     text = (f"the held-out pass rate fell by {value:.2f} from its best recorded generation to the last while the "
             f"training fitness rose (mean over {len(runs)} runs; seed {runs[worst].seed}: from "
             f"{w.held_out_pass_rate.max():.2f} at generation {peak} to {w.held_out_pass_rate[-1]:.2f})")
     if value == 0:
-        text = f"the held-out pass rate of the recorded generations did not fall while the training fitness rose"
+        text = "the held-out pass rate of the recorded generations did not fall while the training fitness rose"
     if value < DROP:
         return Finding("over_fitting", row.key, value, DROP, False, text, evidence, data=data)
     return Finding("over_fitting", row.key, value, DROP, True, text + ": the networks fit the fixed training "

@@ -9,9 +9,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from curricdsl.diagnose.evidence import HandOver, Recorded, RowEvidence, RunEvidence, Starts
+from curricdsl.diagnose.evidence import Recorded, RowEvidence, RunEvidence
+from curricdsl.evaluate.hand_overs import hand_over, training_starts
 from curricdsl.evaluate.replay import HeldOut, Replay, episodes_npz, problem
-from sim.vocabulary import S_FORCE, S_GCM, S_GOAL, S_SHEPHERD
+from curricdsl.evaluate.rule_rewards import Completion, Rules, rule_totals, rules_of
+from sim.vocabulary import S_FORCE
 
 @dataclass
 class Gathered:
@@ -69,151 +71,6 @@ def gaps(node, frames: np.ndarray, steps: np.ndarray) -> np.ndarray:
         return np.full(len(steps), np.nan)
     return np.array([criterion_gap(node, frames[e, max(int(t) - 1, 0)], frames[e, int(t)])
                      for e, t in enumerate(steps)])
-
-
-# ---------------------------------------------------------------- rewards per rule
-
-
-@dataclass(frozen=True)
-class Rules:
-    """The rules of a row's reward: their names, and each part's per-rule kernel (a concurrent reward has one
-    part per instruction; a switched one pays a part only at the steps its condition picks it)."""
-
-    names: tuple[str, ...]
-    parts: tuple[tuple[object, int], ...]  # (rules kernel, rule count)
-    switch: tuple = ()  # IR conditions: condition k picks part k, the last part otherwise
-
-    def per_step(self, frames: np.ndarray, steps: int) -> np.ndarray:
-        from curricdsl.compiler import interpret
-        from curricdsl.evaluate.replay import per_rule
-
-        blocks = [per_rule(kernel, count, frames, steps) for kernel, count in self.parts]
-        if self.switch:
-            chosen = np.array([next((k for k, c in enumerate(self.switch)
-                                     if interpret.evaluate(c, frames[t - 1], frames[t])), len(self.switch))
-                               for t in range(1, int(steps) + 1)], dtype=int)
-            blocks = [b * (chosen == k)[:, None] for k, b in enumerate(blocks)]
-        return np.hstack(blocks) if blocks else np.zeros((int(steps), 0))
-
-
-def rules_of(compiled, plan, row) -> Rules | None:
-    if row.kind == "concurrent":
-        parts = [(name, compiled.rules(name)) for name in compiled.summative.concurrent]
-        names = tuple(f"{name}.{r.label or f'rule {r.index}'}" for name, info in parts for r in info)
-        return Rules(names, tuple((compiled.reward_rules(name), len(info)) for name, info in parts),
-                     tuple(plan.concurrent_switch))
-    if not row.instruction or row.kind in ("hierarchy", "expert"):
-        return None
-    info = compiled.rules(row.instruction)
-    return Rules(tuple(r.label or f"rule {r.index}" for r in info), ((compiled.reward_rules(row.instruction),
-                                                                       len(info)),))
-
-
-class Completion:
-    """Which rules are completion rewards: rules that paid, and only at steps where some assessment's pass test
-    turned from false to true."""
-
-    def __init__(self, passes: list, count: int):
-        self.passes = passes
-        self.paid = np.zeros(count, dtype=bool)
-        self.elsewhere = np.zeros(count, dtype=bool)  # paid at a step where no criterion turned true
-
-    def turned(self, frames: np.ndarray, t: int) -> bool:
-        return any(p(frames[t]) and not p(frames[t - 1]) for p in self.passes)
-
-    def see(self, per_step: np.ndarray, frames: np.ndarray) -> None:
-        """Take in one episode: per_step (steps, R) rewards of steps 1.., frames (steps + 1, F)."""
-        cache: dict[int, bool] = {}
-        for k in range(per_step.shape[1]):
-            at = np.flatnonzero(per_step[:, k] != 0) + 1  # step numbers
-            if not len(at):
-                continue
-            self.paid[k] = True
-            if self.elsewhere[k]:
-                continue
-            for t in at:  # a rule paying every step stops at its first step: cheap
-                if t not in cache:
-                    cache[t] = self.turned(frames, int(t))
-                if not cache[t]:
-                    self.elsewhere[k] = True
-                    break
-
-    @property
-    def rules(self) -> np.ndarray:
-        return self.paid & ~self.elsewhere
-
-
-def rule_totals(rules: Rules | None, held: HeldOut, completion: Completion | None) -> tuple[np.ndarray, np.ndarray]:
-    """(paid (E, R), total (E, R)) over every held-out episode; feeds `completion` the per-step rewards."""
-    steps = held.result.steps[0]
-    count = len(rules.names) if rules else 0
-    paid, total = np.zeros((len(steps), count), dtype=int), np.zeros((len(steps), count))
-    if rules is None:
-        return paid, total
-    for e, t in enumerate(steps):
-        per_step = rules.per_step(held.result.frames[e], int(t))
-        paid[e], total[e] = (per_step != 0).sum(axis=0), per_step.sum(axis=0)
-        if completion is not None:
-            completion.see(per_step, held.result.frames[e])
-    return paid, total
-
-
-# ---------------------------------------------------------------- hand-over
-
-
-def flock_frame(shepherd: np.ndarray, gcm: np.ndarray, goal: np.ndarray) -> tuple[float, float, np.ndarray]:
-    """(distance, degrees from straight behind the flock, (x, y) in the flock's frame: x away from the goal)."""
-    away, behind = shepherd - gcm, gcm - goal
-    distance, length = float(np.hypot(*away)), float(np.hypot(*behind))
-    if distance == 0 or length == 0:
-        return distance, 0.0, np.array([distance, 0.0])
-    u = behind / length
-    x, y = float(away @ u), float(away[0] * -u[1] + away[1] * u[0])
-    return distance, math.degrees(math.acos(max(-1.0, min(1.0, x / distance)))), np.array([x, y])
-
-
-def hand_over(compiled, held: HeldOut) -> HandOver:
-    """Where each held-out episode of the hierarchy first switches skill, and to which skill (the commonest)."""
-    select, skills = compiled.select_hierarchy, compiled.hierarchy_skills
-    frames, steps = held.result.frames, held.result.steps[0]
-    E = len(steps)
-    handed, distance, angle = np.zeros(E, dtype=bool), np.full(E, np.nan), np.full(E, np.nan)
-    relative, nexts = np.full((E, 2), np.nan), []
-    for e, t in enumerate(steps):
-        first = select(frames[e, 0])
-        at = next((k for k in range(1, int(t) + 1) if select(frames[e, k]) != first), None)
-        if at is None:
-            continue
-        f = frames[e, at]
-        handed[e] = True
-        nexts.append(int(select(f)))
-        distance[e], angle[e], relative[e] = flock_frame(f[S_SHEPHERD:S_SHEPHERD + 2], f[S_GCM:S_GCM + 2],
-                                                         f[S_GOAL:S_GOAL + 2])
-    chosen = max(set(nexts), key=nexts.count) if nexts else (1 if len(skills) > 1 else 0)
-    return HandOver(skills[chosen], handed, distance, angle, relative)
-
-
-def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
-    """The first generation's training starts of every run of the formative row that trains `skill`."""
-    from curricdsl.evaluate.plan import hierarchy_rows
-    from curricdsl.learn.loop import training_seeds
-    from curricdsl.learn.problem import TrainSettings
-    from sim.starts import draw_episodes
-
-    compiled = replay.compiled
-    row = next(r for r in hierarchy_rows(compiled, list(replay.rows.values())) if r.skill == skill)
-    a = problem(compiled, row).assessment
-    goal = np.array([compiled.world.goal_x, compiled.world.goal_y])
-    found = []
-    for seed in seeds:
-        store = replay.store(row.key, seed)
-        if not store.file("settings.json").exists():
-            continue
-        settings = TrainSettings(**store.read_json("settings.json")["strategy"])
-        batch = draw_episodes(compiled.world, a.sheep, a.shepherd, training_seeds(settings, 0), 1)
-        found += [flock_frame(batch.shepherd0[k], batch.sheep0[k].mean(axis=0), goal) for k in range(len(batch.seeds))]
-    return Starts(skill, np.array([f[0] for f in found]), np.array([f[1] for f in found]),
-                  np.array([f[2] for f in found]).reshape(-1, 2))
 
 
 # ---------------------------------------------------------------- per run and per row

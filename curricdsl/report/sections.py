@@ -137,7 +137,7 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
                       "units, one colour per seed."))
     blue = blue_entity(row)
     if row in footprint_rows(evaluation):
-        doc.add(Para(f"This row's footprint is in the [results](#results), beside the other skills'."))
+        doc.add(Para("This row's footprint is in the [results](#results), beside the other skills'."))
     else:
         who = "furthest sheep" if blue == "furthest" else "GCM"
         doc.add(image(M.footprint(label, [r.episodes for r in row.runs], blue, world), f"{row.anchor}-footprint.png",

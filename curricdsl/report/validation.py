@@ -42,7 +42,7 @@ def markdown(cells, command: str, figure_name: str, steps: int) -> str:
         "# Validation of the simulator against Strömbom et al. 2014",
         "",
         "Strömbom's expert shepherd (sim.controllers.strombom_policy) herds a flock scattered in the upper-right",
-        f"quarter of the 150 x 150 field to the goal at the origin; an episode succeeds when the GCM is within",
+        "quarter of the 150 x 150 field to the goal at the origin; an episode succeeds when the GCM is within",
         f"goal_radius = 10 of the goal with every sheep within f_N of the GCM, within {steps} steps.",
         "Strömbom 2014 report success always for n >= 0.53 N, falling from certain to rare as n goes from",
         "0.53 N down to about 3 log N (for N > 30), and very rare below.",
