@@ -319,3 +319,57 @@ def test_wilson_holds_the_rate(n, data):
     k = data.draw(st.integers(0, n))
     lo, hi = wilson(k, n)
     assert 0 <= lo <= k / n <= hi <= 1
+
+
+# ---------------------------------------------------------------- the thresholds, against plain loops
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.lists(st.integers(0, 4), min_size=3, max_size=3), min_size=1, max_size=12),
+       st.lists(st.booleans(), min_size=3, max_size=3))
+def test_farming_fires_exactly_when_a_quarter_of_the_episodes_repeat_a_completion_reward(paid, completion):
+    from curricdsl.diagnose.farming import SHARE
+
+    paid = np.array(paid)
+    evidence = RowEvidence(key="formative/x", kind="formative", label="x", required_pass_rate=0.5,
+                           rules=("a", "b", "c"), completion=np.array(completion),
+                           runs=(RunEvidence(1, np.zeros(len(paid), bool), np.full(len(paid), T), T,
+                                             np.ones(len(paid)), np.ones(len(paid)), np.ones(len(paid)), paid,
+                                             np.ones(paid.shape)),))
+    found = BY_NAME["farming"].check(evidence)
+    repeated = [any(p[k] >= 2 for k in range(3) if completion[k]) for p in paid.tolist()]
+    assert found.value == pytest.approx(sum(repeated) / len(repeated))
+    assert found.fault == (any(completion) and sum(repeated) / len(repeated) >= SHARE)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.booleans(), st.sampled_from([T - 1, T]), st.floats(0, 5)), min_size=1, max_size=15))
+def test_hovering_counts_exactly_the_timed_out_episodes_near_the_target(episodes):
+    from curricdsl.diagnose.hovering import GAP, SHARE
+
+    passed, steps, gap = (np.array(x) for x in zip(*episodes))
+    found = finding("hovering", row(run(passed=passed, steps=steps, gap=gap)))
+    hovering = [not p and s >= T and g <= GAP for p, s, g in episodes]
+    assert found.value == pytest.approx(sum(hovering) / len(hovering))
+    assert found.fault == (sum(hovering) / len(hovering) >= SHARE)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 100), st.floats(0, 180)), min_size=1, max_size=20),
+       st.lists(st.tuples(st.floats(0, 100), st.floats(0, 180)), min_size=1, max_size=8))
+def test_hand_over_coverage_is_the_share_inside_the_starts_range(states, starts):
+    from curricdsl.diagnose.hand_over import COVERAGE, covered
+
+    d, a = (np.array(x) for x in zip(*states))
+    sd, sa = (np.array(x) for x in zip(*starts))
+    box = Starts("driving", sd, sa, np.zeros((len(sd), 2)))
+    inside = [min(sd) <= x <= max(sd) and min(sa) <= y <= max(sa) for x, y in states]
+    assert list(covered(d, a, box)) == inside
+    hand = HandOver("driving", np.ones(len(d), bool), d, a, np.zeros((len(d), 2)))
+    evidence = RowEvidence(key="summative/hierarchy", kind="hierarchy", label="h", required_pass_rate=0.5,
+                           runs=(RunEvidence(1, np.zeros(len(d), bool), np.full(len(d), T), T, np.ones(len(d)),
+                                             np.ones(len(d)), np.ones(len(d)), np.zeros((len(d), 0), int),
+                                             np.zeros((len(d), 0)), hand_over=hand),), starts=box, trained=False)
+    found = BY_NAME["hand_over"].check(evidence)
+    assert found.value == pytest.approx(sum(inside) / len(inside))
+    assert found.fault == (sum(inside) / len(inside) < COVERAGE)
