@@ -14,7 +14,7 @@ from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 
 # Each name is a module curricdsl.commands.<name> with `add_parser(subparsers)` setting `run(args) -> int` on its
 # parser, and (to keep start-up fast) a one-line `HELP`. Listed in the order `curricc --help` shows them.
-COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "bench", "lsp")
+COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "verify", "bench", "lsp")
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
 _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")

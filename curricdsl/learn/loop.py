@@ -31,6 +31,8 @@ from sim.rollout import rollout
 from sim.starts import draw_episodes
 
 WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
+# history fields that measure the machine, not the run: left out when two runs are compared
+TIMING_FIELDS = ("seconds", "rollout_seconds", "select_seconds", "io_seconds")
 CHECKPOINT_EVERY = 10  # generations
 CHECKPOINT_SECONDS = 30.0
 
