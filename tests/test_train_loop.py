@@ -122,3 +122,81 @@ def test_strategy_words_reach_the_learner():
     assert pde_settings(settings(repair="random")).rate_repair == "redraw"
     assert pde_settings(settings(repair="reflect", population=30, parents=5)).rate_repair == "reflect"
     assert settings(resample="fresh").resample and not settings(resample="fixed").resample
+
+
+def test_survivors_are_not_rolled_out_again_and_change_nothing(monkeypatch):
+    """With fixed starts a survivor's outcome is reused (Memo); the run is the same as rolling everything out."""
+    import curricdsl.learn.loop as loop
+
+    problem = reach_goal_problem()
+    settings = TrainSettings(**SMALL | {"generations": 6})
+    rolled = []
+    real = loop.rollout
+    monkeypatch.setattr(loop, "rollout", lambda *a, **k: rolled.append(a[4].shape[0]) or real(*a, **k))
+    with_memo = train(problem, settings)
+    assert rolled[0] == 20 and all(n < 20 for n in rolled[1:])  # after the first generation, children only
+    monkeypatch.setattr(loop, "Memo", lambda: None)
+    rolled.clear()
+    without = train(problem, settings)
+    assert rolled == [20] * 6
+    np.testing.assert_array_equal(with_memo.best, without.best)
+    strip = lambda h: [{k: v for k, v in r.items() if k not in loop.TIMING_FIELDS} for r in h]  # noqa: E731
+    assert strip(with_memo.history) == strip(without.history)
+
+
+_KILLED = """
+import sys, time
+sys.path.insert(0, {tests!r})
+from problems import reach_goal_problem
+from curricdsl.learn.loop import train
+from curricdsl.learn.problem import TrainSettings
+train(reach_goal_problem(), TrainSettings(**{settings!r}), out={out!r}, on_generation=lambda row: time.sleep(0.05))
+"""
+
+
+def test_a_killed_run_resumes_bit_for_bit_from_its_last_checkpoint(tmp_path):
+    """kill -9 between checkpoints: the history written after the last one is dropped, and the resumed run is
+    the uninterrupted one."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from curricdsl.learn.loop import CHECKPOINT_EVERY, TIMING_FIELDS
+
+    problem = reach_goal_problem()
+    settings = SMALL | {"generations": 3 * CHECKPOINT_EVERY}
+    whole = train(problem, TrainSettings(**settings), out=tmp_path / "whole")
+    out = tmp_path / "killed"
+    script = _KILLED.format(tests=str(Path(__file__).parent), settings=settings, out=str(out))
+    child = subprocess.Popen([sys.executable, "-c", script])
+    store = RunStore(out)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline:  # kill it between its first and second checkpoint
+            if store.file("checkpoint.npz").exists() and len(store.read_history()) > CHECKPOINT_EVERY + 2:
+                break
+            time.sleep(0.01)
+        os.kill(child.pid, signal.SIGKILL)
+    finally:
+        child.wait()
+    done = store.read_json("run.json")["generations_done"]
+    assert done in (CHECKPOINT_EVERY, 2 * CHECKPOINT_EVERY)  # (the second only on a very slow machine)
+    assert len(store.read_history()) >= done  # rows written after the checkpoint are dropped by the resume
+    resumed = train(problem, TrainSettings(**settings), out=out, resume=True)
+    np.testing.assert_array_equal(whole.best, resumed.best)
+    strip = lambda h: [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in h]  # noqa: E731
+    assert strip(store.read_history()) == strip(RunStore(tmp_path / "whole").read_history())
+    for name in ("best_networks.npz", "front.npz"):
+        a, b = store.read_npz(name), RunStore(tmp_path / "whole").read_npz(name)
+        assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_a_torn_last_history_line_is_skipped(tmp_path):
+    store = RunStore(tmp_path)
+    store.write_history([{"generation": 0}, {"generation": 1}])
+    with open(store.file("history.jsonl"), "a") as f:
+        f.write('{"generation": 2, "fitn')
+    assert [r["generation"] for r in store.read_history()] == [0, 1]
