@@ -114,3 +114,28 @@ def test_verify_of_a_directory_that_is_no_evaluation_exits_2(tmp_path, capsys):
     assert main(["verify", str(tmp_path)]) == 2
     assert "not an evaluation directory" in capsys.readouterr().err
     assert main(["verify", str(tmp_path), "--retrain", "-1"]) == 2
+
+
+def test_restamp_gives_runs_the_code_nows_fingerprint_after_a_clean_verify(copy, capsys):
+    from curricdsl.evaluate.restamp import restamp
+    from curricdsl.learn.runstore import RunStore
+
+    runs = sorted(p.parent for p in copy.glob("*/*/seed-*/run.json"))
+    for run in runs:  # as if stamped by older code
+        _edit_json(run / "run.json", lambda d: d.update(fingerprint="0" * 64))
+    assert restamp(copy) and all(RunStore(r).read_json("run.json")["fingerprint"] != "0" * 64 for r in runs)
+    for run in runs:
+        _edit_json(run / "run.json", lambda d: d.update(fingerprint="0" * 64))
+    code, out = verify(copy, capsys, "--restamp", "--retrain", "1")
+    assert code == 0 and f"restamped {len(runs)} run(s)" in out, out
+    assert restamp(copy) == []  # the fingerprints are now the code's
+
+
+def test_restamp_refuses_when_something_differs_or_nothing_is_retrained(copy, capsys):
+    run = sorted(copy.glob("formative/*/seed-1/run.json"))[0]
+    _edit_json(run, lambda d: d.update(fingerprint="0" * 64))
+    _edit_npz(run.parent / "best_networks.npz", "final", lambda a: a + 1e-9)
+    code, out = verify(copy, capsys, "--restamp", "--retrain", "1")
+    assert code == 1 and "nothing restamped" in out
+    assert json.loads(run.read_text())["fingerprint"] == "0" * 64
+    assert main(["verify", str(copy), "-q", "--restamp", "--retrain", "0"]) == 2

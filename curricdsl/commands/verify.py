@@ -23,6 +23,10 @@ def add_parser(sub) -> None:
                    help="runs to retrain from nothing and compare bit for bit (default 1; 0: replays only)")
     p.add_argument("--sample-seed", type=int, default=0, metavar="S",
                    help="seed of the sample of runs retrained (default 0)")
+    p.add_argument("--restamp", action="store_true",
+                   help="when nothing differs, give every finished run the fingerprint of the code now, so that "
+                   "`evaluate --reuse` uses them after a change of code that keeps their numbers (needs --retrain "
+                   ">= 1: only runs the code now has remade bit for bit vouch for it)")
     p.set_defaults(run=run)
 
 
@@ -32,6 +36,8 @@ def run(args) -> int:
 
     if args.retrain < 0:
         raise UsageError(f"--retrain {args.retrain}: the number of runs to retrain cannot be negative")
+    if args.restamp and args.retrain < 1:
+        raise UsageError("--restamp needs at least one run retrained", hint="drop --retrain 0, or give --retrain K")
 
     def log(message: str) -> None:
         if not args.quiet:
@@ -46,4 +52,14 @@ def run(args) -> int:
         "nothing retrained"
     print(f"{args.dir}: {done.replayed} runs and summative seeds replayed, {done.compared} results compared, "
           f"{retrained}: " + (f"{len(done.differences)} difference(s)" if done.differences else "no difference"))
-    return EXIT_FAILURE if done.differences else EXIT_OK
+    if done.differences:
+        if args.restamp:
+            print("nothing restamped: the directory differs from what the code now makes")
+        return EXIT_FAILURE
+    if args.restamp:
+        from curricdsl.evaluate.restamp import restamp
+
+        changed = restamp(Path(args.dir))
+        print(f"restamped {len(changed)} run(s) with the fingerprint of the code now" +
+              (f" ({', '.join(changed[:5])}{', ...' if len(changed) > 5 else ''})" if changed else ""))
+    return EXIT_OK

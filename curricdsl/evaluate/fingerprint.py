@@ -15,8 +15,8 @@ A run depends on
 - the code that trains and simulates: every source file of `sim`, `curricdsl.learn` and `curricdsl.compiler`,
   as its syntax tree without docstrings (comments are not in it): editing a comment or a docstring keeps every
   earlier run reusable, any other edit there makes them unusable, which is conservative on purpose.
-  `curricc evaluate --restamp` gives the runs of an evaluation the fingerprint of the code now, once a sample
-  of them retrained comes out bit for bit the same (evaluate/restamp.py).
+  `curricc verify DIR --restamp` gives the runs of an evaluation the fingerprint of the code now, once a
+  sample of them retrained comes out bit for bit the same (evaluate/restamp.py).
 """
 
 from __future__ import annotations
