@@ -17,7 +17,7 @@ from sim.kernel_types import ObserveFn, PassesFn, PolicyFn, RewardFn
 from sim.settings import WorldSettings
 from sim.starts import EpisodeBatch
 from sim.vocabulary import FRAME_SIZE
-from sim.world import sheep_scratch, sheep_step, shepherd_step, write_frame
+from sim.world import carry_memory, sheep_scratch, sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
@@ -57,7 +57,8 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
            rec_shepherd, rec_frames, record, A, H, A2, H2, S, S2, work, prev, cur, obs, action):
     """The steps of one episode from its start in A, H = 0, S. Step t moves the sheep from the state at t-1
     (the shepherd where it was), then the shepherd by the action chosen from the frame at t-1, then writes
-    the frame at t and scores it. prev and cur, the frames of t-1 and t, swap by name each step."""
+    the frame at t (carrying the episode's memory slots over) and scores it. prev and cur, the frames of t-1
+    and t, swap by name each step."""
     write_frame(A, S, 0.0, 0.0, 0, steps, w, cur)
     if record:
         _record(rec_sheep, rec_shepherd, rec_frames, 0, A, S, cur)
@@ -74,6 +75,7 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
         S, S2 = S2, S
         prev, cur = cur, prev
         write_frame(A, S, action[0], min(max(action[1], 0.0), 1.0), t, steps, w, cur)
+        carry_memory(prev, cur)
         r = reward(prev, cur)
         if record:
             _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, cur)

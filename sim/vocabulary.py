@@ -58,7 +58,12 @@ def _build() -> tuple[Quantity, ...]:
 
 VOCABULARY: tuple[Quantity, ...] = _build()
 BY_NAME: dict[str, Quantity] = {q.name: q for q in VOCABULARY}
-FRAME_SIZE: int = VOCABULARY[-1].slots[-1] + 1
+# After the quantities, the frame holds an episode's memory: slots the world never writes and the rollout
+# carries from each frame to the next (zero at the start), so that a kernel can remember what happened
+# earlier in the episode: a rule paid once, the skill a hierarchy chose last (the compiler assigns them).
+S_MEMORY: int = VOCABULARY[-1].slots[-1] + 1
+MEMORY_SLOTS = 16
+FRAME_SIZE: int = S_MEMORY + MEMORY_SLOTS
 
 
 def slot(name: str) -> int:

@@ -16,7 +16,7 @@ from numba import njit
 
 from sim.settings import PACKED_FIELDS
 from sim.vocabulary import (
-    S_COLLECT, S_DELTA_S, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
+    S_MEMORY, S_COLLECT, S_DELTA_S, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
     S_GOAL_RADIUS, S_HEADING, S_L, S_N, S_NEAREST, S_NN, S_RA, S_RS, S_SHEPHERD, S_SPEED, S_SPREAD,
     S_T, S_TMAX,
 )
@@ -308,7 +308,7 @@ def shepherd_step(S, heading, speed, eps, step, w, S_out):
 
 @njit(cache=True, inline="always")
 def write_frame(A, S, heading, speed, t, T, w, frame):
-    """Fill a feature frame (sim.vocabulary) from the state after step t."""
+    """Fill a feature frame (sim.vocabulary) from the state after step t; its memory slots are left alone."""
     N = A.shape[0]
     gx, gy = 0.0, 0.0
     for i in range(N):
@@ -362,6 +362,13 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
     frame[S_RS] = w[W_RS]
     frame[S_DELTA_S] = w[W_DELTA_S]
     frame[S_GOAL_RADIUS] = w[W_GOAL_RADIUS]
+
+
+@njit(cache=True, inline="always")
+def carry_memory(prev, cur):
+    """The episode's memory slots of the frame after a step are those of the frame before it."""
+    for k in range(S_MEMORY, prev.shape[0]):
+        cur[k] = prev[k]
 
 
 @njit(cache=True)

@@ -101,7 +101,7 @@ def test_frame_matches_reference(N, seed):
     world = WorldSettings(N=N, n=max(0, N - 1) // 2, goal_x=rng.uniform(-10, 10), goal_y=rng.uniform(-10, 10))
     A = rng.uniform(0, 150, (N, 2))
     S = rng.uniform(0, 150, 2)
-    got = np.empty(FRAME_SIZE)
+    got = np.zeros(FRAME_SIZE)  # the memory slots are the rollout's, not write_frame's
     write_frame(A, S, 7.0, 0.25, 12, 500, world.packed(), got)
     want = reference.frame(A, S, 7.0, 0.25, 12, 500, world.packed())
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)

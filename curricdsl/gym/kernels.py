@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange, types
 
 from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG, ObserveFn, PassesFn, RewardFn
-from sim.world import SheepScratch, sheep_step, shepherd_step, write_frame
+from sim.world import SheepScratch, carry_memory, sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i1, _i2, _b1 = types.int64[::1], types.int64[:, ::1], types.boolean[::1]
@@ -47,6 +47,7 @@ def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, sheph
     sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q], work)
     shepherd_step(shepherd[e, p], heading, speed, shepherd_eps[e], k, w, shepherd[e, q])
     write_frame(sheep[e, q], shepherd[e, q], heading, min(max(speed, 0.0), 1.0), k + 1, steps, w, frames[e, q])
+    carry_memory(frames[e, p], frames[e, q])
     r = reward(frames[e, p], frames[e, q])
     if with_rules:
         rules(frames[e, p], frames[e, q], rules_out[e])
@@ -97,6 +98,7 @@ def begin(observe, passes, w, steps, sheep0, shepherd0, sheep, headings, shepher
         headings[e, 0] = 0.0
         shepherd[e, 0] = shepherd0[e]
         nth[e] = -1
+        frames[e, 0] = 0.0  # the episode's memory starts at zero
         write_frame(sheep[e, 0], shepherd[e, 0], 0.0, 0.0, 0, steps, w, frames[e, 0])
         observe(frames[e, 0], obs_out[e])
         passed_out[e] = passes(frames[e, 0])
