@@ -165,27 +165,58 @@ class EpisodeBatch:
 
 def draw_episodes(
     world: WorldSettings,
-    sheep: SheepStart,
-    shepherd: ShepherdStart,
+    sheep: SheepStart | tuple[SheepStart, ...],
+    shepherd: ShepherdStart | tuple[ShepherdStart, ...],
     seeds,
     steps: int,
 ) -> EpisodeBatch:
-    """Draw the starts and noise of one episode per seed (see the module docstring for the order)."""
+    """Draw the starts and noise of one episode per seed (see the module docstring for the order).
+
+    sheep and shepherd may be tuples of one length: the layouts of an assessment, (sheep[k], shepherd[k]) the
+    k-th. Each episode then takes one of them, uniformly, by the first draw of its seed; an episode of a
+    single layout draws no such number, so its episode is what it was before layouts existed.
+    """
     seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
     E, N, T = seeds.size, world.N, int(steps)
     if T < 1:
         raise ValueError(f"steps must be >= 1, got {T}")
+    layouts = list(zip(sheep, shepherd)) if isinstance(sheep, tuple) else [(sheep, shepherd)]
+    if isinstance(sheep, tuple) != isinstance(shepherd, tuple) or not layouts or \
+            (isinstance(sheep, tuple) and len(sheep) != len(shepherd)):
+        raise ValueError("sheep and shepherd starts must be one of each, or tuples of one length (the layouts)")
     sheep0 = np.empty((E, N, 2))
     shepherd0 = np.empty((E, 2))
     sheep_noise = np.empty((E, T, N, 2))
     shepherd_noise = np.empty((E, T))
     for k, seed in enumerate(seeds):
         rng = np.random.default_rng(int(seed))
-        sheep0[k] = sheep.draw(rng, N)
-        shepherd0[k] = shepherd.draw(rng)
-        sheep_noise[k, :, :, 0] = rng.uniform(0.0, 2.0 * np.pi, (T, N))
-        sheep_noise[k, :, :, 1] = rng.uniform(0.0, 1.0, (T, N))
-        shepherd_noise[k] = rng.uniform(0.0, 2.0 * np.pi, T)
+        flock, dog = layouts[int(rng.integers(len(layouts)))] if len(layouts) > 1 else layouts[0]
+        sheep0[k] = flock.draw(rng, N)
+        shepherd0[k] = dog.draw(rng)
+        _draw_noise(rng, T, N, sheep_noise[k], shepherd_noise[k])
+    return EpisodeBatch(sheep0, shepherd0, sheep_noise, shepherd_noise, seeds)
+
+
+def _draw_noise(rng: np.random.Generator, T: int, N: int, sheep_noise: np.ndarray, shepherd_noise: np.ndarray):
+    sheep_noise[:, :, 0] = rng.uniform(0.0, 2.0 * np.pi, (T, N))
+    sheep_noise[:, :, 1] = rng.uniform(0.0, 1.0, (T, N))
+    shepherd_noise[:] = rng.uniform(0.0, 2.0 * np.pi, T)
+
+
+def episodes_from_states(sheep0: np.ndarray, shepherd0: np.ndarray, seeds, steps: int) -> EpisodeBatch:
+    """Episodes that start from given states (sheep0 (E, N, 2), shepherd0 (E, 2); sheep headings zero), with the
+    noise of each drawn from its seed: from numpy.random.default_rng([seed, 1]), a stream apart from the one of
+    draw_episodes, so that an episode continued from where another one of the same seed stood does not
+    replay its noise."""
+    seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
+    sheep0, shepherd0 = np.array(sheep0, dtype=np.float64), np.array(shepherd0, dtype=np.float64)
+    E, N, T = seeds.size, sheep0.shape[1], int(steps)
+    if sheep0.shape != (E, N, 2) or shepherd0.shape != (E, 2):
+        raise ValueError(f"states of {E} episodes need sheep0 ({E}, N, 2) and shepherd0 ({E}, 2), got "
+                         f"{sheep0.shape} and {shepherd0.shape}")
+    sheep_noise, shepherd_noise = np.empty((E, T, N, 2)), np.empty((E, T))
+    for k, seed in enumerate(seeds):
+        _draw_noise(np.random.default_rng([int(seed), 1]), T, N, sheep_noise[k], shepherd_noise[k])
     return EpisodeBatch(sheep0, shepherd0, sheep_noise, shepherd_noise, seeds)
 
 

@@ -165,3 +165,33 @@ def test_a_collected_start_passes_at_once():
     batch = draw_episodes(world, Clustered(centre=(80, 80), radius=1.0), ShepherdAt(point=(0, 0)), [0], 50)
     res = rollout(world, batch, observe_frame, strombom_policy, expert_params(world), zero_reward, collected)
     assert res.passed[0, 0] and res.steps[0, 0] == 0
+
+
+def test_layouts_split_the_episodes_and_one_layout_is_as_before():
+    world = WorldSettings(N=5, n=2)
+    right = (Scattered(box=(100, 100, 150, 150)), ShepherdAt(point=(0.0, 0.0)))
+    left = (Scattered(box=(0, 100, 50, 150)), ShepherdAt(point=(150.0, 0.0)))
+    seeds = np.arange(200)
+    one = draw_episodes(world, *right, seeds, 5)
+    again = draw_episodes(world, (right[0],), (right[1],), seeds, 5)
+    np.testing.assert_array_equal(one.sheep0, again.sheep0)  # a single layout draws no layout number
+    np.testing.assert_array_equal(one.sheep_noise, again.sheep_noise)
+    both = draw_episodes(world, (right[0], left[0]), (right[1], left[1]), seeds, 5)
+    on_left = both.sheep0[:, :, 0].max(axis=1) <= 50
+    assert 60 < on_left.sum() < 140  # about half each
+    np.testing.assert_array_equal(both.shepherd0[on_left], np.tile([150.0, 0.0], (on_left.sum(), 1)))
+    np.testing.assert_array_equal(both.shepherd0[~on_left], np.zeros(((~on_left).sum(), 2)))
+    with pytest.raises(ValueError):
+        draw_episodes(world, (right[0], left[0]), right[1], seeds, 5)
+
+
+def test_episodes_from_states_start_there_with_their_seeds_own_noise():
+    from sim.starts import episodes_from_states
+
+    world = WorldSettings(N=4, n=2)
+    drawn = draw_episodes(world, Scattered(box=(0, 0, 10, 10)), ShepherdAt(point=(0.0, 0.0)), [7, 8], 20)
+    states = episodes_from_states(drawn.sheep0 + 50, drawn.shepherd0 + 1, [7, 8], 20)
+    np.testing.assert_array_equal(states.sheep0, drawn.sheep0 + 50)
+    assert not np.array_equal(states.sheep_noise, drawn.sheep_noise)  # not the noise of the episode it continues
+    np.testing.assert_array_equal(states.sheep_noise,
+                                  episodes_from_states(drawn.sheep0, drawn.shepherd0, [7, 8], 20).sheep_noise)

@@ -200,3 +200,23 @@ def test_a_torn_last_history_line_is_skipped(tmp_path):
     with open(store.file("history.jsonl"), "a") as f:
         f.write('{"generation": 2, "fitn')
     assert [r["generation"] for r in store.read_history()] == [0, 1]
+
+
+def test_a_stage_goes_on_from_the_population_it_is_given_and_ends_on_its_criterion(tmp_path):
+    problem = reach_goal_problem()
+    first = train(problem, TrainSettings(**SMALL | {"generations": 4}), out=tmp_path / "first")
+    population = RunStore(tmp_path / "first").read_npz("population.npz")["params"]
+    assert population.shape == (20, first.best.size)
+    # from the first stage's networks the second starts where the first ended, not from random ones
+    later = train(problem, TrainSettings(**SMALL | {"generations": 1, "seed": 9}), start=population)
+    fresh = train(problem, TrainSettings(**SMALL | {"generations": 1, "seed": 9}))
+    assert later.history[0]["fitness_max"] >= first.history[-1]["fitness_max"] > fresh.history[0]["fitness_max"]
+    # the completion criterion ends a stage early, and a resume of it does not go on
+    settings = TrainSettings(**SMALL | {"generations": 50, "until": 0.5})
+    early = train(problem, settings, out=tmp_path / "early", start=population)
+    assert len(early.history) < 50 and early.history[-1]["best_train_pass_rate"] >= 0.5
+    assert all(r["best_train_pass_rate"] < 0.5 for r in early.history[:-1])
+    again = train(problem, settings, out=tmp_path / "early", resume=True)
+    assert len(again.history) == len(early.history)
+    with pytest.raises(Exception, match="the stage before left"):
+        train(problem, TrainSettings(**SMALL | {"population": 30, "generations": 1}), start=population)

@@ -81,7 +81,6 @@ def recorded(replay: Replay, key: str, seed: int, history: list[dict]) -> Record
     from curricdsl.learn.loop import held_out_seeds
     from curricdsl.learn.network import spann_policy
     from sim.rollout import rollout
-    from sim.starts import draw_episodes
 
     kept = replay.store(key, seed).read_npz("best_networks.npz")
     names = sorted(k for k in kept if k.startswith("gen_"))
@@ -90,8 +89,7 @@ def recorded(replay: Replay, key: str, seed: int, history: list[dict]) -> Record
     prob = problem(replay.compiled, replay.rows[key])
     a = prob.assessment
     params = np.vstack([kept[k] for k in names])
-    batch = draw_episodes(prob.world, a.sheep, a.shepherd, held_out_seeds(seed, replay.episodes or a.episodes),
-                          a.steps)
+    batch = a.draw(prob.world, held_out_seeds(seed, replay.episodes or a.episodes))
     res = rollout(prob.world, batch, prob.observe, spann_policy, params, prob.reward, prob.passes, n_obs=prob.n_obs)
     gens = np.array([int(k[4:]) for k in names])
     by_gen = {int(h["generation"]): h for h in history}

@@ -49,7 +49,6 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
     from curricdsl.evaluate.plan import hierarchy_rows
     from curricdsl.learn.loop import training_seeds
     from curricdsl.learn.problem import TrainSettings
-    from sim.starts import draw_episodes
 
     compiled = replay.compiled
     row = next(r for r in hierarchy_rows(compiled, list(replay.rows.values())) if r.skill == skill)
@@ -61,7 +60,7 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
         if not store.file("settings.json").exists():
             continue
         settings = TrainSettings(**store.read_json("settings.json")["strategy"])
-        batch = draw_episodes(compiled.world, a.sheep, a.shepherd, training_seeds(settings, 0), 1)
+        batch = a.draw(compiled.world, training_seeds(settings, 0))
         found += [flock_frame(batch.shepherd0[k], batch.sheep0[k].mean(axis=0), goal) for k in range(len(batch.seeds))]
     return Starts(skill, np.array([f[0] for f in found]), np.array([f[1] for f in found]),
                   np.array([f[2] for f in found]).reshape(-1, 2))

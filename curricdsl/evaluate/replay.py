@@ -16,7 +16,6 @@ from curricdsl.learn.loop import held_out_rollout, held_out_seeds
 from curricdsl.learn.network import spann_policy
 from curricdsl.learn.runstore import RunStore
 from sim.rollout import rollout
-from sim.starts import draw_episodes
 from sim.vocabulary import S_FURTHEST, S_GCM
 
 SUMMATIVE_ORDER = ("hierarchy", "concurrent", "baseline", "expert")
@@ -85,7 +84,7 @@ def episodes_npz(held: HeldOut) -> dict[str, np.ndarray]:
 def generations(prob, kept: dict[str, np.ndarray], seed: int) -> dict[str, np.ndarray]:
     """generations.npz: the best network of each recorded generation on held-out episode 0, with every sheep."""
     a = prob.assessment
-    batch = draw_episodes(prob.world, a.sheep, a.shepherd, held_out_seeds(seed, 1), a.steps)
+    batch = a.draw(prob.world, held_out_seeds(seed, 1))
     names = sorted(k for k in kept if k.startswith("gen_"))
     params = np.vstack([kept[k] for k in names])
     res = rollout(prob.world, batch, prob.observe, spann_policy, params, prob.reward, prob.passes,

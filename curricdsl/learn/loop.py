@@ -28,7 +28,6 @@ from curricdsl.learn.network import NetworkLayout, active_hidden, init_populatio
 from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
 from curricdsl.learn.runstore import RunStore
 from sim.rollout import rollout
-from sim.starts import draw_episodes
 
 WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
 # history fields that measure the machine, not the run: left out when two runs are compared
@@ -152,13 +151,17 @@ def _row(g, fitness, state, pop, layout, outcome: Outcome) -> dict:
 
 
 def train(problem: Problem, settings: TrainSettings, out: Path | None = None, resume: bool = False,
-          on_generation: Callable[[dict], None] | None = None) -> RunResult:
-    """Evolve networks for `problem`; with `out`, keep the run store there (and resume from it)."""
+          on_generation: Callable[[dict], None] | None = None, start: np.ndarray | None = None) -> RunResult:
+    """Evolve networks for `problem`; with `out`, keep the run store there (and resume from it).
+
+    start: the first population (rates included), (population, K): a stage of a chain goes on from the
+    final population of the stage before (curriculum learning: Bengio et al. 2009); else it is drawn.
+    """
     store = RunStore(out) if out is not None else None
     layout = NetworkLayout(n_in=problem.n_obs, hidden=settings.hidden)
     genome = layout.genome()
     rng = np.random.default_rng(settings.seed)
-    state = pde.init(rng, genome, pde_settings(settings), init_population(rng, layout, settings.population))
+    state = pde.init(rng, genome, pde_settings(settings), _first_population(rng, layout, settings, start))
     history: list[dict] = []
     kept: dict[str, np.ndarray] = {}
     if store is not None:
@@ -170,12 +173,12 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
     memo = None if settings.resample else Memo()
     batch = None
     recorded = set(settings.recorded_generations())
+    first = settings.generations if _learnt(settings, history) else state.generation  # a resumed finished stage
     try:
-        for g in range(state.generation, settings.generations):
+        for g in range(first, settings.generations):
             t0 = time.perf_counter()
             if batch is None or settings.resample:
-                batch = draw_episodes(problem.world, problem.assessment.sheep, problem.assessment.shepherd,
-                                      training_seeds(settings, g), problem.assessment.steps)
+                batch = problem.assessment.draw(problem.world, training_seeds(settings, g))
             pop = pde.ask(rng, state)
             t1 = time.perf_counter()
             fitness, outcome = evaluate(problem, pop, batch, settings, memo)
@@ -193,11 +196,29 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
             saver.done(state, rng, history, kept)
             if on_generation is not None:
                 on_generation(row)
+            if _learnt(settings, history):
+                break
     except KeyboardInterrupt:
         saver.checkpoint()  # the last finished generation: a resume goes on from there exactly
         raise
     saver.checkpoint()
     return _finish(store, state, history, kept, layout, settings)
+
+
+def _learnt(settings: TrainSettings, history: list[dict]) -> bool:
+    """The completion criterion (`until`) holds: the last generation's best network passed its share."""
+    return settings.until is not None and bool(history) and history[-1]["best_train_pass_rate"] >= settings.until
+
+
+def _first_population(rng, layout: NetworkLayout, settings: TrainSettings, start) -> np.ndarray:
+    if start is None:
+        return init_population(rng, layout, settings.population)
+    start = np.asarray(start, dtype=np.float64)
+    if start.shape != (settings.population, layout.size):
+        raise WorkError(f"the stage before left {start.shape[0]} networks of {start.shape[1]} numbers; this stage "
+                        f"trains {settings.population} of {layout.size} (population {settings.population}, "
+                        f"{layout.n_in} inputs, hidden {layout.hidden})")
+    return start
 
 
 class _Checkpointer:
@@ -295,6 +316,7 @@ def _finish(store, state, history, kept, layout, settings) -> RunResult:
         store.write_npz("best_networks.npz", kept)
         store.write_npz("front.npz", {"params": state.population[front], "fitness": result.front_fitness,
                                       "hidden": result.front_hidden})
+        store.write_npz("population.npz", {"params": state.population})  # what a next stage starts from
         store.write_json("run.json", store.read_json("run.json") | {
             "status": "finished", "generations_done": state.generation, "best_fitness": result.best_fitness,
             "best_hidden": int(obj[best_i, 1]), "front_size": int(front.size),
@@ -311,7 +333,7 @@ def held_out_rollout(problem: Problem, params_row: np.ndarray, seed: int, episod
     """
     a = problem.assessment
     episodes = episodes or a.episodes
-    batch = draw_episodes(problem.world, a.sheep, a.shepherd, held_out_seeds(seed, episodes), a.steps)
+    batch = a.draw(problem.world, held_out_seeds(seed, episodes))
     res = rollout(problem.world, batch, observe or problem.observe, policy or spann_policy,
                   params_row.reshape(1, -1), problem.reward, problem.passes, n_obs=n_obs or problem.n_obs,
                   stop_on_pass=True, record=record)

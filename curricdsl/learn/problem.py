@@ -11,8 +11,10 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+import numpy as np
+
 from sim.settings import WorldSettings
-from sim.starts import SheepStart, ShepherdStart
+from sim.starts import EpisodeBatch, SheepStart, ShepherdStart, draw_episodes
 
 # Seeds of training and held-out episodes come from disjoint ranges: run seed s trains on episode seeds
 # s * SEED_STRIDE + k and is evaluated on s * SEED_STRIDE + HELD_OUT_OFFSET + k.
@@ -37,6 +39,10 @@ class TrainSettings(BaseModel):
     seed: int = Field(0, ge=0, le=2**31, description="seed of the run: networks, PDE and training starts")
     record_every: int = Field(
         0, ge=0, description="keep the best network every this many generations (0: about 5 times a run)"
+    )
+    until: float | None = Field(
+        None, gt=0, le=1, description="completion criterion: end the run early once its best network passes its "
+        "assessment on this share of the training episodes (none: train every generation)"
     )
     nonfinite: Literal["error", "worst"] = Field(
         "error", description="a non-finite reward stops the run with an error naming the rule (error) or "
@@ -63,14 +69,26 @@ class TrainSettings(BaseModel):
 
 @dataclass(frozen=True)
 class Assessment:
-    """Where episodes start, how long they last, what passes, and how many must pass."""
+    """Where episodes start, how long they last, what passes, and how many must pass.
+
+    sheep, shepherd: the starts, or tuples of them (the layouts, one drawn per episode: sim.starts).
+    starts(seeds) -> EpisodeBatch, when given, makes the episodes instead: an assessment whose starts are the
+    states where another skill hands over (evaluate/hand_over.py) has no distribution to draw from.
+    """
 
     name: str
-    sheep: SheepStart
-    shepherd: ShepherdStart
+    sheep: SheepStart | tuple
+    shepherd: ShepherdStart | tuple
     steps: int
     episodes: int = 20  # held-out episodes of an evaluation
     pass_rate: float = 0.8  # share of held-out episodes that must pass for the run to succeed
+    starts: Any = None
+
+    def draw(self, world: WorldSettings, seeds) -> EpisodeBatch:
+        """The episodes of these seeds."""
+        if self.starts is not None:
+            return self.starts(np.asarray(seeds, dtype=np.int64))
+        return draw_episodes(world, self.sheep, self.shepherd, seeds, self.steps)
 
 
 @dataclass(frozen=True)
