@@ -46,7 +46,7 @@ def test_interrupt_then_resume_equals_an_uninterrupted_run(tmp_path, cli):
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "--resume" in err
     done = json.loads((run / "run.json").read_text())["generations_done"]
-    assert 1 <= done < 12  # the signal may land while generation 3's files are being written
+    assert 1 <= done <= 12  # the signal may land while generation 3's files are written, or in the held-out episodes
     again = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut"))
     assert again.returncode == 2 and "--resume" in again.stderr  # an unfinished run is not silently restarted
     resumed = cli("train", TUTORIAL, *ARGS, "--out", str(tmp_path / "cut"), "--resume")

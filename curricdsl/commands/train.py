@@ -57,21 +57,21 @@ def run(args) -> int:
         if changed:
             raise UsageError(f"{run_dir} holds a run of another version: {', '.join(changed)} changed",
                              hint="choose another --out, or delete that directory to train afresh")
-        if store.exists() and store.read_json("run.json").get("status") == "finished":
+        if store.exists() and "held_out" in store.read_json("run.json"):
             print(f"run {r + 1}/{runs} (seed {settings.seed}) already finished in {run_dir}")
             continue
         if store.exists() and not args.resume:
             raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
                              "choose another --out")
-        try:
+        try:  # the held-out evaluation too: a run is finished once its report is written
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
+            report = held_out(prob, result.best, settings.seed)
+            store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
         except KeyboardInterrupt:
             done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
             print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
                   f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
             return EXIT_INTERRUPTED
-        report = held_out(prob, result.best, settings.seed)
-        store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
         verdict = "passed" if report["success"] else "failed"
         print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
               f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")

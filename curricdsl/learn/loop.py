@@ -199,7 +199,7 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
             if _learnt(settings, history):
                 break
     except KeyboardInterrupt:
-        saver.checkpoint()  # the last finished generation: a resume goes on from there exactly
+        saver.checkpoint(whole_history=True)  # the last finished generation: a resume goes on from there exactly
         raise
     saver.checkpoint()
     return _finish(store, state, history, kept, layout, settings)
@@ -242,10 +242,14 @@ class _Checkpointer:
                 self.checkpoint()
         self.io_seconds = time.perf_counter() - t
 
-    def checkpoint(self) -> None:
+    def checkpoint(self, whole_history: bool = False) -> None:
+        """whole_history: rewrite the history whole (atomically) instead of trusting the appended file: an
+        interruption may have torn the line it was appending."""
         if self.store is None or self.saved_generation == self.state.generation and \
-                self.store.file("checkpoint.npz").exists():
+                self.store.file("checkpoint.npz").exists() and not whole_history:
             return
+        if whole_history:
+            self.store.write_history(self.history[: self.state.generation])
         _checkpoint(self.store, self.state, self.rng_state, self.kept)
         self.saved_generation, self.saved_at = self.state.generation, time.perf_counter()
 
