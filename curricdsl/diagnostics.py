@@ -7,7 +7,7 @@ from typing import Iterable, Literal, Sequence
 
 from pydantic import BaseModel, ConfigDict
 
-from curricdsl.span import Span
+from curricdsl.span import Span, source_lines
 
 Severity = Literal["error", "warning"]
 
@@ -61,12 +61,23 @@ _LINES_CACHE: dict[int, tuple[str, list[str]]] = {}
 
 
 def _lines_of(source: str) -> list[str]:
-    """source.splitlines(), remembered for the source last rendered (many diagnostics share one file)."""
+    """The source's lines (curricdsl.span.source_lines), remembered for the source last rendered (many
+    diagnostics share one file)."""
     cached = _LINES_CACHE.get(id(source))
     if cached is None or cached[0] is not source:
         _LINES_CACHE.clear()
-        cached = _LINES_CACHE[id(source)] = (source, source.splitlines())
+        cached = _LINES_CACHE[id(source)] = (source, source_lines(source))
     return cached[1]
+
+
+_INVISIBLE = {code: "\ufffd" for code in [*range(0x20), 0x7F, 0x85, 0x2028, 0x2029]}
+
+
+def _visible(line: str) -> str:
+    """A source line safe to print: control characters and line separators (a lone CR, a form feed, U+2028)
+    shown as one replacement character each, so the terminal does not break the line and the caret stays in
+    its column."""
+    return line.translate(_INVISIBLE)
 
 
 def _excerpt(source: str | None, span: Span, paint, tone) -> list[str]:
@@ -75,7 +86,7 @@ def _excerpt(source: str | None, span: Span, paint, tone) -> list[str]:
     text_lines = _lines_of(source)
     if not 1 <= span.line <= len(text_lines):
         return []
-    line = text_lines[span.line - 1].expandtabs(1)
+    line = _visible(text_lines[span.line - 1].expandtabs(1))
     if len(line) > 200:  # a huge line: show the part around the column
         lo = max(0, span.column - 80)
         line, offset = line[lo : lo + 160], lo

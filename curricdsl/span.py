@@ -18,3 +18,14 @@ class Span(BaseModel):
 
     def __str__(self) -> str:
         return f"{self.file}:{self.line}:{self.column}"
+
+
+def source_lines(text: str) -> list[str]:
+    """The lines of a source text, counted as the parser counts them: a line ends at "\\n" (a "\\r" just
+    before it belongs to the line ending). Every other character, a lone "\\r", a vertical tab, a form feed,
+    U+0085 or U+2028 included, is part of its line. Every part of the tool that turns positions into lines
+    (diagnostics, the formatter, the compiler's rule texts) splits with this."""
+    lines = text.split("\n")
+    if lines[-1] == "":  # a final newline ends the last line; it does not start another
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]

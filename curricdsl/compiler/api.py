@@ -18,6 +18,7 @@ from curricdsl.compiler.settings import (DEFAULT_EPISODES, DEFAULT_PASS_RATE, IN
                                          summative)
 from curricdsl.diagnostics import render_all
 from curricdsl.errors import UsageError, WorkError
+from curricdsl.span import source_lines
 from curricdsl.syntax import CurricSyntaxError, parse_bytes
 from curricdsl.syntax import ast as A
 from sim.settings import WorldSettings
@@ -142,7 +143,7 @@ def generate(data: bytes, path: str) -> Generated:
     curriculum, ctx, text = frontend(data, path)
     source_hash = hashlib.sha256(data).hexdigest()
     try:
-        plan = make_plan(curriculum, ctx, text.splitlines(), path, source_hash)
+        plan = make_plan(curriculum, ctx, source_lines(text), path, source_hash)
         code = emit.module(plan)
     except RecursionError:
         raise ir.CompileError("an expression is nested too deeply to compile", curriculum.span,

@@ -9,11 +9,12 @@ from lark.exceptions import LarkError
 from curricdsl.diagnostics import Diagnostic, error
 from curricdsl.syntax import ast
 from curricdsl.syntax.ast import Curriculum, Span
+from curricdsl.span import source_lines
 from curricdsl.syntax.errors import from_lark
 from curricdsl.syntax.parser import parse_tokens
-from curricdsl.syntax.transform import Item, make
+from curricdsl.syntax.transform import MAX_DEPTH, Item, TooDeep, make
 
-__all__ = ["parse", "parse_bytes", "CurricSyntaxError", "ast", "Curriculum", "MAX_NESTING"]
+__all__ = ["parse", "parse_bytes", "CurricSyntaxError", "ast", "Curriculum", "MAX_NESTING", "MAX_DEPTH"]
 
 MAX_NESTING = 64  # brackets open at once; deeper input is refused before parsing
 MAX_BYTES = 20_000_000
@@ -66,6 +67,8 @@ def parse(text: str, path: str = "<string>") -> Curriculum:
     gc.disable()  # the parse allocates many small nodes and no cycles: the cyclic collector only costs time
     try:
         header, *sections = parse_tokens(source, path)
+    except TooDeep as exc:
+        raise CurricSyntaxError([_too_deep(exc.node)]) from None
     except LarkError as exc:
         raise CurricSyntaxError([from_lark(exc, path, source)]) from None
     except RecursionError:
@@ -75,6 +78,13 @@ def parse(text: str, path: str = "<string>") -> Curriculum:
         if collecting:
             gc.enable()
     return assemble(header, sections, path)
+
+
+def _too_deep(node) -> Diagnostic:
+    s = node.span
+    return error("E012", f"this expression is nested more than {MAX_DEPTH} deep", s.model_copy(
+        update={"end_line": s.line, "end_column": s.end_column if s.end_line == s.line else s.column + 1}),
+        "split it with `let` or `def`: every operator and call adds a level")
 
 
 def assemble(header: Item, sections: list, path: str) -> Curriculum:
@@ -119,7 +129,7 @@ def _prescan(text: str, path: str) -> list[Diagnostic]:
     if len(text) > MAX_BYTES:
         return [error("E012", f"this file is too large ({len(text)} characters; the limit is {MAX_BYTES})",
                       Span(file=path), "split the curriculum")]
-    if not any(line.split("#", 1)[0].strip() for line in text.splitlines()):
+    if not any(line.split("#", 1)[0].strip() for line in source_lines(text)):
         return [error("E010", "this file is empty: a curriculum starts with `curriculum NAME \"title\"`",
                       Span(file=path), "write for example: curriculum shepherding \"Collect, then drive.\"")]
     return _indentation(text, path) + _nesting(text, path)
@@ -127,7 +137,7 @@ def _prescan(text: str, path: str) -> list[Diagnostic]:
 
 def _indentation(text: str, path: str) -> list[Diagnostic]:
     first_style = None  # (line number, "tab" | "space")
-    for number, line in enumerate(text.splitlines(), 1):
+    for number, line in enumerate(source_lines(text), 1):
         stripped = line.lstrip(" \t")
         if not stripped or stripped.startswith("#"):
             continue
@@ -149,31 +159,44 @@ def _indentation(text: str, path: str) -> list[Diagnostic]:
 
 
 def _nesting(text: str, path: str) -> list[Diagnostic]:
+    """E012 at the first bracket opened beyond MAX_NESTING. A logical line may continue over `\\` line ends,
+    so brackets open at such an end stay open on the next physical line."""
     if text.count("(") + text.count("[") <= MAX_NESTING:  # too few brackets to nest too deeply: skip the scan
         return []
-    lines = text.splitlines(True)
-    first = next((i for i, line in enumerate(lines) if line.count("(") + line.count("[") > MAX_NESTING), None)
-    if first is None:  # brackets never span lines, so only a line with many of them can nest too deeply
-        return []
-    depth, line, column, in_string, comment = 0, first + 1, 0, False, False
-    for ch in "".join(lines[first:]):
-        column += 1
-        if ch == "\n":
-            line, column, in_string, comment, depth = line + 1, 0, False, False, 0
-        elif comment:
+    depth = 0  # brackets open where the line starts (non-zero only after a continued line)
+    for number, line in enumerate(source_lines(text), 1):
+        could_continue = line.rstrip(" \t").endswith("\\")
+        if not could_continue and depth + line.count("(") + line.count("[") <= MAX_NESTING:
+            depth = 0  # this line cannot go too deep, and it ends its statement
             continue
-        elif in_string:
-            in_string = ch != '"'
-        elif ch == '"':
+        depth, column, continued = _brackets(line, depth)
+        if column is not None:
+            return [error("E012", f"brackets nested more than {MAX_NESTING} deep",
+                          Span(file=path, line=number, column=column, end_line=number, end_column=column + 1),
+                          "split the expression with `let` or `def`")]
+        if not continued:
+            depth = 0
+    return []
+
+
+def _brackets(line: str, depth: int) -> tuple[int, int | None, bool]:
+    """(brackets open at the end of the line, the column of the first one beyond MAX_NESTING or None,
+    whether a `\\` continues the line), strings and comments skipped as the grammar reads them."""
+    in_string, escaped, last = False, False, ""
+    for column, ch in enumerate(line, 1):
+        if in_string:
+            escaped, in_string = (False, True) if escaped else (ch == "\\", ch != '"')
+            continue
+        if ch == "#":
+            return depth, None, False
+        if ch == '"':
             in_string = True
-        elif ch == "#":
-            comment = True
         elif ch in "([":
             depth += 1
             if depth > MAX_NESTING:
-                return [error("E012", f"brackets nested more than {MAX_NESTING} deep",
-                              Span(file=path, line=line, column=column, end_line=line, end_column=column + 1),
-                              "split the expression with `let` or `def`")]
+                return depth, column, False
         elif ch in ")]":
             depth = max(depth - 1, 0)
-    return []
+        if ch not in " \t":
+            last = ch
+    return depth, None, last == "\\" and not in_string

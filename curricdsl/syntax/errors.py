@@ -5,8 +5,9 @@ from __future__ import annotations
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
 from curricdsl.diagnostics import Diagnostic, did_you_mean, error
+from curricdsl.span import source_lines
 from curricdsl.syntax.ast import Span
-from curricdsl.syntax.parser import BadDedent, keyword_of, parser
+from curricdsl.syntax.parser import BadDedent, GluedKeyword, keyword_of, parser
 
 SECTION_KEYWORDS = ("goal", "analysis", "entry", "objective", "assessment", "strategy", "const", "def",
                     "instruction", "formative", "revise", "summative")
@@ -67,11 +68,13 @@ def _unclosed_bracket(source_lines: list[str], line: int) -> tuple[int, str] | N
 
 def from_lark(exc: Exception, file: str, source: str) -> Diagnostic:
     """One friendly diagnostic for a lark parse failure."""
-    lines = source.splitlines()
+    lines = source_lines(source)
     if isinstance(exc, BadDedent):
         return error("E006", "this line's indentation matches no enclosing block",
                      _span_at(file, exc.line, 1, max(exc.column - 1, 1)),
                      "indent it exactly as far as the statements of the block it belongs to")
+    if isinstance(exc, GluedKeyword):
+        return _glued(exc, file)
     if isinstance(exc, UnexpectedCharacters):
         return _unexpected_character(exc, file, lines)
     if isinstance(exc, UnexpectedEOF):
@@ -81,6 +84,16 @@ def from_lark(exc: Exception, file: str, source: str) -> Diagnostic:
     if isinstance(exc, UnexpectedToken):
         return _unexpected_token(exc, file, lines)
     return error("E001", f"cannot parse this file: {exc}", _span_at(file, 1, 1))
+
+
+def _glued(exc: GluedKeyword, file: str) -> Diagnostic:
+    tok, word = exc.token, exc.word
+    if exc.after:
+        return error("E015", f"the keyword `{tok}` runs into `{word}`", _token_span(file, tok),
+                     f"put a space after `{tok}`: `{tok} {word}`")
+    column = tok.column - len(word)
+    return error("E015", f"`{word}` runs into the keyword `{tok}`", _span_at(file, tok.line, column, len(word) + len(tok)),
+                 f"put a space before `{tok}`: `{word} {tok}`")
 
 
 def _unexpected_character(exc: UnexpectedCharacters, file: str, lines: list[str]) -> Diagnostic:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from curricdsl.span import source_lines
 from curricdsl.syntax import ast as A
 
 WIDTH = 100
@@ -329,7 +330,7 @@ def _print(c: A.Curriculum, source: str | None) -> str:
 def scan_comments(source: str) -> tuple[list[tuple[int, bool, str]], set[int]]:
     """(line, own line?, text) of every comment, and the numbers of blank lines."""
     comments, blank = [], set()
-    for number, line in enumerate(source.splitlines(), 1):
+    for number, line in enumerate(source_lines(source), 1):
         if not line.strip():
             blank.add(number)
             continue

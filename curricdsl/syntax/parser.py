@@ -7,7 +7,10 @@ import threading
 from importlib import resources
 
 from lark import Lark, Token
+from lark.exceptions import LarkError
 from lark.indenter import DedentError, Indenter
+
+_WORD = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_")
 
 
 class CurricIndenter(Indenter):
@@ -20,11 +23,19 @@ class CurricIndenter(Indenter):
     DEDENT_type = "_DEDENT"
     tab_len = 8
 
+    keywords: frozenset = frozenset()  # terminal names of the grammar's keywords (set when the parser is built)
+    source = ""  # the text being parsed (set before each parse)
+
     def process(self, stream):
-        """Indenter.process in one generator, remembering the last two tokens handed on (for error messages)."""
+        """Indenter.process in one generator, remembering the last two tokens handed on (for error messages),
+        and refusing a keyword glued to a name (`constbonus`: the contextual lexer finds `const` where no
+        name may stand)."""
         self.paren_level, self.indent_level = 0, [0]
         self.before = self.last = None
+        keywords, source = self.keywords, self.source
         for token in stream:
+            if token.type in keywords:
+                self.apart(token, source)
             if token.type == "_NL":
                 for produced in self.handle_NL(token):
                     self.before, self.last = self.last, produced
@@ -35,6 +46,21 @@ class CurricIndenter(Indenter):
         while len(self.indent_level) > 1:
             self.indent_level.pop()
             yield Token(self.DEDENT_type, "")
+
+    @staticmethod
+    def apart(token: Token, source: str) -> None:
+        """Raise GluedKeyword when a name character touches the keyword on either side."""
+        after, before = token.end_pos, token.start_pos - 1
+        if after < len(source) and source[after] in _WORD:
+            end = after
+            while end < len(source) and source[end] in _WORD:
+                end += 1
+            raise GluedKeyword(token, source[after:end], after=True)
+        if before >= 0 and source[before] in _WORD:
+            start = before
+            while start > 0 and source[start - 1] in _WORD:
+                start -= 1
+            raise GluedKeyword(token, source[start:before + 1], after=False)
 
     def previous_of(self, token) -> Token | None:
         """The token handed to the parser before `token` (None at the start of the file)."""
@@ -66,12 +92,20 @@ class BadDedent(DedentError):
         self.line, self.column, self.indent, self.expected = line, column, indent, expected
 
 
+class GluedKeyword(LarkError):
+    """A keyword written against a name or a number, with no space between them (`constbonus`, `10when`)."""
+
+    def __init__(self, token: Token, word: str, after: bool):
+        super().__init__(f"the keyword `{token}` runs into `{word}`")
+        self.token, self.word, self.after = token, word, after
+
+
 @functools.lru_cache(maxsize=1)
 def parser() -> Lark:
     """The LALR parser, built once per process from the grammar shipped in the `grammars` package."""
     from curricdsl.syntax.transform import ToAst
 
-    return Lark(
+    lark = Lark(
         grammar_text(),
         parser="lalr",
         lexer="contextual",
@@ -81,6 +115,9 @@ def parser() -> Lark:
         maybe_placeholders=True,
         start="start",
     )
+    lark.options.postlex.keywords = frozenset(
+        t.name for t in lark.terminals if t.pattern.type == "str" and t.pattern.value.isidentifier())
+    return lark
 
 
 _LOCK = threading.Lock()  # the one parser keeps per-parse state (file, source, indentation): one parse at a time
@@ -90,9 +127,8 @@ def parse_tokens(source: str, file: str) -> list:
     """[header item, *section nodes] of a source text; lark exceptions propagate."""
     lark = parser()
     with _LOCK:
-        lark.options.transformer.file = file
-        lark.options.transformer.source = source
-        lark.options.transformer._starts = None
+        lark.options.transformer.begin(file, source)
+        lark.options.postlex.source = source
         return lark.parse(source)
 
 

@@ -10,8 +10,20 @@ from __future__ import annotations
 import bisect
 
 from lark import Token
+from lark.exceptions import LarkError
 
 from curricdsl.syntax import ast as A
+
+MAX_DEPTH = 200  # operators and calls nested in one expression; deeper input is refused as it is read
+
+
+class TooDeep(LarkError):
+    """An expression nested more than MAX_DEPTH deep (every later stage walks expressions recursively)."""
+
+    def __init__(self, node):
+        super().__init__(f"an expression nested more than {MAX_DEPTH} deep")
+        self.node = node
+
 
 _ASSESS_FIELDS = {"start_stmt": "start", "steps": "steps", "pass_when": "passes", "episodes": "episodes",
                   "pass_rate": "pass_rate"}
@@ -126,6 +138,21 @@ class ToAst:
         self.file = file
         self.source = ""  # the text being parsed: spans are widened over the brackets the grammar drops
         self._starts: list[int] | None = None  # offsets of the source's line starts, made when first needed
+        self.depths: dict[int, int] = {}  # id(expression) -> its depth, for those deeper than 1
+
+    def begin(self, file: str, source: str) -> None:
+        """Make ready for one parse."""
+        self.file, self.source, self._starts, self.depths = file, source, None, {}
+
+    def deep(self, node, *children):
+        """node, whose depth is one more than its deepest child's; TooDeep beyond MAX_DEPTH."""
+        depths = self.depths
+        d = 1 + max([depths.get(id(c), 1) for c in children]) if children else 1
+        if d > 1:
+            if d > MAX_DEPTH:
+                raise TooDeep(node)
+            depths[id(node)] = d
+        return node
 
     # ------------------------------------------------------------ spans
     def sp(self, children) -> A.Span:
@@ -537,34 +564,38 @@ class ToAst:
         func, *args = children
         args = tuple(a for a in args if a is not None)
         span = self.through(func, self.sp(children))  # to the `)`, which the grammar does not keep
-        return make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span)
+        return self.deep(make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span), *args)
 
     def vector(self, children):
         x, y = children
-        return make(A.Vector, x=x, y=y, span=self.pair(x, y, self.sp(children)))
+        return self.deep(make(A.Vector, x=x, y=y, span=self.pair(x, y, self.sp(children))), x, y)
 
     def neg(self, children):
         op, operand = children
         if op == "+":
             return operand
-        return make(A.Unary, op="-", operand=operand, span=self.around(self.tsp(op), operand.span))
+        return self.deep(make(A.Unary, op="-", operand=operand, span=self.around(self.tsp(op), operand.span)), operand)
 
     def binary(self, children):
         left, op, right = children
-        return make(A.Binary, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Binary, op=str(op), left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def compare(self, children):
         left, op, right = children
-        return make(A.Compare, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Compare, op=str(op), left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def or_(self, children):
         left, right = children
-        return make(A.Logic, op="or", left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Logic, op="or", left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def and_(self, children):
         left, right = children
-        return make(A.Logic, op="and", left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Logic, op="and", left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def not_(self, children):
         keyword, operand = children
-        return make(A.Not, operand=operand, span=self.around(self.tsp(keyword), operand.span))
+        return self.deep(make(A.Not, operand=operand, span=self.around(self.tsp(keyword), operand.span)), operand)
