@@ -14,10 +14,11 @@ import re
 from dataclasses import dataclass
 
 from curricdsl.compiler import ir
+from curricdsl.prelude import FUNCTIONS, MAX_NAME
 from sim.vocabulary import VOCABULARY
 
 FORMAT = 1  # bump when the shape of generated modules changes
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,79}", re.ASCII)
+_IDENT = re.compile(rf"[A-Za-z_][A-Za-z0-9_]{{0,{MAX_NAME - 1}}}", re.ASCII)
 KERNEL_OPTIONS = 'cache=True, error_model="numpy"'
 HELPER_OPTIONS = 'error_model="numpy"'
 
@@ -72,27 +73,40 @@ def comment_text(text: str, limit: int = 160) -> str:
 
 # ---------------------------------------------------------------- helpers the kernels call
 
-HELPERS: dict[str, tuple[tuple[str, ...], str]] = {  # name -> (helpers it needs, source)
+# name -> (helpers it needs, source). Each performs the IEEE operations of its reference implementation in
+# curricdsl.prelude, in the same order, so kernels and interpreter give the same bits.
+HELPERS: dict[str, tuple[tuple[str, ...], str]] = {
     "_fmin": ((), "def _fmin(a, b):\n    return a if (a < b or a != a) else b\n"),
     "_fmax": ((), "def _fmax(a, b):\n    return a if (a > b or a != a) else b\n"),
     "_clip": (("_fmin", "_fmax"), "def _clip(x, lo, hi):\n    return _fmin(_fmax(x, lo), hi)\n"),
-    "_norm": ((), "def _norm(v):\n    return math.sqrt(v[0] * v[0] + v[1] * v[1])\n"),
-    "_dist": ((), "def _dist(a, b):\n    dx = a[0] - b[0]\n    dy = a[1] - b[1]\n"
-                  "    return math.sqrt(dx * dx + dy * dy)\n"),
-    "_unit": ((), "def _unit(v):\n    n = math.sqrt(v[0] * v[0] + v[1] * v[1])\n    if n == 0.0:\n"
-                  "        return (0.0, 0.0)  # the zero vector stays zero, as in the world\n"
-                  "    return (v[0] / n, v[1] / n)\n"),
+    "_hypot": ((), "def _hypot(x, y):\n"
+                   "    ax = abs(x)\n    ay = abs(y)\n"
+                   "    if ax == math.inf or ay == math.inf:\n        return math.inf\n"
+                   "    if ax != ax or ay != ay:\n        return math.nan\n"
+                   "    big, small = (ax, ay) if ax >= ay else (ay, ax)\n"
+                   "    if big == 0.0:\n        return 0.0\n"
+                   "    r = small / big  # no square overflows: |v| = big * sqrt(1 + r^2)\n"
+                   "    return big * math.sqrt(1.0 + r * r)\n"),
+    "_norm": (("_hypot",), "def _norm(v):\n    return _hypot(v[0], v[1])\n"),
+    "_dist": (("_hypot",), "def _dist(a, b):\n    return _hypot(a[0] - b[0], a[1] - b[1])\n"),
+    "_unit": (("_hypot",), "def _unit(v):\n    n = _hypot(v[0], v[1])\n    if n == 0.0:\n"
+                           "        return (0.0, 0.0)  # the zero vector stays zero, as in the world\n"
+                           "    return (v[0] / n, v[1] / n)\n"),
     "_angle": (("_fmin",), "def _angle(a, b):\n    d = abs(a - b) % TWO_PI\n    return _fmin(d, TWO_PI - d)\n"),
-    "_bearing": ((), "def _bearing(a, b):\n    return math.atan2(b[1] - a[1], b[0] - a[0]) % TWO_PI\n"),
+    "_bearing": ((), "def _bearing(a, b):\n"
+                     "    dx = b[0] - a[0]\n    dy = b[1] - a[1]\n"
+                     "    if dx == 0.0 and dy == 0.0:\n        return 0.0  # a = b, signed zeros too\n"
+                     "    theta = math.atan2(dy, dx)\n"
+                     "    if theta < 0.0:\n        theta += TWO_PI\n"
+                     "        if theta >= TWO_PI:\n            theta = 0.0  # a tiny negative angle rounds up to 2 pi\n"
+                     "    return theta + 0.0  # -0.0 becomes 0.0\n"),
     "_vadd": ((), "def _vadd(a, b):\n    return (a[0] + b[0], a[1] + b[1])\n"),
     "_vsub": ((), "def _vsub(a, b):\n    return (a[0] - b[0], a[1] - b[1])\n"),
     "_vneg": ((), "def _vneg(v):\n    return (-v[0], -v[1])\n"),
     "_vscale": ((), "def _vscale(v, s):\n    return (v[0] * s, v[1] * s)\n"),
     "_vdiv": ((), "def _vdiv(v, s):\n    return (v[0] / s, v[1] / s)\n"),
 }
-_CALLS = {"dist": "_dist", "norm": "_norm", "unit": "_unit", "angle": "_angle", "bearing": "_bearing",
-          "abs": "abs", "clip": "_clip", "sqrt": "math.sqrt", "exp": "math.exp", "log": "math.log",
-          "cos": "math.cos", "sin": "math.sin", "atan2": "math.atan2", "min": "_fmin", "max": "_fmax"}
+_CALLS = {name: f.kernel for name, f in FUNCTIONS.items() if f.kernel is not None}
 
 OR, AND, NOT, CMP, ADD, MUL, UNARY, POW, ATOM = range(1, 10)
 _PREC = {"+": ADD, "-": ADD, "*": MUL, "/": MUL}

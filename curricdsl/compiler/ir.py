@@ -6,31 +6,36 @@ The IR is a small closed set of frozen nodes, each with a `type` in {"scalar", "
     Local(name, type)        a `let` of the instruction being lowered (current frame)
     Neg(x)  Arith(op, a, b)  Cmp(op, a, b)  Logic(op, a, b)  Not(x)  Call(func, args)  Pack(x, y)
 
-Lowering (`Lowerer`) resolves every name: `pi` and `bias` become constants, consts and defs are inlined (a
-def's arguments are substituted by name, so `prev` inside a def applies to the caller's expressions), lets
+Lowering (`Lowerer`) resolves every name: `pi`, `bias` and consts become constants (a const's value is the one
+the checker computed before the run), defs are inlined (a def's arguments are substituted by name, so `prev`
+inside a def applies to the caller's expressions), lets
 become `Local` reads in the current frame and are re-lowered in the previous frame under `prev`, and every
 vocabulary name becomes a `Read` of the current or the previous frame. `prev(x)` lowers x with frame "prev"
 (any sub-expression: an entity's position, a let, a def call); `change(x)` is `x - prev(x)`. Frames hold one
-step of history, so `prev` inside `prev` is refused. Kernels with a single frame (pass tests, observation,
-selector) read "prev" from the current frame: at t = 0, prev(x) is x.
+step of history, so `prev` inside `prev` is refused (the checker refuses it first, E016). Kernels with a
+single frame (pass tests, observation, selector) read "prev" from the current frame: at t = 0, prev(x) is x.
 
 Constant folding: a node whose operands are all constants is evaluated at compile time by the reference
-interpreter (curricdsl.compiler.interpret), so folded and run-time values follow the same IEEE rules.
-World parameters (N, L, f_N, ...) are read from the frame, not folded, so a kernel works in any world.
+implementations of curricdsl.prelude (`apply`, which the interpreter uses too), so folded and run-time values
+follow the same IEEE rules. World parameters named in an expression (N, L, f_N, ...) are read from the frame.
+
+The limits of lowering (curricdsl.check.inlining: nodes built per instruction, depth of an expression, defs
+nested) are the checker's; a curriculum the checker accepts never meets them here.
 """
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 
-from curricdsl.check.scope import BIAS, BUILTINS, CONSTANTS, VARIADIC
+from curricdsl import prelude
+from curricdsl.check.inlining import MAX_NODES
 from curricdsl.errors import WorkError
+from curricdsl.prelude import BIAS, BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
 
-SCALAR, VECTOR, BOOLEAN = "scalar", "vector", "boolean"
 CUR, PREV = "cur", "prev"
-MAX_NODES = 200_000  # inlining that grows past this is refused (it would not compile in reasonable time)
 
 
 class CompileError(WorkError):
@@ -179,20 +184,11 @@ for _cls in (Bool, Read, Local, Neg, Arith, Cmp, Logic, Not, Call, Pack):
     _cls.__hash__ = _cached_hash
 
 
-# Built-ins after lowering: argument types and result type. heading, prev and change are resolved away.
+# Built-ins after lowering: argument types and result type (min and max take two scalars; heading, prev and
+# change are resolved away).
 SIGNATURES: dict[str, tuple[tuple[str, ...], str]] = {
-    "dist": ((VECTOR, VECTOR), SCALAR), "norm": ((VECTOR,), SCALAR), "unit": ((VECTOR,), VECTOR),
-    "angle": ((SCALAR, SCALAR), SCALAR), "bearing": ((VECTOR, VECTOR), SCALAR), "abs": ((SCALAR,), SCALAR),
-    "clip": ((SCALAR, SCALAR, SCALAR), SCALAR), "sqrt": ((SCALAR,), SCALAR), "exp": ((SCALAR,), SCALAR),
-    "log": ((SCALAR,), SCALAR), "cos": ((SCALAR,), SCALAR), "sin": ((SCALAR,), SCALAR),
-    "atan2": ((SCALAR, SCALAR), SCALAR), "min": ((SCALAR, SCALAR), SCALAR), "max": ((SCALAR, SCALAR), SCALAR),
-}
-ARITH_TYPES = {
-    ("+", SCALAR, SCALAR): SCALAR, ("-", SCALAR, SCALAR): SCALAR, ("*", SCALAR, SCALAR): SCALAR,
-    ("/", SCALAR, SCALAR): SCALAR, ("**", SCALAR, SCALAR): SCALAR,
-    ("+", VECTOR, VECTOR): VECTOR, ("-", VECTOR, VECTOR): VECTOR,
-    ("*", SCALAR, VECTOR): VECTOR, ("*", VECTOR, SCALAR): VECTOR, ("/", VECTOR, SCALAR): VECTOR,
-}
+    f.name: ((SCALAR, SCALAR) if f.variadic else f.params, f.result) for f in FUNCTIONS.values() if f.reference}
+ARITH_TYPES = prelude.ARITHMETIC
 
 
 # ---------------------------------------------------------------- typed constructors with folding
@@ -203,12 +199,33 @@ def _is_constant(node: Node) -> bool:
                                                  and _is_constant(node.y))
 
 
-def _fold(node: Node) -> Node:
-    if not all(_is_constant(c) for c in node.children) or not node.children:
-        return node
-    from curricdsl.compiler.interpret import evaluate
+def _constant_value(node: Node):
+    return (node.x.value, node.y.value) if isinstance(node, Pack) else node.value
 
-    return constant(evaluate(node, None, None), node.type)
+
+def apply(node: Node, args: list):
+    """The value of one operation node on the values of its children (curricdsl.prelude's semantics)."""
+    if isinstance(node, Arith):
+        return prelude.arith(node.op, args[0], args[1], node.a.type, node.b.type)
+    if isinstance(node, Neg):
+        return prelude.negate(args[0], node.type)
+    if isinstance(node, Cmp):
+        return prelude.compare(node.op, args[0], args[1])
+    if isinstance(node, Logic):
+        return prelude.logic(node.op, args[0], args[1])
+    if isinstance(node, Not):
+        return not args[0]
+    if isinstance(node, Call):
+        return prelude.call(node.func, args)
+    if isinstance(node, Pack):
+        return (args[0], args[1])
+    raise TypeError(f"no operation for {type(node).__name__}")
+
+
+def _fold(node: Node) -> Node:
+    if not node.children or not all(_is_constant(c) for c in node.children):
+        return node
+    return constant(apply(node, [_constant_value(c) for c in node.children]), node.type)
 
 
 def constant(value, type_: str) -> Node:
@@ -252,7 +269,7 @@ def not_(x: Node) -> Node:
 
 
 def call(func: str, args: tuple[Node, ...]) -> Node:
-    if func in VARIADIC and len(args) > 2:  # min(a, b, c) = min(min(a, b), c)
+    if func in FUNCTIONS and FUNCTIONS[func].variadic and len(args) > 2:  # min(a, b, c) = min(min(a, b), c)
         out = call(func, args[:2])
         for arg in args[2:]:
             out = call(func, (out, arg))
@@ -332,24 +349,42 @@ class InstructionIR:
 # ---------------------------------------------------------------- lowering
 
 
+class LetTable:
+    """The lets of one instruction, bound in order: name -> [(position, value AST, type, version)]. An Env
+    sees the lets bound before its position (looked up by bisection: no copies per let)."""
+
+    def __init__(self):
+        self.bound: dict[str, list[tuple[int, A.Node, str, int]]] = {}
+
+    def bind(self, position: int, name: str, value: A.Node, type_: str, version: int) -> None:
+        self.bound.setdefault(name, []).append((position, value, type_, version))
+
+    def visible(self, name: str, before: int):
+        found = self.bound.get(name)
+        if not found:
+            return None
+        k = bisect.bisect_left(found, before, key=lambda entry: entry[0])
+        return found[k - 1] if k else None
+
+
 @dataclass
 class Env:
-    """What names mean where an expression is lowered: def parameters and lets, each an AST with its own env."""
+    """What names mean where an expression is lowered: def parameters (each an AST with its own env) and the
+    lets bound before item `at` of the instruction."""
 
     params: dict[str, tuple[A.Node, "Env"]] = field(default_factory=dict)
-    lets: dict[str, tuple[A.Node, "Env", str, int]] = field(default_factory=dict)  # name -> (value, env, type,
-    # version)
+    lets: LetTable | None = None
+    at: int = 0
     sense: bool = False
-    depth: int = 0  # def inlining depth
 
 
 EMPTY = Env()
 
 
 class Lowerer:
-    """Lowers checked AST expressions of one curriculum (its consts and defs) to IR."""
+    """Lowers checked AST expressions of one curriculum (the values of its consts, its defs) to IR."""
 
-    def __init__(self, consts: dict[str, A.Const], defs: dict[str, A.Def]):
+    def __init__(self, consts: dict[str, float], defs: dict[str, A.Def]):
         self.consts = consts
         self.defs = defs
         self.budget = MAX_NODES
@@ -383,11 +418,13 @@ class Lowerer:
             return Const(CONSTANTS[name])
         if env.sense and name == BIAS:
             return Const(1.0)
-        if name in env.lets:
-            value, let_env, type_, version = env.lets[name]
-            return Local(name, type_, version) if frame == CUR else self.expr(value, let_env, frame)
+        found = env.lets.visible(name, env.at) if env.lets is not None else None
+        if found is not None:  # on the previous frame, the let's value is lowered again, as it stood
+            position, value, type_, version = found
+            return Local(name, type_, version) if frame == CUR else self.expr(value, Env(lets=env.lets, at=position),
+                                                                                frame)
         if name in self.consts:
-            return self.expr(self.consts[name].value, EMPTY, frame)
+            return Const(float(self.consts[name]))
         if name in BY_NAME:
             return read(name, frame)
         raise CompileError(f"unknown name `{name}`", node.span)
@@ -419,7 +456,7 @@ class Lowerer:
 
     def _call(self, node: A.Call, env: Env, frame):
         func = node.func
-        if func in self.defs and func not in BUILTINS and func not in VARIADIC:
+        if func in self.defs and func not in FUNCTIONS:
             return self._inline(node, env, frame)
         if func in ("prev", "change"):
             if frame == PREV:
@@ -451,11 +488,9 @@ class Lowerer:
 
     def _inline(self, node: A.Call, env: Env, frame):
         d = self.defs[node.func]
-        if env.depth > 64:
-            raise CompileError(f"defs nest too deeply at `{d.name}`", node.span)
         if len(node.args) != len(d.params):
             raise CompileError(f"`{d.name}` takes {len(d.params)} arguments", node.span)
-        inner = Env(params={p: (a, env) for p, a in zip(d.params, node.args)}, depth=env.depth + 1)
+        inner = Env(params={p: (a, env) for p, a in zip(d.params, node.args)})
         return self.expr(d.body, inner, frame)
 
     # ------------------------------------------------------------ instructions
@@ -463,17 +498,16 @@ class Lowerer:
     def instruction(self, name: str, kind: str, body, text_of) -> InstructionIR:
         """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text."""
         self.budget = MAX_NODES
-        env = Env()
+        table = LetTable()
         items, index, versions = [], 0, {}
-        for item in body:
+        for position, item in enumerate(body):
+            env = Env(lets=table, at=position)
             if isinstance(item, A.Let):
                 value = self.expr(item.value, env, CUR)
                 version = versions.get(item.name, -1) + 1
                 versions[item.name] = version
                 items.append(LetIR(item.name, value, item.span.line, version))
-                lets = dict(env.lets)
-                lets[item.name] = (item.value, env, value.type, version)
-                env = Env(lets=lets)
+                table.bind(position, item.name, item.value, value.type, version)
                 continue
             index += 1
             branches, rule = [], item

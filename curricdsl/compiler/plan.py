@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from curricdsl import __version__
 from curricdsl.compiler import emit, ir
+from curricdsl.prelude import RESERVED_INSTRUCTIONS as RESERVED
 from curricdsl.syntax import ast as A
-
-RESERVED = {"concurrent"}  # instruction names whose kernels would clash with generated ones
 
 
 def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: str) -> emit.Plan:
-    low = ir.Lowerer(ctx.consts, ctx.defs)
+    low = ir.Lowerer({name: ctx.static[name] for name in ctx.consts}, ctx.defs)
 
     def text_of(node) -> str:
         return source_text(lines, node.span, node)
@@ -87,6 +86,8 @@ def source_text(lines: list[str], span: A.Span, node=None) -> str:
             return label + formatter.rule_inline(node)
         if isinstance(node, A.Selector):
             return formatter.selector(node)
+        if isinstance(node, A.Concurrent):
+            return formatter.concurrent(node)
         return formatter.expr(node)
     return text
 

@@ -3,35 +3,25 @@ the formative and summative evaluations, action ranges."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from curricdsl.check.values import NotStatic, static_value
+from curricdsl.check.folding import NotStatic, static_value
+from curricdsl.check.strategy import hidden_limit as _hidden_limit
+from curricdsl.check.strategy import written_settings
 from curricdsl.compiler import emit, ir
 from curricdsl.compiler.plan import skill_name
+from curricdsl.schema import ACTIONS, AssessmentSettings, Strategy
 from curricdsl.syntax import ast as A
 from sim.settings import WorldSettings
 from sim.starts import (Clustered, Given, Scattered, SheepStart, ShepherdAt, ShepherdInBox, ShepherdInDisc,
                         ShepherdStart, default_starts)
 
-# Defaults of the strategy (the paper's settings where it gives them, REFERENCE §2 and §4 otherwise).
-STRATEGY_DEFAULTS: dict[str, float | int | bool | str] = {
-    "learner": "spann_r",
-    "population": 50,  # paper
-    "generations": 250,  # paper
-    "parents": 8,  # paper: "8 selected parents", read as the survivor cap
-    "runs": 10,  # paper: 10 independent runs per behaviour
-    "hidden": 20,  # paper: at most 20 hidden units (the entry's `network hidden <= H` if given)
-    "episodes": 8,  # training episodes per network and generation (REFERENCE §4)
-    "seed": 0,
-    "resample": "fixed",  # the same training starts every generation (REFERENCE §4: fresh ones collapse PDE)
-    "repair": "clip",
-    "diversity": "both",
-    "nonfinite": "error",  # a non-finite reward stops the evaluation; `worst` scores the network as worst
-}
-INT_SETTINGS = {"population", "generations", "parents", "runs", "hidden", "episodes", "seed"}
-DEFAULT_EPISODES = 20  # evaluation episodes of an assessment that names none (REFERENCE §4: 20 held-out starts)
-DEFAULT_PASS_RATE = 0.5  # fraction of an assessment's episodes to pass, when the curriculum names none
+# Defaults of the strategy: those of curricdsl.schema.Strategy (TrainSettings' numbers: the paper's settings
+# where it gives them, REFERENCE §2 and §4 otherwise), and the learner.
+STRATEGY_DEFAULTS: dict[str, float | int | bool | str] = {"learner": "spann_r", **Strategy().model_dump()}
+INT_SETTINGS = {name for name, f in Strategy.model_fields.items() if f.annotation is int}
+DEFAULT_STEPS, DEFAULT_EPISODES, DEFAULT_PASS_RATE = (AssessmentSettings.model_fields[name].default
+                                                      for name in ("steps", "episodes", "pass_rate"))
 
 
 @dataclass(frozen=True)
@@ -63,36 +53,22 @@ def _static(ctx, expr, what: str) -> float:
         raise ir.CompileError(f"{what} has no value before a run", expr.span) from None
 
 
-def _setting_value(ctx, s: A.Setting):
-    if isinstance(s.value, A.Name) and s.value.id not in ctx.consts and s.value.id != "pi" \
-            and s.value.id not in ctx.static and s.value.id not in WorldSettings.model_fields:
-        word = s.value.id
-        return {"true": True, "false": False}.get(word, word)
-    value = _static(ctx, s.value, f"the setting `{s.name}`")
-    return int(value) if s.name in INT_SETTINGS and value == int(value) else value
-
-
 def hidden_limit(ctx) -> int | None:
-    entry = ctx.curriculum.entry
-    for limit in entry.limits if entry else ():
-        if limit.name == "hidden":
-            return int(_static(ctx, limit.value, "the network limit `hidden`"))
-    return None
+    """The entry's `network hidden <= H`, if given."""
+    limit = _hidden_limit(ctx)
+    return int(limit) if limit is not None else None
 
 
 def resolve_strategy(ctx) -> dict:
-    """The strategy's settings over STRATEGY_DEFAULTS; `hidden` defaults to the entry's limit."""
-    out = dict(STRATEGY_DEFAULTS)
+    """The strategy section over its defaults (curricdsl.schema.Strategy); `hidden` defaults to the entry's
+    limit. Numbers are ints where the schema's fields are."""
+    s = ctx.curriculum.strategy
+    written = written_settings(ctx, s.settings if s is not None else ())
     limit = hidden_limit(ctx)
     if limit is not None:
-        out["hidden"] = limit
-    s = ctx.curriculum.strategy
-    if s is not None:
-        if s.learner:
-            out["learner"] = s.learner
-        for setting in s.settings:
-            out[setting.name] = _setting_value(ctx, setting)
-    return out
+        written.setdefault("hidden", limit)
+    out = {"learner": s.learner if s is not None and s.learner else STRATEGY_DEFAULTS["learner"]}
+    return out | Strategy(**written).model_dump()
 
 
 def formative(ctx) -> list[tuple[str, str, str]]:
@@ -102,7 +78,8 @@ def formative(ctx) -> list[tuple[str, str, str]]:
 
 def formative_settings(ctx) -> list[dict]:
     f = ctx.curriculum.formative
-    return [{s.name: _setting_value(ctx, s) for s in t.settings} for t in (f.trains if f else ())]
+    return [{k: int(v) if k in INT_SETTINGS else v for k, v in written_settings(ctx, t.settings).items()}
+            for t in (f.trains if f else ())]
 
 
 def summative(ctx, plan: emit.Plan) -> SummativeSpec | None:
@@ -125,7 +102,7 @@ def _switch_text(c: A.Concurrent) -> str:
 
 
 def actions(ctx) -> dict[str, tuple[float, float]]:
-    out = {"heading": (0.0, 2.0 * math.pi), "speed": (0.0, 1.0)}
+    out = {name: (low, high) for name, (low, high, _, _) in ACTIONS.items()}
     entry = ctx.curriculum.entry
     for action in entry.actions if entry else ():
         out[action.name] = (_static(ctx, action.low, f"the range of `{action.name}`"),
@@ -141,7 +118,7 @@ def assessment_spec(ctx, a: A.Assessment) -> AssessmentSpec:
             sheep = _sheep_start(ctx, p)
         elif p.entity == "shepherd":
             shepherd = _shepherd_start(ctx, p)
-    steps = int(_static(ctx, a.steps, "`steps`")) if a.steps is not None else 1000
+    steps = int(_static(ctx, a.steps, "`steps`")) if a.steps is not None else DEFAULT_STEPS
     episodes = int(_static(ctx, a.episodes, "`episodes`")) if a.episodes is not None else DEFAULT_EPISODES
     rate = _static(ctx, a.pass_rate, "the pass rate") if a.pass_rate is not None else DEFAULT_PASS_RATE
     return AssessmentSpec(a.name, sheep, shepherd, steps, episodes, rate)
