@@ -18,10 +18,13 @@ ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
 
 
-def test_passes_are_modules_named_like_their_function_in_a_declared_order():
-    assert PASSES[0] == "symbols" and PASSES.index("names") < PASSES.index("types") < PASSES.index("usage")
-    for name in PASSES:
-        assert callable(getattr(importlib.import_module(f"curricdsl.check.{name}"), name))
+def test_passes_are_functions_named_like_their_module_in_a_declared_order():
+    names = [run.__name__ for run in PASSES]
+    assert names[0] == "symbols" and names.index("names") < names.index("types") < names.index("usage")
+    assert names.index("types") < names.index("inlining") and names.index("values") < names.index("strategy")
+    for run in PASSES:
+        assert run.__module__ == f"curricdsl.check.{run.__name__}"
+        assert getattr(importlib.import_module(run.__module__), run.__name__) is run
 
 
 @pytest.mark.parametrize("name", ["shepherding.curric", "tutorial.curric"])

@@ -17,14 +17,15 @@ def errors(text: str):
     return [d for d in check(parse(text)) if d.is_error]
 
 
-@pytest.mark.parametrize("setting, value, low, high", [
-    ("population", "3", "4", "100000"), ("generations", "0", "1", "100000"), ("runs", "1001", "1", "1000"),
-    ("parents", "2", "3", "100000"),
+@pytest.mark.parametrize("setting, value, limits", [
+    ("population", "3", "from 4 to 100000"), ("generations", "0", "from 1 to 1000000"), ("runs", "1001", "from 1 to 1000"),
+    ("parents", "2", "at least 3"), ("seed", "-1", "from 0 to 2147483648"), ("hidden", "0", "from 1 to 1000"),
 ])
-def test_strategy_ranges_are_in_the_message(setting, value, low, high):
-    text = TUTORIAL.replace(LEARNER, f"learner spann_r {setting} {value}")
+def test_strategy_ranges_are_in_the_message(setting, value, limits):
+    """The limits are TrainSettings' (curricdsl.schema), the ones training enforces."""
+    text = TUTORIAL.replace(LEARNER, f"learner spann_r {setting} {value}").replace("hidden 10 episodes 4", "episodes 4")
     (d,) = errors(text)
-    assert d.code == "E060" and f"from {low} to {high}" in d.message and f"`{setting}` = {value}" in d.message
+    assert d.code == "E060" and limits in d.message and f"`{setting}` = {value}" in d.message
 
 
 def test_parents_cannot_exceed_the_population():
@@ -40,7 +41,7 @@ def test_counts_must_be_whole_numbers_and_values_static():
 
 def test_world_parameters_are_validated_by_the_world():
     (d,) = errors(TUTORIAL.replace("N = 10, n = 9", "N = 0, n = 0"))
-    assert d.code == "E060" and "`N`" in d.message and ">= 1" in d.message
+    assert d.code == "E060" and "`N`" in d.message and "from 1 to 1000" in d.message
     (d,) = errors(TUTORIAL.replace("N = 10, n = 9", "N = 10, n = 12"))
     assert "n (nearest neighbours) must be < N" in d.message
 
@@ -54,7 +55,7 @@ def test_consts_feed_static_values():
 
 def test_pass_rate_and_ranges():
     assert [d.code for d in errors(TUTORIAL.replace("pass rate 0.5", "pass rate 0"))] == ["E060"]
-    assert [d.code for d in errors(TUTORIAL.replace("speed in [0, 1]", "speed in [1, 0]"))] == ["E060"]
+    assert [d.code for d in errors(TUTORIAL.replace("speed in [0, 1]", "speed in [1, 0]"))] == ["E045"]
     assert [d.code for d in errors(TUTORIAL.replace("disc(100, 100, 5)", "disc(100, 100, -5)"))] == ["E060"]
 
 

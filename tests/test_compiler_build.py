@@ -35,7 +35,7 @@ entry:
 assessment __import__:
     start sheep clustered in box(80, 80, 120, 100); shepherd in box(0, 0, 10, 10)
     steps 50
-    pass when furthest_dist < f_N or 1e309 < t
+    pass when furthest_dist < f_N or 1e300 < t
 
 strategy:
     learner spann_r population 12 generations 3
@@ -91,7 +91,8 @@ def frame(**values) -> np.ndarray:
 
 ALLOWED_NAMES = {"math", "njit", "types", "OBSERVE_SIG", "PASSES_SIG", "REWARD_SIG", "SELECT_SIG", "TWO_PI",
                  "abs", "float", "prev", "cur", "frame", "obs", "out", "k", "x", "total", "a", "b", "v", "s", "n",
-                 "d", "dx", "dy", "lo", "hi", "SOURCE_SHA256", "N_OBS", "select_hierarchy"}
+                 "d", "dx", "dy", "lo", "hi", "y", "ax", "ay", "big", "small", "r", "theta", "SOURCE_SHA256", "N_OBS",
+                 "select_hierarchy"}
 
 
 def _names_are_safe(code: str) -> None:
@@ -121,7 +122,7 @@ def test_hostile_names_and_text_never_become_code(odd):
     assert "v_lambda = " in code
     header = code.splitlines()[4]
     assert "\\u2028import os" in header and "\"hi\" __import__" in header  # escaped, inside the comment
-    assert "math.inf < frame_t" in code  # 1e309 is inf, printed as math.inf
+    assert "1e+300 < frame_t" in code  # a float literal, as repr writes it
 
 
 def test_shipped_module_names_are_safe():
@@ -211,9 +212,11 @@ def test_prev_at_t0_is_the_current_value(odd):
 def test_prev_inside_prev_is_refused():
     text = SHEPHERDING.read_text().replace("let regroup = -change(furthest_dist)",
                                            "let regroup = -change(prev(furthest_dist))")
-    with pytest.raises(CompileError) as err:
+    # the checker refuses it first, with a code and the inner prev's position (the compiler's had no code)
+    with pytest.raises(WorkError) as err:
         generate(text.encode(), "nested.curric")
-    assert "two steps back" in err.value.message and "nested.curric:" in err.value.message
+    line = text.splitlines().index("    let regroup = -change(prev(furthest_dist))") + 1
+    assert f"nested.curric:{line}:27: error[E036]" in err.value.message and "two steps back" in err.value.message
 
 
 # ---------------------------------------------------------------- the interface
@@ -348,18 +351,24 @@ def test_defaults_when_the_curriculum_names_none():
 
 
 def test_exponential_inlining_is_refused_quickly():
+    """The checker refuses it, at the rule, before the compiler would build anything."""
+    import time
+
     defs = "def d0(x) = x + 1\n" + "".join(f"def d{k}(x) = d{k - 1}(x) * d{k - 1}(x)\n" for k in range(1, 24))
     text = ODD.replace("instruction class teaches import:\n",
                        defs + "\ninstruction class teaches import:\n    award d23(t)\n")
-    with pytest.raises(CompileError) as err:
+    t0 = time.perf_counter()
+    with pytest.raises(WorkError) as err:
         generate(text.encode(), "big.curric")
-    assert "too large" in err.value.message
+    assert time.perf_counter() - t0 < 5.0
+    line = text.split("\n").index("    award d23(t)") + 1  # the title holds a CR and a U+2028: not line ends
+    assert f"big.curric:{line}:11: error[E012]" in err.value.message and "grows past 200000 nodes" in err.value.message
 
 
 def test_long_expressions_compile_fast_and_share_repeats():
     import time
 
-    body = " + ".join(["dist(shepherd, gcm) * t"] * 300)
+    body = " + ".join(["dist(shepherd, gcm) * t"] * 190)
     text = ODD.replace("    award 1\n", f"    award {body}\n    award {body}\n", 1)
     t0 = time.perf_counter()
     code = generate(text.encode(), "long.curric").code

@@ -8,22 +8,29 @@ checks a file.
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 from curricdsl.check.context import Context
+from curricdsl.check.inlining import inlining
+from curricdsl.check.method import method
+from curricdsl.check.names import names
+from curricdsl.check.strategy import strategy
+from curricdsl.check.symbols import symbols
+from curricdsl.check.types import types
+from curricdsl.check.usage import usage
+from curricdsl.check.values import values
 from curricdsl.diagnostics import Diagnostic, error, sort_key
 from curricdsl.syntax import CurricSyntaxError, parse_bytes
 from curricdsl.syntax.ast import Curriculum, Span
 
-# Run order: tables first; names before types (types skip what names reported); values need the world.
-PASSES = ("symbols", "names", "types", "method", "values", "usage")
+# Run order: tables first; names before types (types skip what names reported); inlining once the defs are
+# typed; values need the world, the strategy the values.
+PASSES = (symbols, names, types, method, inlining, values, strategy, usage)
 
 
 def analyse(curriculum: Curriculum) -> Context:
     ctx = Context(curriculum)
-    for name in PASSES:
-        run = getattr(importlib.import_module(f"curricdsl.check.{name}"), name)
+    for run in PASSES:
         try:
             run(ctx)
         except RecursionError:

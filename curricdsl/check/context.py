@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+from collections import ChainMap
 from dataclasses import dataclass, field
 
 from curricdsl.diagnostics import Diagnostic
@@ -30,6 +32,20 @@ class Context:
 
     def report(self, diagnostic: Diagnostic) -> None:
         self.diagnostics.append(diagnostic)
+
+    @contextlib.contextmanager
+    def collecting(self, keep_types: bool = True):
+        """Within the block, report() collects into the list it yields instead of the curriculum's; types found
+        are kept afterwards only with keep_types (a revision types the rules it shares with its base afresh)."""
+        saved, found = (self.diagnostics, self.types), []
+        overlay: dict[int, str] = {}
+        self.diagnostics, self.types = found, ChainMap(overlay, saved[1])
+        try:
+            yield found
+        finally:
+            self.diagnostics, self.types = saved
+            if keep_types:
+                self.types.update(overlay)
 
     def resolve_skill(self, ref: A.SkillRef) -> tuple[tuple[str, ...] | None, list[tuple[str, ...]]]:
         """(the one skill path a reference names, or None; every candidate path) - suffix match on dotted paths."""

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import BIAS, BOOLEAN
+from curricdsl.check.scope import BOOLEAN
+from curricdsl.check.values import NETWORK_LIMITS
+from curricdsl.schema import ACTIONS
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.syntax import ast as A
 
@@ -13,8 +15,7 @@ REQUIRED = (("goal", "1, the instructional goal", "goal:\n    world strombom(N =
             ("strategy", "6, the instructional strategy", "strategy:\n    learner spann_r"),
             ("formative", "8, the formative evaluation", "formative:\n    train SKILL with INSTRUCTION on ASSESSMENT"))
 PLACEABLE = ("sheep", "shepherd")
-ACTIONS = {"heading": "the shepherd's heading, radians", "speed": "the shepherd's speed, a fraction of delta_s"}
-LIMITS = ("hidden",)
+LIMITS = tuple(NETWORK_LIMITS)
 
 
 def method(ctx: Context) -> None:
@@ -90,9 +91,11 @@ def _entry(ctx: Context) -> None:
             ctx.report(error("E024", f"action `{action.name}` is given twice", action.name_span,
                              related=[("the first one", seen[action.name].name_span)]))
         seen[action.name] = action
-    if entry.actions and "heading" not in seen:
-        ctx.report(error("E047", "the entry does not act on `heading`: the shepherd could not steer", entry.span,
-                         "add `act heading in [0, 2*pi], speed in [0, 1]`"))
+    missing = [name for name in ACTIONS if name not in seen]
+    if entry.actions and missing:  # the network always has both outputs: an `act` line states them all
+        ctx.report(error("E047", f"the entry does not act on {' and '.join(f'`{m}`' for m in missing)}: the learner "
+                                 "spann_r always sets the shepherd's heading and speed", entry.actions[0].span,
+                         "write `act " + ", ".join(f"{n} in {r[2]}" for n, r in ACTIONS.items()) + "`"))
     for limit in entry.limits:
         if limit.name not in LIMITS:
             ctx.report(error("E047", f"unknown network limit `{limit.name}`", limit.name_span,

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, sites, walk_expr
+from curricdsl.check.revisions import each_body
+from curricdsl.check.scope import (BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, instruction_sites, sites,
+                                   walk_expr)
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -16,6 +18,8 @@ LEARNERS = ("spann_r",)
 def names(ctx: Context) -> None:
     for site in sites(ctx):
         _expression(ctx, site.expr, site.scope)
+    each_body(ctx, lambda name, body: [_expression(ctx, site.expr, site.scope)
+                                       for site in instruction_sites(name, body)])
     _skill_refs(ctx)
     _stage_refs(ctx)
     _goal(ctx)
@@ -60,8 +64,8 @@ def _name(ctx: Context, node: A.Name, scope: Scope) -> None:
         ctx.report(error("E020", f"`{name}` is a def: call it with its arguments", node.span,
                          f"write {name}({', '.join(ctx.defs[name].params)})"))
         return
-    if name in scope.later_lets:
-        later = scope.later_lets[name]
+    later = scope.lets.later(name)
+    if later is not None:
         ctx.report(error("E020", f"`{name}` is used before its `let` (line {later.span.line})", node.span,
                          "move the `let` above the first rule that uses it"))
         return

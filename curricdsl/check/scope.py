@@ -2,38 +2,73 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import bisect
+from dataclasses import dataclass
 from typing import Iterator
 
-from sim.vocabulary import BY_NAME
+from curricdsl.prelude import BIAS, BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR  # noqa: F401 (the passes' names)
 from curricdsl.syntax import ast as A
+from sim.vocabulary import BY_NAME
 
-SCALAR, VECTOR, BOOLEAN = "scalar", "vector", "boolean"
-
-# name -> (argument types, result type); "same" means: the type of the first argument.
-BUILTINS: dict[str, tuple[tuple[str, ...], str]] = {
-    "dist": ((VECTOR, VECTOR), SCALAR),
-    "norm": ((VECTOR,), SCALAR),
-    "unit": ((VECTOR,), VECTOR),
-    "angle": ((SCALAR, SCALAR), SCALAR),
-    "bearing": ((VECTOR, VECTOR), SCALAR),
-    "heading": ((VECTOR,), SCALAR),
-    "abs": ((SCALAR,), SCALAR),
-    "clip": ((SCALAR, SCALAR, SCALAR), SCALAR),
-    "sqrt": ((SCALAR,), SCALAR),
-    "exp": ((SCALAR,), SCALAR),
-    "log": ((SCALAR,), SCALAR),
-    "cos": ((SCALAR,), SCALAR),
-    "sin": ((SCALAR,), SCALAR),
-    "atan2": ((SCALAR, SCALAR), SCALAR),
-    "prev": (("any",), "same"),
-    "change": (("number",), "same"),
-}
-VARIADIC = {"min", "max"}  # two or more scalars -> scalar
-FUNCTIONS = set(BUILTINS) | VARIADIC
-CONSTANTS = {"pi": 3.141592653589793}
 STATIC_WORLD = ("N", "n", "L", "r_a", "r_s", "delta_s", "goal_radius", "f_N")  # known before a run starts
-BIAS = "bias"
+
+
+class Lets:
+    """The lets of one instruction body, bound in order; `before(k)` views them as they stand at item k
+    (lookups by bisection, no copies: a body of many lets is checked in linear time)."""
+
+    def __init__(self, items=()):
+        self.bound: dict[str, list[tuple[int, A.Let]]] = {}
+        for position, item in enumerate(items):
+            if isinstance(item, A.Let):
+                self.bind(position, item)
+
+    def bind(self, position: int, let: A.Let) -> None:
+        self.bound.setdefault(let.name, []).append((position, let))
+
+    def visible(self, name: str, before: int) -> tuple[int, A.Let] | None:
+        """(position, let) of the last let of this name bound before item `before`, else None."""
+        found = self.bound.get(name)
+        if not found:
+            return None
+        k = bisect.bisect_left(found, before, key=lambda entry: entry[0])
+        return found[k - 1] if k else None
+
+    def before(self, position: int) -> "LetView":
+        return LetView(self, position)
+
+
+class LetView:
+    """The lets visible at one item (a mapping name -> Let), and `later`: those not yet bound there."""
+
+    def __init__(self, lets: Lets, position: int):
+        self.lets, self.position = lets, position
+
+    def get(self, name: str, default=None):
+        found = self.lets.visible(name, self.position)
+        return found[1] if found is not None else default
+
+    def __contains__(self, name: str) -> bool:
+        return self.lets.visible(name, self.position) is not None
+
+    def __getitem__(self, name: str) -> A.Let:
+        found = self.get(name)
+        if found is None:
+            raise KeyError(name)
+        return found
+
+    def __iter__(self):
+        return (name for name in self.lets.bound if name in self)
+
+    def later(self, name: str) -> A.Let | None:
+        """The first let of this name bound at or after this item, when none is visible here."""
+        found = self.lets.bound.get(name)
+        if not found or name in self:
+            return None
+        return found[0][1]
+
+
+_NO_LETS = LetView(Lets(), 0)
 
 
 @dataclass
@@ -43,8 +78,7 @@ class Scope:
     where: str  # words for messages: "the const `dtheta`", "a rule of `collect`"
     static: bool = False
     params: tuple[str, ...] = ()
-    lets: dict[str, A.Let] = field(default_factory=dict)
-    later_lets: dict[str, A.Let] = field(default_factory=dict)
+    lets: LetView = _NO_LETS  # the lets bound before the expression's item (lets.later: those after it)
     sense: bool = False  # `bias` is visible
     def_name: str | None = None
 
@@ -65,7 +99,8 @@ class Site:
 
 
 def sites(ctx) -> Iterator[Site]:
-    """Every expression of the curriculum with its scope, in source order of sections."""
+    """Every expression of the curriculum with its scope, in source order of sections, but those of the
+    instruction bodies: a pass checks those with curricdsl.check.revisions.each_body and instruction_sites."""
     c = ctx.curriculum
     for node in c.body:
         yield from _SECTION_SITES[node.kind](ctx, node)
@@ -130,20 +165,15 @@ def _def(ctx, d: A.Def):
     yield Site(d.body, Scope(f"the def `{d.name}`", params=d.params, def_name=d.name), None, "a def body")
 
 
-def instruction_sites(name: str, items, only: set[int] | None = None):
+def instruction_sites(name: str, items):
     """The expressions of an instruction body; lets are visible after their definition."""
-    lets: dict[str, A.Let] = {}
-    all_lets = {item.name: item for item in items if isinstance(item, A.Let)}
-    for item in items:
-        later = {k: v for k, v in all_lets.items() if k not in lets}
-        scope = Scope(f"instruction `{name}`", lets=dict(lets), later_lets=later)
-        if only is None or id(item) in only:
-            if isinstance(item, A.Let):
-                yield Site(item.value, scope, None, f"the let `{item.name}`")
-            else:
-                yield from _rule_sites(item, scope)
+    lets = Lets(items)
+    for position, item in enumerate(items):
+        scope = Scope(f"instruction `{name}`", lets=lets.before(position))
         if isinstance(item, A.Let):
-            lets[item.name] = item
+            yield Site(item.value, scope, None, f"the let `{item.name}`")
+        else:
+            yield from _rule_sites(item, scope)
 
 
 def _rule_sites(rule: A.Rule, scope: Scope):
@@ -152,18 +182,6 @@ def _rule_sites(rule: A.Rule, scope: Scope):
         if rule.when is not None:
             yield Site(rule.when, scope, (BOOLEAN,), "a `when` condition")
         rule = rule.else_
-
-
-def _instruction(ctx, ins: A.Instruction):
-    yield from instruction_sites(ins.name, ins.body)
-
-
-def _revision(ctx, rev: A.Revision):
-    body = ctx.bodies.get(rev.name)
-    own = {id(edit.item) for edit in rev.edits if not isinstance(edit, A.Remove)}
-    if body is None:  # the base is unknown: check the new items on their own
-        body = tuple(edit.item for edit in rev.edits if not isinstance(edit, A.Remove))
-    yield from instruction_sites(rev.name, body, only=own)
 
 
 def _summative(ctx, s: A.Summative):
@@ -182,8 +200,8 @@ def _nothing(ctx, node):
 
 _SECTION_SITES = {
     "goal": _goal, "analysis": _analysis, "entry": _entry, "objective": _nothing, "assessment": _assessment,
-    "strategy": _strategy, "const": _const, "def": _def, "instruction": _instruction, "formative": _nothing,
-    "revision": _revision, "summative": _summative,
+    "strategy": _strategy, "const": _const, "def": _def, "instruction": _nothing, "formative": _nothing,
+    "revision": _nothing, "summative": _summative,
 }
 
 
@@ -203,3 +221,100 @@ def walk_expr(expr) -> Iterator[A.Node]:
         elif isinstance(node, A.Vector):
             stack.append(node.y)
             stack.append(node.x)
+
+
+def dependency_order(graph: dict[str, list[str]]) -> tuple[list[str], list[list[str]]]:
+    """(the names, each after every name it depends on, leaving out those on a cycle; the cycles, each as the
+    path from its first name in `graph` order back to it). Iterative (Tarjan's strongly connected components),
+    so a chain of any length and any number of paths cost linear time."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    on_stack: set[str] = set()
+    stack: list[str] = []
+    components: list[list[str]] = []
+    for root in graph:
+        if root in index:
+            continue
+        work = [(root, iter(graph[root]))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            name, edges = work[-1]
+            nxt = next(edges, None)
+            if nxt is not None:
+                if nxt not in graph:
+                    continue
+                if nxt not in index:
+                    index[nxt] = low[nxt] = len(index)
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(graph[nxt])))
+                elif nxt in on_stack:
+                    low[name] = min(low[name], index[nxt])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[name])
+            if low[name] == index[name]:
+                component = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component.append(member)
+                    if member == name:
+                        break
+                components.append(component)
+    order, cycles, rank = [], [], {name: k for k, name in enumerate(graph)}
+    for component in components:  # Tarjan finds a component after every one it depends on
+        if len(component) == 1 and component[0] not in graph[component[0]]:
+            order.append(component[0])
+        else:
+            cycles.append(_cycle_path(graph, min(component, key=rank.get), set(component)))
+    return order, cycles
+
+
+def cycle_text(path: list[str]) -> str:
+    """A cycle for a message: `a -> b -> a`, the middle of a long one left out."""
+    names = path + [path[0]]
+    return " -> ".join(names if len(names) <= 8 else names[:4] + ["..."] + names[-3:])
+
+
+def _cycle_path(graph, start: str, members: set[str]) -> list[str]:
+    """The shortest path start -> ... -> start inside one strongly connected component."""
+    came_from, frontier = {}, [start]
+    while frontier:
+        following = []
+        for name in frontier:
+            for nxt in graph[name]:
+                if nxt == start:
+                    path = [name]
+                    while path[-1] != start:
+                        path.append(came_from[path[-1]])
+                    return path[::-1]
+                if nxt in members and nxt not in came_from:
+                    came_from[nxt] = name
+                    following.append(nxt)
+        frontier = following
+    return [start]
+
+
+def def_calls(defs: dict[str, A.Def]) -> dict[str, list[str]]:
+    """def -> the defs its body calls."""
+    return {name: list(dict.fromkeys(n.func for n in walk_expr(d.body) if isinstance(n, A.Call)
+                                     and n.func in defs and n.func not in FUNCTIONS)) for name, d in defs.items()}
+
+
+def item_expressions(item):
+    """The expressions of one instruction item: a let's value; a rule's amounts and conditions, down its
+    else-chain (the order lowering takes them in)."""
+    if isinstance(item, A.Let):
+        yield item.value
+        return
+    rule = item
+    while rule is not None:
+        yield rule.amount
+        if rule.when is None:
+            return
+        yield rule.when
+        rule = rule.else_

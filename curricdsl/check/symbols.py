@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import BUILTINS, CONSTANTS, VARIADIC
+from curricdsl.check.revisions import each_body
 from curricdsl.diagnostics import did_you_mean, error
+from curricdsl.prelude import MAX_NAME, RESERVED, RESERVED_INSTRUCTIONS
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
 
@@ -25,11 +26,12 @@ def symbols(ctx: Context) -> None:
     for a in c.assessments:
         _declare(ctx, ctx.assessments, a.name, a, "assessment")
     _clashes(ctx)
+    _long_names(ctx)
     for ins in c.instructions:
         ctx.bodies[ins.name] = ins.body
-        _labels(ctx, ins.name, ins.body)
     for rev in c.revisions:
-        _revised_body(ctx, rev, set())
+        _revised_body(ctx, rev)
+    each_body(ctx, lambda name, body: _labels(ctx, name, body))
 
 
 def _skills(ctx: Context, skills, parent: tuple[str, ...]) -> None:
@@ -66,23 +68,66 @@ def _params(ctx: Context, d: A.Def) -> None:
         seen.add(p)
 
 
-RESERVED_INSTRUCTIONS = {"concurrent"}  # as curricdsl.compiler.plan.RESERVED
-
-
 def _clashes(ctx: Context) -> None:
-    """A const or def must not take a name the language or the world already uses."""
+    """A const or def must not take a name the language or the world already uses; a def parameter or a let
+    must not take one of the language's (curricdsl.prelude.RESERVED: they always mean the built-in)."""
     for table, what in ((ctx.consts, "const"), (ctx.defs, "def")):
         for name, node in table.items():
-            if name in BY_NAME or name in CONSTANTS or name in BUILTINS or name in VARIADIC:
+            if name in BY_NAME or name in RESERVED:
                 owner = "the world's vocabulary" if name in BY_NAME else "the language's built-ins"
                 ctx.report(error("E024", f"{what} `{name}` takes a name from {owner}", _name_span(node),
                                  f"choose another name for the {what}"))
+    for d in ctx.curriculum.defs:
+        for p in d.params:
+            if p in RESERVED:
+                ctx.report(error("E024", f"parameter `{p}` of def `{d.name}` takes a name from the language's "
+                                         "built-ins", d.name_span, "choose another name for the parameter"))
+    for let in _all_lets(ctx.curriculum):
+        if let.name in RESERVED:
+            ctx.report(error("E024", f"let `{let.name}` takes a name from the language's built-ins", let.name_span,
+                             "choose another name for the let"))
     for name in set(ctx.instructions) & RESERVED_INSTRUCTIONS:  # its kernel would clash with a generated one
         ctx.report(error("E024", f"the instruction name `{name}` is reserved for the summative's concurrent reward",
                          _name_span(ctx.instructions[name]), "choose another name for the instruction"))
     for name in set(ctx.consts) & set(ctx.defs):
         ctx.report(error("E024", f"`{name}` is both a const and a def", _name_span(ctx.defs[name]),
                          "rename one of them", related=[("the const is here", _name_span(ctx.consts[name]))]))
+
+
+def _all_lets(c: A.Curriculum):
+    for ins in c.instructions:
+        yield from (item for item in ins.body if isinstance(item, A.Let))
+    for rev in c.revisions:
+        yield from (e.item for e in rev.edits if isinstance(getattr(e, "item", None), A.Let))
+
+
+def _declared(c: A.Curriculum):
+    """(name, where) of every name a curriculum declares."""
+    yield c.name, c.span
+    stack = list(c.analysis.skills) if c.analysis else []
+    while stack:
+        skill = stack.pop()
+        yield skill.name, skill.name_span
+        stack.extend(skill.subskills)
+    for node in (*c.consts, *c.defs, *c.instructions, *c.assessments, *_all_lets(c)):
+        yield node.name, node.name_span
+    for d in c.defs:
+        yield from ((p, d.span) for p in d.params)
+    for rev in c.revisions:
+        yield rev.name, rev.name_span
+    for ins in c.instructions:
+        yield from ((r.label, r.span) for r in ins.rules if r.label)
+    for rev in c.revisions:
+        yield from ((e.item.label, e.item.span) for e in rev.edits
+                    if isinstance(getattr(e, "item", None), A.Rule) and e.item.label)
+
+
+def _long_names(ctx: Context) -> None:
+    """Names become parts of Python identifiers in the generated kernels: at most MAX_NAME characters."""
+    for name, span in _declared(ctx.curriculum):
+        if len(name) > MAX_NAME:
+            ctx.report(error("E014", f"the name `{name[:20]}...` is {len(name)} characters long; names are at most "
+                                     f"{MAX_NAME}", span, "choose a shorter name"))
 
 
 def _labels(ctx: Context, owner: str, body) -> None:
@@ -112,25 +157,36 @@ def find_item(body, key) -> int | None:
     return None
 
 
-def _revised_body(ctx: Context, rev: A.Revision, visiting: set[str]):
-    """The revision's rules: its base's, with the edits applied in order. Reports unknown bases and keys."""
-    if rev.name in ctx.bodies:
-        return ctx.bodies[rev.name]
+def _revised_body(ctx: Context, rev: A.Revision) -> None:
+    """The revision's rules: its base's, with the edits applied in order. Bases are resolved first, by walking
+    the chain back without recursion (however long it is). Reports unknown bases, cycles and unknown keys."""
+    chain, cycle, seen = [rev], False, {id(rev)}
+    while True:
+        base = ctx.instructions.get(chain[-1].base)
+        if not isinstance(base, A.Revision) or base.name in ctx.bodies:
+            break
+        if id(base) in seen:
+            cycle = True
+            break
+        chain.append(base)
+        seen.add(id(base))
+    for r in reversed(chain):
+        if r.name not in ctx.bodies and ctx.instructions.get(r.name) is r:
+            _apply_edits(ctx, r, cycle)
+
+
+def _apply_edits(ctx: Context, rev: A.Revision, cycle: bool) -> None:
     base = ctx.instructions.get(rev.base)
-    if base is None or rev.base == rev.name or rev.name in visiting:
-        if base is None:
-            ctx.report(error("E022", f"`{rev.base}` is not an instruction, so it cannot be revised", rev.base_span,
-                             did_you_mean(rev.base, ctx.instructions) or "revise an instruction defined above"))
-        else:
+    if base is None:
+        ctx.report(error("E022", f"`{rev.base}` is not an instruction, so it cannot be revised", rev.base_span,
+                         did_you_mean(rev.base, ctx.instructions) or "revise an instruction defined above"))
+        return
+    body = ctx.bodies.get(rev.base)
+    if body is None:  # a cycle of revisions, or a base that could not be resolved (reported there)
+        if cycle:
             ctx.report(error("E022", f"revision `{rev.name}` is derived from itself", rev.base_span,
                              "revise the original instruction"))
-        return None
-    if isinstance(base, A.Revision):
-        body = _revised_body(ctx, base, visiting | {rev.name})
-    else:
-        body = base.body
-    if body is None:
-        return None
+        return
     body = list(body)
     for edit in rev.edits:
         if isinstance(edit, A.Add):
@@ -150,8 +206,6 @@ def _revised_body(ctx: Context, rev: A.Revision, visiting: set[str]):
         else:
             del body[at]
     ctx.bodies[rev.name] = tuple(body)
-    _labels(ctx, rev.name, [e.item for e in rev.edits if not isinstance(e, A.Remove)])
-    return ctx.bodies[rev.name]
 
 
 def _name_span(node) -> A.Span:

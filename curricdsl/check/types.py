@@ -7,9 +7,11 @@ the type of every expression node that could be typed.
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import (BIAS, BOOLEAN, BUILTINS, CONSTANTS, SCALAR, VARIADIC, VECTOR, Scope, sites,
-                                   vocabulary_kind, walk_expr)
+from curricdsl.check.revisions import each_body
+from curricdsl.check.scope import (BIAS, BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR, Scope, Site, cycle_text,
+                                   def_calls, dependency_order, instruction_sites, sites, vocabulary_kind)
 from curricdsl.diagnostics import error
+from curricdsl.prelude import ARITHMETIC
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
 
@@ -17,11 +19,18 @@ _ARTICLE = {SCALAR: "a scalar", VECTOR: "a vector", BOOLEAN: "a boolean"}
 
 
 def types(ctx: Context) -> None:
-    _def_cycles(ctx)
+    order, _ = _def_cycles(ctx)
+    for name in order:  # callees first: typing a def never recurses into another
+        def_type(ctx, ctx.defs[name])
     for site in sites(ctx):
-        found = typeof(ctx, site.expr, site.scope)
-        if found is None or site.want is None or found in site.want:
-            continue
+        check_site(ctx, site)
+    each_body(ctx, lambda name, body: [check_site(ctx, site) for site in instruction_sites(name, body)])
+
+
+def check_site(ctx: Context, site: Site) -> None:
+    """Type one expression and compare with the type its place wants."""
+    found = typeof(ctx, site.expr, site.scope)
+    if found is not None and site.want is not None and found not in site.want:
         wanted = " or ".join(_ARTICLE[w] for w in site.want)
         code = "E032" if site.want == (BOOLEAN,) else "E033"
         hint = ("compare it, e.g. `dist(shepherd, goal) < 10`" if code == "E032" else
@@ -71,7 +80,7 @@ def _binary(ctx, node: A.Binary, scope):
     if left is None or right is None:
         return None
     op = node.op
-    result = _BINARY.get((op, left, right))
+    result = ARITHMETIC.get((op, left, right))
     if result is None:
         hint = {("*", VECTOR, VECTOR): "vectors do not multiply: use `dist(a, b)` or `norm(v)`",
                 ("/", SCALAR, VECTOR): "divide a vector by a scalar, not the other way round"}.get(
@@ -79,14 +88,6 @@ def _binary(ctx, node: A.Binary, scope):
             "both sides must be scalars, or vectors for + and -")
         ctx.report(error("E030", f"`{op}` cannot combine {_ARTICLE[left]} and {_ARTICLE[right]}", node.span, hint))
     return result
-
-
-_BINARY = {
-    ("+", SCALAR, SCALAR): SCALAR, ("-", SCALAR, SCALAR): SCALAR, ("*", SCALAR, SCALAR): SCALAR,
-    ("/", SCALAR, SCALAR): SCALAR, ("**", SCALAR, SCALAR): SCALAR,
-    ("+", VECTOR, VECTOR): VECTOR, ("-", VECTOR, VECTOR): VECTOR,
-    ("*", SCALAR, VECTOR): VECTOR, ("*", VECTOR, SCALAR): VECTOR, ("/", VECTOR, SCALAR): VECTOR,
-}
 
 
 def _compare(ctx, node: A.Compare, scope):
@@ -131,33 +132,33 @@ def _vector(ctx, node: A.Vector, scope):
 
 def _call(ctx, node: A.Call, scope):
     func = node.func
-    if func in ctx.defs and func not in BUILTINS and func not in VARIADIC:
+    if func in ctx.defs and func not in FUNCTIONS:
         return _call_def(ctx, node, scope)
-    if func in VARIADIC:
+    fn = FUNCTIONS.get(func)
+    if fn is None:
+        return None  # unknown function: names reported it
+    if fn.variadic:
         if len(node.args) < 2:
             ctx.report(error("E031", f"`{func}` takes two or more scalars, got {len(node.args)}", node.span,
                              f"for example {func}(a, b)"))
         return SCALAR if _arguments(ctx, node, [SCALAR] * len(node.args), scope) else None
-    if func not in BUILTINS:
-        return None  # unknown function: names reported it
-    params, result = BUILTINS[func]
-    if len(node.args) != len(params):
-        ctx.report(error("E031", f"`{func}` takes {_count(len(params))}, got {len(node.args)}", node.span,
-                         f"signature: {func}({', '.join(params)})" if func not in ("prev", "change") else
+    if len(node.args) != len(fn.params):
+        ctx.report(error("E031", f"`{func}` takes {_count(len(fn.params))}, got {len(node.args)}", node.span,
+                         f"signature: {func}({', '.join(fn.params)})" if not fn.temporal else
                          f"for example {func}(dist(shepherd, gcm))"))
         for arg in node.args:
             typeof(ctx, arg, scope)
         return None
     if func == "heading":
         return _heading(ctx, node, scope)
-    if func in ("prev", "change"):
+    if fn.temporal:
         t = typeof(ctx, node.args[0], scope)
         if func == "change" and t == BOOLEAN:
             ctx.report(error("E037", "`change` needs a scalar or a vector, but this is a boolean",
                              node.args[0].span, "use `prev(x) != x` to test whether a boolean changed"))
             return None
         return t
-    return result if _arguments(ctx, node, list(params), scope) else None
+    return fn.result if _arguments(ctx, node, list(fn.params), scope) else None
 
 
 def _count(n: int) -> str:
@@ -232,29 +233,13 @@ def def_type(ctx, d: A.Def) -> str | None:
         ctx._typing_defs.discard(d.name)
 
 
-def _def_cycles(ctx: Context) -> None:
-    calls = {name: {n.func for n in walk_expr(d.body) if isinstance(n, A.Call) and n.func in ctx.defs}
-             for name, d in ctx.defs.items()}
-    reported = set()
-    for start in calls:
-        path = _cycle(calls, start, [start])
-        if path and frozenset(path) not in reported:
-            reported.add(frozenset(path))
-            d = ctx.defs[start]
-            chain = " -> ".join(path + [start])
-            ctx.report(error("E034", f"def `{start}` calls itself ({chain})", d.name_span,
-                             "defs cannot be recursive: write the repeated step out, or use clip/min/max"))
-
-
-def _cycle(calls, start, path):
-    for callee in calls.get(path[-1], ()):
-        if callee == start:
-            return path
-        if callee not in path:
-            found = _cycle(calls, start, path + [callee])
-            if found:
-                return found
-    return None
+def _def_cycles(ctx: Context):
+    order, cycles = dependency_order(def_calls(ctx.defs))
+    for path in cycles:
+        start = path[0]
+        ctx.report(error("E034", f"def `{start}` calls itself ({cycle_text(path)})", ctx.defs[start].name_span,
+                         "defs cannot be recursive: write the repeated step out, or use clip/min/max"))
+    return order, cycles
 
 
 _RULES = {A.Number: _number, A.Name: _name, A.Unary: _unary, A.Binary: _binary, A.Compare: _compare,

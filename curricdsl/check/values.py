@@ -1,141 +1,88 @@
-"""Values: numbers known before a run (world parameters, settings, step limits) are in their valid ranges."""
+"""Values: numbers known before a run are computed, finite, and in the ranges of the models that take them.
+
+World parameters against sim.settings.WorldSettings; step counts, held-out episodes and pass rates against
+curricdsl.schema.AssessmentSettings; network limits against TrainSettings; action ranges against the
+learner's (curricdsl.schema.ACTIONS); starts as sim.starts takes them (as many given positions as sheep).
+Consts are computed in dependency order (never recursively), so a chain of any length has a value; every
+part of a run-time expression that the compiler folds must be finite (curricdsl.check.folding).
+"""
 
 from __future__ import annotations
 
 import math
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import CONSTANTS
+from curricdsl.check.folding import Folder, shown
+from curricdsl.check.revisions import each_body
+from curricdsl.check.scope import STATIC_WORLD, cycle_text, dependency_order, item_expressions, walk_expr
 from curricdsl.diagnostics import did_you_mean, error
+from curricdsl.schema import ACTIONS, AssessmentSettings, TrainSettings
 from curricdsl.syntax import ast as A
 from sim.settings import WorldSettings
 
-INT, FLOAT, WORD = "int", "float", "word"
-
-# Strategy (and per-`train`) settings: key -> (kind, low, high or words, meaning). parents <= population too.
-SETTINGS: dict[str, tuple] = {
-    "population": (INT, 4, 100_000, "networks per generation"),
-    "generations": (INT, 1, 100_000, "generations of evolution"),
-    "parents": (INT, 3, 100_000, "survivors kept as parents each generation (at least 3 for DE)"),
-    "runs": (INT, 1, 1_000, "independent runs per skill"),
-    "hidden": (INT, 1, 1_000, "hidden units of the network"),
-    "episodes": (INT, 1, 100_000, "training episodes per network and generation"),
-    "seed": (INT, 0, 2**32 - 1, "seed of the first run"),
-    "resample": (WORD, ("fixed", "fresh"), None, "fixed: the same training starts every generation"),
-    "repair": (WORD, ("clip", "reflect", "random"), None, "how a rate that leaves [0, 1] is brought back"),
-    "diversity": (WORD, ("none", "dedupe", "restart", "both"), None, "guard against a population of clones"),
-    "nonfinite": (WORD, ("error", "worst"), None, "a non-finite reward stops the run (error) or scores worst"),
-}
-ASSESSMENT_RANGES = {"steps": (INT, 1, 1_000_000), "episodes": (INT, 1, 100_000)}
-NETWORK_LIMITS = {"hidden": (INT, 1, 1_000)}
-ACTION_RANGES = {"heading": (0.0, 2 * math.pi, "[0, 2*pi]"), "speed": (0.0, 1.0, "[0, 1]")}
-
-
-def _n(value: float) -> str:
-    """A number for a message: whole numbers in full, others short."""
-    if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
-        return str(int(value))
-    return f"{value:g}"
-
-
-class NotStatic(Exception):
-    """The expression has no value before a run (already reported, or a run-time name)."""
+NETWORK_LIMITS = {"hidden": TrainSettings}  # a limit of the entry's `network` line -> the model of its field
 
 
 def values(ctx: Context) -> None:
-    _world(ctx)
-    for const in ctx.curriculum.consts:
-        if const.name not in ctx.static:
-            value = _value(ctx, const.value)
-            if value is not None and const.name in ctx.consts and ctx.consts[const.name] is const:
-                ctx.static[const.name] = value
+    order = _const_order(ctx)
+    _world(ctx, _consts(ctx, order, {}, world=False))
+    _consts(ctx, order, ctx.static, world=True)
     _entry(ctx)
     for a in ctx.curriculum.assessments:
         _assessment(ctx, a)
-    strategy = ctx.curriculum.strategy
-    settings = _settings(ctx, strategy.settings if strategy else ())
-    formative = ctx.curriculum.formative
-    for train in formative.trains if formative else ():
-        _settings(ctx, train.settings, inherited=settings)
-    _hidden_fits(ctx, settings)
+    _run_time(ctx)
 
 
-# ---------------------------------------------------------------- static evaluation
+# ---------------------------------------------------------------- known before the run
 
 
-def static_value(ctx: Context, expr, active: frozenset = frozenset()) -> float:
-    """The value of an expression made of numbers, consts and world parameters; raises NotStatic."""
-    if isinstance(expr, A.Number):
-        return expr.value
-    if isinstance(expr, A.Name):
-        return _static_name(ctx, expr, active)
-    if isinstance(expr, A.Unary):
-        return -static_value(ctx, expr.operand, active)
-    if isinstance(expr, A.Binary):
-        left, right = static_value(ctx, expr.left, active), static_value(ctx, expr.right, active)
-        try:
-            return _ARITH[expr.op](left, right)
-        except (ZeroDivisionError, OverflowError, ValueError):
-            ctx.report(error("E062", f"`{expr.op}` has no value here ({_n(left)} {expr.op} {_n(right)})", expr.span,
-                             "check the numbers: division by zero or an overflow"))
-            raise NotStatic from None
-    if isinstance(expr, A.Call) and expr.func in _FUNCS and len(expr.args) >= 1:
-        args = [static_value(ctx, a, active) for a in expr.args]
-        try:
-            return float(_FUNCS[expr.func](*args))
-        except (ValueError, TypeError, OverflowError, ZeroDivisionError):
-            ctx.report(error("E062", f"`{expr.func}` has no value for these arguments", expr.span))
-            raise NotStatic from None
-    raise NotStatic
+def known(ctx: Context, expr, what: str, folder: Folder | None = None):
+    """The value of an expression that must be known before the run, or None (reported: E038 for a def that
+    reads a run-time name; E062 for a value that stops being finite)."""
+    folder = folder or Folder(ctx, world=True)
+    value = folder.site(expr)
+    if value is None and folder.runtime is not None:
+        call, name = folder.runtime
+        ctx.report(error("E038", f"`{name}` reads a quantity that changes during a run, but {what} must be known "
+                                 "before it", call.span, "use numbers, consts and world parameters here"))
+    return value
 
 
-_ARITH = {"+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b, "/": lambda a, b: a / b,
-          "**": lambda a, b: float(a ** b) if not (a < 0 and b != int(b)) else math.sqrt(-1)}
-_FUNCS = {"abs": abs, "sqrt": math.sqrt, "exp": math.exp, "log": math.log, "cos": math.cos, "sin": math.sin,
-          "atan2": math.atan2, "min": min, "max": max, "clip": lambda x, lo, hi: min(max(x, lo), hi)}
+def _const_order(ctx: Context) -> list[str]:
+    graph = {name: [n.id for n in walk_expr(c.value) if isinstance(n, A.Name) and n.id in ctx.consts]
+             for name, c in ctx.consts.items()}
+    order, cycles = dependency_order(graph)
+    for path in cycles:
+        ctx.report(error("E034", f"const `{path[0]}` is defined in terms of itself"
+                                 + (f" ({cycle_text(path)})" if len(path) > 1 else ""),
+                         ctx.consts[path[0]].name_span, "give it a value that does not depend on itself"))
+    return order
 
 
-def _static_name(ctx: Context, expr: A.Name, active: frozenset) -> float:
-    name = expr.id
-    if name in CONSTANTS:
-        return CONSTANTS[name]
-    if name in ctx.static:
-        return ctx.static[name]
-    if name in ctx.consts:
-        if name in active:
-            ctx.report(error("E034", f"const `{name}` is defined in terms of itself", ctx.consts[name].name_span,
-                             "give it a value that does not depend on itself"))
-            raise NotStatic
-        value = static_value(ctx, ctx.consts[name].value, active | {name})
-        ctx.static[name] = value
-        return value
-    if ctx.world is not None and name == "f_N":
-        return ctx.world.f_N
-    if ctx.world is not None and name in WorldSettings.model_fields:
-        return float(getattr(ctx.world, name))
-    raise NotStatic
-
-
-def _value(ctx: Context, expr) -> float | None:
-    try:
-        return static_value(ctx, expr)
-    except NotStatic:
-        return None
-    except RecursionError:
-        return None
+def _consts(ctx: Context, order: list[str], table: dict, world: bool) -> dict:
+    """The consts' values into `table`, each after those it uses. Without the world (to give the world's
+    parameters their values) nothing is reported; with it, problems are."""
+    folder = Folder(ctx, world=world, consts=table, report=world)
+    for name in order:
+        const = ctx.consts[name]
+        value = known(ctx, const.value, f"the const `{name}`", folder) if world else folder.site(const.value)
+        if isinstance(value, float) and math.isfinite(value):
+            table[name] = value
+    return table
 
 
 # ---------------------------------------------------------------- the world
 
 
-def _world(ctx: Context) -> None:
+def _world(ctx: Context, consts: dict) -> None:
     goal = ctx.curriculum.goal
     world = goal.world if goal is not None else None
     if world is None:
         ctx.world = WorldSettings()
         return
+    folder = Folder(ctx, world=False, consts=consts)
     given, spans = {}, {}
     for p in world.params:
         if p.name not in WorldSettings.model_fields:
@@ -143,76 +90,80 @@ def _world(ctx: Context) -> None:
                              did_you_mean(p.name, WorldSettings.model_fields) or
                              "its parameters: " + ", ".join(WorldSettings.model_fields)))
             continue
-        if p.name in given:
+        if p.name in spans:
             ctx.report(error("E024", f"world parameter `{p.name}` is given twice", p.name_span,
-                             related=[("the first one", spans[p.name])]))
+                             related=[("the first one", spans[p.name][0])]))
             continue
-        value = _value(ctx, p.value)
+        spans[p.name] = (p.name_span, p.value)
+        value = folder.site(p.value)
         if value is None:
+            _world_unknown(ctx, p)
             continue
-        kind = WorldSettings.model_fields[p.name].annotation
-        if not math.isfinite(value):
-            ctx.report(error("E062", f"world parameter `{p.name}` is not a finite number", p.value.span))
-            continue
-        if kind is int:
-            if value != int(value):
-                ctx.report(error("E061", f"world parameter `{p.name}` must be a whole number, not {_n(value)}",
-                                 p.value.span))
-                continue
-            value = int(value)
-        elif kind is bool:
-            value = bool(value)
-        given[p.name], spans[p.name] = value, p.name_span
+        given[p.name] = value
+    where = spans.get("n", spans.get("N", (None, world)))[1].span  # where the check across fields (n < N) points
+    ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where)
+
+
+def _world_unknown(ctx: Context, p: A.Param) -> None:
+    """Why a world parameter has no value: it names another world parameter, or a const that does."""
+    for node in walk_expr(p.value):
+        if isinstance(node, A.Name) and (node.id in STATIC_WORLD or node.id in ctx.consts):
+            ctx.report(error("E038", f"the world parameter `{p.name}` uses `{node.id}`, which needs the world's "
+                                     "own parameters", node.span,
+                             "write a number, or a const made of numbers, for a world parameter"))
+            return
+
+
+def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str, where: A.Span):
+    """model(**given), or None with each of its validation errors reported at the value's place (spans[name]:
+    (name span, value expression); `what` names a field, e.g. "world parameter `{name}`", and `where` is the
+    place of an error across fields); limits are read from the model's fields."""
     try:
-        ctx.world = WorldSettings(**given)
+        return model(**given)
     except ValidationError as exc:
         for problem in exc.errors():
-            if not problem["loc"]:  # the check across fields: n < N
-                where = spans.get("n", spans.get("N", world.name_span))
-                ctx.report(error("E060", problem["msg"].replace("Value error, ", ""), where,
-                                 "valid range: 0 <= n < N (n = 0 only with N = 1)"))
-                continue
-            name = problem["loc"][0]
-            span = spans.get(name, world.name_span)
-            shown = given.get(name, f"{WorldSettings.model_fields[name].default} (the default)"
-                              if name in WorldSettings.model_fields else "")
-            ctx.report(error("E060", f"world parameter `{name}` = {shown} is out of range: "
-                                     f"{_range_text(name) or problem['msg']}", span,
-                             problem["msg"].replace("Value error, ", "")))
-        ctx.world = None
+            name = problem["loc"][0] if problem["loc"] else None
+            span = spans[name][1].span if name in spans else where
+            ctx.report(_invalid(model, name, given.get(name), problem, what, span))
+        return None
 
 
-def _range_text(name: str) -> str:
-    field = WorldSettings.model_fields.get(name)
+def _invalid(model, name, value, problem, what: str, span):
+    message = problem["msg"].removeprefix("Value error, ")
+    label = what.format(name=name)
+    if problem["type"] in ("int_from_float", "int_type", "int_parsing"):
+        return error("E061", f"{label} must be a whole number, not {shown(value)}", span,
+                     f"valid: {limits(model, name) or 'a whole number'}")
+    if problem["type"] in ("literal_error", "enum"):
+        return error("E056", f"{label} must be {message.removeprefix('Input should be ')}", span)
+    if name is None or problem["type"] == "value_error":
+        return error("E060", message, span, limits(model, name) and f"valid: {limits(model, name)}")
+    shown_value = "" if value is None else f" = {shown(value)}"
+    return error("E060", f"{label}{shown_value} is out of range: it must be {limits(model, name) or message}",
+                 span, f"valid: {limits(model, name)}" if limits(model, name) else "")
+
+
+def limits(model: type[BaseModel], name: str | None) -> str:
+    """A field's limits in words, from its metadata: 'from 1 to 1000', 'in (0, 1]', 'at least 3'."""
+    field = model.model_fields.get(name) if name else None
     if field is None:
         return ""
-    parts = []
-    for m in field.metadata:
-        for attr, sign in (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<")):
-            if getattr(m, attr, None) is not None:
-                parts.append(f"{sign} {getattr(m, attr)}")
-    return "must be " + " and ".join(parts) if parts else ""
+    bounds = {attr: getattr(m, attr) for m in field.metadata for attr in ("ge", "gt", "le", "lt")
+              if getattr(m, attr, None) is not None}
+    low = ("[", bounds["ge"]) if "ge" in bounds else ("(", bounds["gt"]) if "gt" in bounds else None
+    high = ("]", bounds["le"]) if "le" in bounds else (")", bounds["lt"]) if "lt" in bounds else None
+    if low and high:
+        if low[0] == "[" and high[0] == "]":
+            return f"from {shown(low[1])} to {shown(high[1])}"
+        return f"in {low[0]}{shown(low[1])}, {shown(high[1])}{high[0]}"
+    if low:
+        return f"at least {shown(low[1])}" if low[0] == "[" else f"above {shown(low[1])}"
+    if high:
+        return f"at most {shown(high[1])}" if high[0] == "]" else f"below {shown(high[1])}"
+    return ""
 
 
-# ---------------------------------------------------------------- ranges
-
-
-def _check_range(ctx: Context, expr, what: str, kind: str, low, high, extra: str = "") -> float | None:
-    value = _value(ctx, expr)
-    if value is None:
-        return None
-    if not math.isfinite(value):
-        ctx.report(error("E062", f"{what} is not a finite number", expr.span, "use a smaller number"))
-        return None
-    if kind == INT and value != int(value):
-        ctx.report(error("E061", f"{what} must be a whole number, not {_n(value)}", expr.span,
-                         f"valid: a whole number from {low} to {high}"))
-        return None
-    if not low <= value <= high:
-        ctx.report(error("E060", f"{what} = {_n(value)} is out of range: it must be from {_n(low)} to {_n(high)}{extra}",
-                         expr.span, f"valid range: [{_n(low)}, {_n(high)}]"))
-        return None
-    return value
+# ---------------------------------------------------------------- the entry
 
 
 def _entry(ctx: Context) -> None:
@@ -220,93 +171,105 @@ def _entry(ctx: Context) -> None:
     if entry is None:
         return
     for action in entry.actions:
-        low, high = _value(ctx, action.low), _value(ctx, action.high)
-        if low is None or high is None:
+        low, high = (known(ctx, b, f"the range of `{action.name}`") for b in (action.low, action.high))
+        if not isinstance(low, float) or not isinstance(high, float) or action.name not in ACTIONS:
             continue
-        if low >= high:
-            ctx.report(error("E060", f"the range of `{action.name}` is empty: [{_n(low)}, {_n(high)}]", action.span,
-                             "write the lower bound first"))
-            continue
-        if action.name in ACTION_RANGES:
-            lo, hi, text = ACTION_RANGES[action.name]
-            if low < lo - 1e-9 or high > hi + 1e-9:
-                ctx.report(error("E060", f"`{action.name}` can only range within {text}, not [{_n(low)}, {_n(high)}]",
-                                 action.span, f"write `{action.name} in {text}` or a range inside it"))
+        lo, hi, text, _ = ACTIONS[action.name]
+        if abs(low - lo) > 1e-9 or abs(high - hi) > 1e-9:
+            ctx.report(error("E045", f"the learner acts on `{action.name}` in {text}, not [{shown(low)}, "
+                                     f"{shown(high)}]: it cannot map its outputs into another range",
+                             action.span, f"write `{action.name} in {text}`; to slow the shepherd down, reward "
+                                          "or punish its speed in the instruction instead"))
     for limit in entry.limits:
-        if limit.name in NETWORK_LIMITS:
-            kind, low, high = NETWORK_LIMITS[limit.name]
-            _check_range(ctx, limit.value, f"the network limit `{limit.name}`", kind, low, high)
+        model = NETWORK_LIMITS.get(limit.name)
+        value = known(ctx, limit.value, f"the network limit `{limit.name}`")
+        if model is not None and value is not None:
+            validated(ctx, model, {limit.name: value}, {limit.name: (limit.name_span, limit.value)},
+                      "the network limit `{name}`", limit.span)
+
+
+# ---------------------------------------------------------------- assessments
 
 
 def _assessment(ctx: Context, a: A.Assessment) -> None:
-    for field, (kind, low, high) in ASSESSMENT_RANGES.items():
-        expr = getattr(a, field)
-        if expr is not None:
-            _check_range(ctx, expr, f"`{field}` of assessment `{a.name}`", kind, low, high)
-    if a.pass_rate is not None:
-        value = _value(ctx, a.pass_rate)
-        if value is not None and not 0 < value <= 1:
-            ctx.report(error("E060", f"the pass rate of `{a.name}` = {_n(value)} is out of range: it must be in (0, 1]",
-                             a.pass_rate.span, "a fraction of the episodes, e.g. `pass rate 0.8` for 80%"))
+    given, spans = {}, {}
+    for name in AssessmentSettings.model_fields:
+        expr = getattr(a, name)
+        if expr is None:
+            continue
+        value = known(ctx, expr, f"`{name}` of assessment `{a.name}`")
+        if value is not None:
+            given[name], spans[name] = value, (expr.span, expr)
+    validated(ctx, AssessmentSettings, given, spans, f"`{{name}}` of assessment `{a.name}`", a.name_span)
     for p in a.start:
+        for expr in _placement_exprs(p):
+            known(ctx, expr, f"a start of assessment `{a.name}`")
         _region(ctx, p.region)
+        if p.entity == "sheep" and p.how == "at" and ctx.world is not None and len(p.points) != ctx.world.N:
+            ctx.report(error("E051", f"the start gives {len(p.points)} sheep position"
+                                     f"{'' if len(p.points) == 1 else 's'}, but the world has N = {ctx.world.N} sheep",
+                             p.span, f"give one position per sheep ({ctx.world.N}), or place them with "
+                                     "`sheep scattered in box(...)`"))
+
+
+def _placement_exprs(p: A.Placement):
+    if p.region is not None:
+        yield from p.region.children()
+    for point in p.points:
+        yield point.x
+        yield point.y
 
 
 def _region(ctx: Context, region) -> None:
+    folder = Folder(ctx, world=True, report=False)  # each coordinate was folded (and reported) above
     if isinstance(region, A.Box):
-        x0, y0, x1, y1 = (_value(ctx, e) for e in (region.x0, region.y0, region.x1, region.y1))
-        if None not in (x0, y0, x1, y1) and (x0 >= x1 or y0 >= y1):
-            ctx.report(error("E060", f"box({_n(x0)}, {_n(y0)}, {_n(x1)}, {_n(y1)}) is empty", region.span,
+        x0, y0, x1, y1 = (folder.site(e) for e in (region.x0, region.y0, region.x1, region.y1))
+        if all(isinstance(v, float) for v in (x0, y0, x1, y1)) and (x0 >= x1 or y0 >= y1):
+            ctx.report(error("E060", f"box({shown(x0)}, {shown(y0)}, {shown(x1)}, {shown(y1)}) is empty", region.span,
                              "write box(x0, y0, x1, y1) with x0 < x1 and y0 < y1"))
     elif isinstance(region, A.Disc):
-        r = _value(ctx, region.r)
-        if r is not None and r <= 0:
-            ctx.report(error("E060", f"a disc's radius must be positive, not {_n(r)}", region.r.span))
+        r = folder.site(region.r)
+        if isinstance(r, float) and r <= 0:
+            ctx.report(error("E060", f"a disc's radius must be positive, not {shown(r)}", region.r.span))
 
 
-def _settings(ctx: Context, settings, inherited: dict | None = None) -> dict:
-    found, seen = dict(inherited or {}), {}
-    for s in settings:
-        if s.name not in SETTINGS:
-            ctx.report(error("E052", f"unknown setting `{s.name}`", s.name_span,
-                             did_you_mean(s.name, SETTINGS) or "settings: " + ", ".join(SETTINGS)))
-            continue
-        if s.name in seen:
-            ctx.report(error("E024", f"setting `{s.name}` is given twice", s.name_span,
-                             related=[("the first one", seen[s.name].name_span)]))
-            continue
-        seen[s.name] = s
-        kind, low, high, _ = SETTINGS[s.name]
-        if kind == WORD:
-            word = s.value.id if isinstance(s.value, A.Name) else None
-            if word not in low:
-                ctx.report(error("E056", f"`{s.name}` must be one of: {', '.join(low)}", s.value.span,
-                                 did_you_mean(word, low) if word else f"write for example `{s.name} {low[0]}`"))
-            else:
-                found[s.name] = word
-            continue
-        value = _check_range(ctx, s.value, f"`{s.name}`", kind, low, high)
-        if value is not None:
-            found[s.name] = value
-    if "parents" in found and "population" in found and found["parents"] > found["population"]:
-        where = seen.get("parents") or seen.get("population")
-        if where is not None:
-            ctx.report(error("E060", f"`parents` = {_n(found['parents'])} is out of range: it must be from 3 to the "
-                                     f"population ({_n(found['population'])})", where.value.span,
-                             "keep fewer parents than networks"))
-    return found
+# ---------------------------------------------------------------- run-time expressions
 
 
-def _hidden_fits(ctx: Context, settings: dict) -> None:
-    entry = ctx.curriculum.entry
-    limit = next((lim for lim in (entry.limits if entry else ()) if lim.name == "hidden"), None)
-    hidden = settings.get("hidden")
-    strategy = ctx.curriculum.strategy
-    if limit is None or hidden is None or strategy is None:
-        return
-    most = _value(ctx, limit.value)
-    if most is not None and hidden > most:
-        where = next(s for s in strategy.settings if s.name == "hidden")
-        ctx.report(error("E060", f"`hidden` = {_n(hidden)} is out of range: the entry allows at most {_n(most)} hidden "
-                                 "units", where.value.span, f"valid range: [1, {_n(most)}]",
-                         related=[("the entry's limit", limit.span)]))
+def _run_time(ctx: Context) -> None:
+    """The folded parts of every expression evaluated during a run are finite (E062 where one is not)."""
+    folder = Folder(ctx, world=False)
+    c = ctx.curriculum
+    for expr in _run_time_roots(c):
+        folder.site(expr)
+    for d in c.defs:
+        folder.site(d.body, lets=d.params)  # its parameters are unknown here: only its own constant parts
+    each_body(ctx, lambda name, body: _body(folder, body))
+
+
+def _body(folder: Folder, body) -> None:
+    lets: set[str] = set()
+    for item in body:
+        for expr in item_expressions(item):
+            folder.site(expr, lets)
+        if isinstance(item, A.Let):
+            lets.add(item.name)
+
+
+def _run_time_roots(c: A.Curriculum):
+    if c.entry is not None:
+        yield from c.entry.senses
+    stack = list(c.analysis.skills) if c.analysis else []
+    while stack:
+        skill = stack.pop()
+        if skill.measure is not None:
+            yield skill.measure
+        stack.extend(skill.subskills)
+    yield from (a.passes for a in c.assessments if a.passes is not None)
+    s = c.summative
+    selector = s.hierarchy if s is not None else None
+    while selector is not None:
+        if selector.when is not None:
+            yield selector.when
+        selector = selector.else_
+    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())

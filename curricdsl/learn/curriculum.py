@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from curricdsl.errors import UsageError
 from curricdsl.learn.problem import Assessment, Problem, TrainSettings
+from curricdsl.schema import Strategy
 
 
 def formative_line(compiled, skill: str, instruction: str | None = None) -> tuple[str, str, str]:
@@ -54,12 +55,6 @@ def problem(compiled, skill: str, instruction: str, assessment: str, reward=None
     )
 
 
-_RESAMPLE_WORDS = {"fixed": False, "resample": True, "fresh": True, "true": True, "false": False}
-# the strategy's `diversity` word -> (duplicate_removal, rate_restart); `repair random` is PDE's redraw
-_DIVERSITY_WORDS = {"none": (False, False), "dedupe": (True, False), "restart": (False, True), "both": (True, True)}
-_REPAIR_WORDS = {"clip": "clip", "reflect": "reflect", "random": "redraw", "redraw": "redraw"}
-
-
 def line_settings(compiled, skill: str, instruction: str, assessment: str) -> dict:
     """The settings written on the formative line `train skill with instruction on assessment ...` (or {})."""
     for line, settings in zip(compiled.formative, getattr(compiled, "formative_settings", [])):
@@ -70,21 +65,10 @@ def line_settings(compiled, skill: str, instruction: str, assessment: str) -> di
 
 def strategy_settings(compiled, line: dict | None = None, **overrides) -> TrainSettings:
     """TrainSettings from the curriculum's strategy section, then the formative line's own settings, then the
-    non-None overrides (a preset's or the command line's)."""
-    s = dict(compiled.strategy) | dict(line or {})
-    fields = TrainSettings.model_fields
-    values = {k: s[k] for k in fields if k in s}
-    if "resample" in values and isinstance(values["resample"], str):
-        values["resample"] = _RESAMPLE_WORDS.get(values["resample"].lower(), values["resample"])
-    if isinstance(s.get("diversity"), str) and s["diversity"] in _DIVERSITY_WORDS:
-        values["duplicate_removal"], values["rate_restart"] = _DIVERSITY_WORDS[s["diversity"]]
-    if isinstance(s.get("repair"), str):
-        values["repair"] = _REPAIR_WORDS.get(s["repair"], s["repair"])
-    limit = compiled.hidden_limit if getattr(compiled, "hidden_limit", None) else None
-    if limit is not None:
-        values["hidden"] = min(int(values.get("hidden", limit)), int(limit))
-    values |= {k: v for k, v in overrides.items() if v is not None}
-    for key in ("population", "generations", "parents", "hidden", "episodes", "seed", "record_every"):
-        if key in values:
-            values[key] = int(values[key])
-    return TrainSettings(**values)
+    non-None overrides (a preset's or the command line's). The strategy's words and limits are those of
+    curricdsl.schema.Strategy, which the checker validated the curriculum against."""
+    written = {k: v for k, v in (dict(compiled.strategy) | dict(line or {})).items() if k in Strategy.model_fields}
+    limit = getattr(compiled, "hidden_limit", None)
+    if limit is not None:  # the entry's `network hidden <= H` is the default, and the most
+        written["hidden"] = min(int(written.get("hidden", limit)), int(limit))
+    return Strategy(**written).train_settings(**{k: v for k, v in overrides.items() if v is not None})

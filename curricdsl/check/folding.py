@@ -1,0 +1,213 @@
+"""Folding: the values known before a run, computed as the compiler folds them (curricdsl.prelude's reference
+implementations: IEEE, never raising), and reported where they stop being finite numbers.
+
+A value is known before the run when it is made of numbers, `pi`, consts and built-ins of them, defs called on
+such values, and, where a value must be fixed before the run (a const, a start, a step count), the world's
+parameters. The compiler folds exactly these parts of every expression into constants, so a literal beyond
+the float range, `1e308 * 10` or `log(0)` anywhere would become an infinite reward: each is refused (E062)
+at the node where the value stops being finite.
+"""
+
+from __future__ import annotations
+
+import math
+
+from curricdsl import prelude
+from curricdsl.check.context import Context
+from curricdsl.diagnostics import error
+from curricdsl.prelude import BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR
+from curricdsl.syntax import ast as A
+from sim.settings import WorldSettings
+
+MAX_STEPS = 400_000  # operations one site may take to fold (defs inlined); beyond, it counts as not known
+
+
+class NotStatic(Exception):
+    """The expression has no value before a run (already reported, or a run-time name)."""
+
+
+def finite(value) -> bool:
+    if isinstance(value, tuple):
+        return math.isfinite(value[0]) and math.isfinite(value[1])
+    return isinstance(value, bool) or math.isfinite(value)
+
+
+def shown(value) -> str:
+    """A value for a message: whole numbers in full, others short."""
+    if isinstance(value, tuple):
+        return f"({shown(value[0])}, {shown(value[1])})"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(int(value)) if math.isfinite(value) and value == int(value) and abs(value) < 1e15 else f"{value:g}"
+
+
+def operand(value) -> str:
+    """A value as an operand in a message: a negative one in brackets, `(-8) ** 0.333333`, as the printer
+    writes it (`-8 ** 0.333333` would read as -(8 ** 0.333333))."""
+    text = shown(value)
+    return f"({text})" if text.startswith("-") else text
+
+
+class Folder:
+    """Folds the expressions of one curriculum. `world`: the world's parameters count as known (a const, a
+    start); in a rule they are read from the frame. `consts`: the const values to use (default ctx.static)."""
+
+    def __init__(self, ctx: Context, world: bool, consts: dict[str, float] | None = None, report: bool = True):
+        self.ctx, self.world, self.report = ctx, world, report
+        self.consts = ctx.static if consts is None else consts
+        self.steps = 0
+        self.memo: dict[tuple, object] = {}
+        self.runtime: tuple[A.Call, str] | None = None  # a def call whose body reads a run-time name
+
+    def site(self, expr, lets=()) -> object | None:
+        """The value of a whole expression (None: not known before the run), reporting E062 where a value stops
+        being finite. `lets`: names of lets visible there (run-time values)."""
+        self.steps, self.runtime = 0, None
+        try:
+            return self._value(expr, None, lets, True)
+        except (RecursionError, _TooLong):
+            return None
+
+    # ------------------------------------------------------------ one node
+
+    def _value(self, node, params, lets, at_site: bool):
+        self.steps += 1
+        if self.steps > MAX_STEPS:
+            raise _TooLong
+        if isinstance(node, A.Number):
+            if at_site and not math.isfinite(node.value):
+                self._problem(node, "this number is too large for a float (the largest is about 1.8e308)")
+            return node.value
+        if isinstance(node, A.Name):
+            return self._name(node, params, lets)
+        if isinstance(node, A.Call):
+            return self._call(node, params, lets, at_site)
+        parts = [self._value(child, params, lets, at_site) for child in _operands(node)]
+        if any(p is None for p in parts):
+            return None
+        value = _apply(node, parts)
+        if at_site and not finite(value) and all(finite(p) for p in parts):
+            self._problem(node, f"`{_text(node, parts)}` is {shown(value)}")
+        return value
+
+    def _name(self, node: A.Name, params, lets):
+        name = node.id
+        if params is not None and name in params:
+            return params[name]
+        if name in lets:
+            return None
+        if name in CONSTANTS:
+            return CONSTANTS[name]
+        if name == prelude.BIAS:
+            return 1.0
+        if name in self.ctx.consts:
+            return self.consts.get(name)
+        world = self.ctx.world
+        if self.world and world is not None and (name == "f_N" or name in WorldSettings.model_fields):
+            return float(world.f_N if name == "f_N" else getattr(world, name))
+        return None
+
+    def _call(self, node: A.Call, params, lets, at_site: bool):
+        func = node.func
+        args = [self._value(arg, params, lets, at_site) for arg in node.args]
+        if func in self.ctx.defs and func not in FUNCTIONS:
+            value = self._inline(node, args)
+        elif func == "prev":
+            value = args[0] if len(args) == 1 else None
+        elif func == "change":  # x - prev(x), both known: the same value
+            value = None if len(args) != 1 or args[0] is None else prelude.arith("-", args[0], args[0],
+                                                                                 *_types(args * 2))
+        elif func in FUNCTIONS and None not in args and _takes(FUNCTIONS[func], args):
+            value = prelude.call(func, args)
+        else:
+            return None
+        if value is not None and at_site and not finite(value) and all(a is None or finite(a) for a in args):
+            self._problem(node, f"`{func}({', '.join('...' if a is None else operand(a) for a in args)})` is "
+                                f"{shown(value)}")
+        return value
+
+    def _inline(self, node: A.Call, args: list):
+        d = self.ctx.defs[node.func]
+        if len(args) != len(d.params):
+            return None
+        key = (d.name, *args)
+        try:
+            if key in self.memo:
+                return self.memo[key]
+        except TypeError:
+            key = None
+        value = self._value(d.body, dict(zip(d.params, args)), (), False)
+        if value is None and self.runtime is None and not any(a is None for a in args):
+            self.runtime = (node, d.name)
+        if key is not None:
+            self.memo[key] = value
+        return value
+
+    def _problem(self, node, what: str) -> None:
+        if self.report:
+            self.ctx.report(error("E062", f"{what}: a value computed before the run must be a finite number",
+                                  node.span, "check for an overflow, a division by zero or the logarithm of zero"))
+
+
+class _TooLong(Exception):
+    pass
+
+
+def _operands(node):
+    if isinstance(node, (A.Binary, A.Compare, A.Logic)):
+        return (node.left, node.right)
+    if isinstance(node, (A.Unary, A.Not)):
+        return (node.operand,)
+    if isinstance(node, A.Vector):
+        return (node.x, node.y)
+    return ()
+
+
+def _type(value) -> str:
+    return VECTOR if isinstance(value, tuple) else BOOLEAN if isinstance(value, bool) else SCALAR
+
+
+def _takes(fn, args) -> bool:
+    """Whether a built-in with a reference implementation takes these values (else: a type error, reported)."""
+    if fn.reference is None or not args:
+        return False
+    wanted = [SCALAR] * len(args) if fn.variadic else fn.params
+    return len(args) == len(wanted) and all(_type(a) == w for a, w in zip(args, wanted))
+
+
+def _types(values) -> tuple[str, str]:
+    return tuple(VECTOR if isinstance(v, tuple) else SCALAR for v in values[:2])
+
+
+def _apply(node, parts):
+    if isinstance(node, A.Binary):
+        left, right = _types(parts)
+        if (node.op, left, right) not in prelude.ARITHMETIC:
+            return None  # a type error (reported by the types pass)
+        return prelude.arith(node.op, parts[0], parts[1], left, right)
+    if isinstance(node, A.Unary):
+        return prelude.negate(parts[0], _types(parts)[0])
+    if isinstance(node, A.Compare):
+        return prelude.compare(node.op, parts[0], parts[1])
+    if isinstance(node, A.Logic):
+        return prelude.logic(node.op, parts[0], parts[1])
+    if isinstance(node, A.Not):
+        return not parts[0]
+    if isinstance(node, A.Vector):
+        return (parts[0], parts[1])
+    return None
+
+
+def _text(node, parts) -> str:
+    if isinstance(node, A.Binary):
+        return f"{operand(parts[0])} {node.op} {operand(parts[1])}"
+    return operand(parts[0])
+
+
+def static_value(ctx: Context, expr) -> float:
+    """The value of an expression that must be known before the run (the checker has accepted it); raises
+    NotStatic when it is not."""
+    value = Folder(ctx, world=True, report=False).site(expr)
+    if value is None or isinstance(value, (tuple, bool)):
+        raise NotStatic
+    return float(value)
