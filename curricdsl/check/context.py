@@ -29,26 +29,32 @@ class Context:
     used: set[str] = field(default_factory=set)  # const and def names referenced anywhere
     static: dict[str, float] = field(default_factory=dict)  # values known before a run: consts, world params
     world: object | None = None  # the validated sim WorldSettings, when the goal's world is valid
+    _by_last: tuple | None = field(default=None, repr=False)  # resolve_skill's index of skills by their name
 
     def report(self, diagnostic: Diagnostic) -> None:
         self.diagnostics.append(diagnostic)
 
     @contextlib.contextmanager
     def collecting(self, keep_types: bool = True):
-        """Within the block, report() collects into the list it yields instead of the curriculum's; types found
-        are kept afterwards only with keep_types (a revision types the rules it shares with its base afresh)."""
+        """Within the block, report() collects into the list it yields instead of the curriculum's. Without
+        keep_types, the types found are dropped afterwards (a revision types the rules it shares with its base
+        afresh, in its own lets)."""
         saved, found = (self.diagnostics, self.types), []
-        overlay: dict[int, str] = {}
-        self.diagnostics, self.types = found, ChainMap(overlay, saved[1])
+        self.diagnostics = found
+        if not keep_types:
+            self.types = ChainMap({}, saved[1])
         try:
             yield found
         finally:
             self.diagnostics, self.types = saved
-            if keep_types:
-                self.types.update(overlay)
 
     def resolve_skill(self, ref: A.SkillRef) -> tuple[tuple[str, ...] | None, list[tuple[str, ...]]]:
         """(the one skill path a reference names, or None; every candidate path) - suffix match on dotted paths."""
+        if self._by_last is None or self._by_last[0] != len(self.skills):  # skills indexed by their name
+            index: dict[str, list[tuple[str, ...]]] = {}
+            for path in self.skills:
+                index.setdefault(path[-1], []).append(path)
+            self._by_last = (len(self.skills), index)
         n = len(ref.path)
-        found = [path for path in self.skills if path[-n:] == ref.path]
+        found = [path for path in self._by_last[1].get(ref.path[-1], ()) if path[-n:] == ref.path]
         return (found[0] if len(found) == 1 else None), found

@@ -71,16 +71,17 @@ class Folder:
     # ------------------------------------------------------------ one node
 
     def _value(self, node, params, lets, at_site: bool):
-        self.steps += 1
-        if self.steps > MAX_STEPS:
-            raise _TooLong
-        if isinstance(node, A.Number):
+        kind = type(node)
+        if kind is A.Number:
             if at_site and not math.isfinite(node.value):
                 self._problem(node, "this number is too large for a float (the largest is about 1.8e308)")
             return node.value
-        if isinstance(node, A.Name):
+        if kind is A.Name:
             return self._name(node, params, lets)
-        if isinstance(node, A.Call):
+        self.steps += 1
+        if self.steps > MAX_STEPS:
+            raise _TooLong
+        if kind is A.Call:
             return self._call(node, params, lets, at_site)
         parts = [self._value(child, params, lets, at_site) for child in _operands(node)]
         if any(p is None for p in parts):
@@ -96,12 +97,12 @@ class Folder:
             return params[name]
         if name in lets:
             return None
+        if name in self.ctx.consts:
+            return self.consts.get(name)
         if name in CONSTANTS:
             return CONSTANTS[name]
         if name == prelude.BIAS:
             return 1.0
-        if name in self.ctx.consts:
-            return self.consts.get(name)
         world = self.ctx.world
         if self.world and world is not None and (name == "f_N" or name in WorldSettings.model_fields):
             return float(world.f_N if name == "f_N" else getattr(world, name))
@@ -122,7 +123,7 @@ class Folder:
         else:
             return None
         if value is not None and at_site and not finite(value) and all(a is None or finite(a) for a in args):
-            self._problem(node, f"`{func}({', '.join('...' if a is None else operand(a) for a in args)})` is "
+            self._problem(node, f"`{func}({', '.join('...' if a is None else shown(a) for a in args)})` is "
                                 f"{shown(value)}")
         return value
 

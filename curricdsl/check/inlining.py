@@ -11,8 +11,6 @@ checker accepts never reaches them when it is lowered.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 from curricdsl.check.context import Context
 from curricdsl.check.revisions import each_body
 from curricdsl.check.scope import Lets, def_calls, dependency_order, item_expressions
@@ -30,17 +28,20 @@ def _cap(n: int) -> int:
     return n if n < _CAP else _CAP
 
 
-@dataclass
 class Form:
     """What lowering one expression in one frame builds. With def parameters unknown, `size` and `depth` are
     the parts that do not come from arguments; `args[(i, frame)] = (count, levels)`: argument i is lowered
     `count` times in `frame`, `levels` below the top at most. `bad`: (node, why) where a `prev` would reach two
-    steps back whatever the arguments are, else None."""
+    steps back whatever the arguments are, else None. Forms are never changed once made."""
 
-    size: int = 1
-    depth: int = 1
-    args: dict = field(default_factory=dict)
-    bad: tuple | None = None
+    __slots__ = ("size", "depth", "args", "bad")
+
+    def __init__(self, size: int = 1, depth: int = 1, args: dict | None = None, bad: tuple | None = None):
+        self.size, self.depth, self.args, self.bad = size, depth, args if args is not None else _NO_ARGS, bad
+
+
+_NO_ARGS: dict = {}
+LEAF = Form()  # a number, a name, a let on the current frame: one node
 
 
 class _Scope:
@@ -70,21 +71,24 @@ class Inliner:
     # ------------------------------------------------------------ one expression
 
     def form(self, node, frame: str, scope: _Scope) -> Form:
-        if isinstance(node, A.Name):
+        kind = type(node)
+        if kind is A.Name:
             return self._name(node, frame, scope)
-        if isinstance(node, A.Call):
+        if kind is A.Number:
+            return LEAF
+        if kind is A.Call:
             return self._call(node, frame, scope)
-        if isinstance(node, A.Number):
-            return Form()
         return _combine([self.form(child, frame, scope) for child in _operands(node)])
 
     def _name(self, node: A.Name, frame: str, scope: _Scope) -> Form:
         index = scope.params.get(node.id)
         if index is not None:  # the argument, lowered where the parameter stands
             return Form(size=1, depth=1, args={(index, frame): (1, 1)})
-        found = scope.lets.visible(node.id, scope.position) if scope.lets is not None else None
-        if found is None or frame == CUR:  # a let on the current frame is a local; the rest are leaves
-            return Form()
+        if frame == CUR or scope.lets is None:  # a let on the current frame is a local; the rest are leaves
+            return LEAF
+        found = scope.lets.visible(node.id, scope.position)
+        if found is None:
+            return LEAF
         inner = self._let_prev(found, scope.lets)
         bad = inner.bad and (node, f"`{node.id}` uses `prev` (its let, line {found[1].span.line}), so under "
                                    "`prev` it would reach two steps back")
@@ -113,7 +117,7 @@ class Inliner:
             arg = node.args[0] if node.args else None
             if frame == PREV and isinstance(arg, A.Call) and arg.func == "prev":
                 return Form(bad=(arg, "`prev` inside `prev` would reach two steps back: frames hold one step"))
-            return Form()
+            return LEAF
         return _combine([self.form(arg, frame, scope) for arg in node.args])
 
     def _inline(self, node: A.Call, frame: str, scope: _Scope) -> Form:
@@ -141,26 +145,31 @@ class Inliner:
 
 
 def _operands(node):
-    if isinstance(node, (A.Binary, A.Compare, A.Logic)):
+    kind = type(node)
+    if kind is A.Binary or kind is A.Compare or kind is A.Logic:
         return (node.left, node.right)
-    if isinstance(node, (A.Unary, A.Not)):
+    if kind is A.Unary or kind is A.Not:
         return (node.operand,)
-    if isinstance(node, A.Vector):
+    if kind is A.Vector:
         return (node.x, node.y)
     return ()
 
 
 def _combine(parts: list[Form]) -> Form:
     """The form of a node whose operands have these forms: one node more, one level deeper."""
-    size, depth, args, bad = 1, 1, {}, None
+    size, depth, args, bad = 1, 1, None, None
     for part in parts:
         size += part.size
-        depth = max(depth, 1 + part.depth)
-        for key, (count, levels) in part.args.items():
-            old_c, old_lv = args.get(key, (0, 0))
-            args[key] = (_cap(old_c + count), max(old_lv, 1 + levels))
-        bad = bad or part.bad
-    return Form(size=_cap(size), depth=min(depth, MAX_DEPTH + 1), args=args, bad=bad)
+        if part.depth >= depth:
+            depth = part.depth + 1
+        if part.args:
+            args = {} if args is None else args
+            for key, (count, levels) in part.args.items():
+                old_c, old_lv = args.get(key, (0, 0))
+                args[key] = (_cap(old_c + count), max(old_lv, 1 + levels))
+        if bad is None:
+            bad = part.bad
+    return Form(size if size < _CAP else _CAP, depth if depth <= MAX_DEPTH else MAX_DEPTH + 1, args, bad)
 
 
 def _callees_first(defs: dict[str, A.Def]) -> list[str]:

@@ -92,7 +92,7 @@ def _entry(ctx: Context) -> None:
                              related=[("the first one", seen[action.name].name_span)]))
         seen[action.name] = action
     missing = [name for name in ACTIONS if name not in seen]
-    if entry.actions and missing:  # the network always has both outputs: an `act` line states them all
+    if entry.actions and missing and all(a.name in ACTIONS for a in entry.actions):  # the network always has both outputs: an `act` line states them all
         ctx.report(error("E047", f"the entry does not act on {' and '.join(f'`{m}`' for m in missing)}: the learner "
                                  "spann_r always sets the shepherd's heading and speed", entry.actions[0].span,
                          "write `act " + ", ".join(f"{n} in {r[2]}" for n, r in ACTIONS.items()) + "`"))

@@ -101,12 +101,15 @@ def _skill_refs(ctx: Context) -> None:
         _resolve(ctx, objective.skill, "objective")
     for ins in c.instructions:
         ctx.teaches[ins.name] = _resolve(ctx, ins.skill, "instruction")
-    for rev in c.revisions:
-        base, seen = ctx.instructions.get(rev.base), {rev.name}
-        while isinstance(base, A.Revision) and base.name not in seen:  # follow revisions back to an instruction
-            seen.add(base.name)
-            base = ctx.instructions.get(base.base)
-        ctx.teaches[rev.name] = ctx.teaches.get(base.name) if isinstance(base, A.Instruction) else None
+    for rev in c.revisions:  # a revision teaches what its chain of bases starts from (each chain walked once)
+        chain, seen, node = [], set(), rev
+        while isinstance(node, A.Revision) and node.name not in ctx.teaches and node.name not in seen:
+            chain.append(node.name)
+            seen.add(node.name)
+            node = ctx.instructions.get(node.base)
+        taught = ctx.teaches.get(node.name) if node is not None else None
+        for name in chain:
+            ctx.teaches[name] = taught
     if c.formative is not None:
         for train in c.formative.trains:
             _resolve(ctx, train.skill, "formative")

@@ -22,11 +22,13 @@ def each_body(ctx: Context, check: Callable[[str, tuple], None]) -> None:
     """Run check(name, body) on every instruction's body and every revision's effective body."""
     found: dict[str, list[Diagnostic]] = {}
     for ins in ctx.curriculum.instructions:
-        if ctx.instructions.get(ins.name) is ins:
-            with ctx.collecting() as found[ins.name]:
-                check(ins.name, ctx.bodies.get(ins.name, ins.body))
-            for d in found[ins.name]:
-                ctx.report(d)
+        declared = ctx.instructions.get(ins.name) is ins  # else a second instruction of its name (E024)
+        with ctx.collecting() as problems:
+            check(ins.name, ctx.bodies[ins.name] if declared else ins.body)
+        if declared:
+            found[ins.name] = problems
+        for d in problems:
+            ctx.report(d)
     for name in ctx.bodies:  # revisions after the bases they derive from (symbols resolved them in that order)
         rev = ctx.instructions.get(name)
         if isinstance(rev, A.Revision):
@@ -56,7 +58,7 @@ def _the_revisions(rev: A.Revision, body: tuple, found: list[Diagnostic], in_bas
 
 
 def _key(d: Diagnostic) -> tuple:
-    return (d.code, d.span, d.message)
+    return (d.code, d.span)  # not the message: it may name the instruction being checked
 
 
 def _item_at(body: tuple, span: A.Span):

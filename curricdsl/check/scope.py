@@ -205,22 +205,32 @@ _SECTION_SITES = {
 }
 
 
+_PAIRS = (A.Binary, A.Compare, A.Logic)
+_SINGLES = (A.Unary, A.Not)
+
+
 def walk_expr(expr) -> Iterator[A.Node]:
-    """Every expression node under (and including) expr, iteratively (deep input must not overflow)."""
+    """Every expression node under (and including) expr, pre-order, iteratively (deep input must not
+    overflow). Leaves (names, numbers) are the most common nodes: they are tested first."""
     stack = [expr]
+    pop, push = stack.pop, stack.append
+    Name, Number, Call, Vector = A.Name, A.Number, A.Call, A.Vector
     while stack:
-        node = stack.pop()
+        node = pop()
         yield node
-        if isinstance(node, A.Call):
+        kind = type(node)
+        if kind is Name or kind is Number:
+            continue
+        if kind is Call:
             stack.extend(reversed(node.args))
-        elif isinstance(node, (A.Binary, A.Compare, A.Logic)):
-            stack.append(node.right)
-            stack.append(node.left)
-        elif isinstance(node, (A.Unary, A.Not)):
-            stack.append(node.operand)
-        elif isinstance(node, A.Vector):
-            stack.append(node.y)
-            stack.append(node.x)
+        elif kind in _PAIRS:
+            push(node.right)
+            push(node.left)
+        elif kind in _SINGLES:
+            push(node.operand)
+        elif kind is Vector:
+            push(node.y)
+            push(node.x)
 
 
 def dependency_order(graph: dict[str, list[str]]) -> tuple[list[str], list[list[str]]]:

@@ -28,7 +28,8 @@ def symbols(ctx: Context) -> None:
     _clashes(ctx)
     _long_names(ctx)
     for ins in c.instructions:
-        ctx.bodies[ins.name] = ins.body
+        if ctx.instructions.get(ins.name) is ins:  # a second one of the same name (E024) keeps its own body
+            ctx.bodies[ins.name] = ins.body
     for rev in c.revisions:
         _revised_body(ctx, rev)
     each_body(ctx, lambda name, body: _labels(ctx, name, body))

@@ -41,15 +41,10 @@ def check_site(ctx: Context, site: Site) -> None:
 
 def typeof(ctx: Context, expr, scope: Scope) -> str | None:
     """The type of expr in scope (None when a part of it is unknown or wrong; the problem is reported once)."""
-    found = _infer(ctx, expr, scope)
+    found = _RULES[type(expr)](ctx, expr, scope)
     if found is not None:
         ctx.types[id(expr)] = found
     return found
-
-
-def _infer(ctx, node, scope):
-    method = _RULES[type(node)]
-    return method(ctx, node, scope)
 
 
 def _number(ctx, node, scope):

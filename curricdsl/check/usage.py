@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import walk_expr
+from curricdsl.check.scope import item_expressions, walk_expr
 from curricdsl.diagnostics import warning
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -39,39 +39,40 @@ def _instructions(ctx: Context) -> None:
 
 
 def _lets(ctx: Context) -> None:
+    mentioned_in: dict[str, set[str]] = {}  # body -> the names it mentions (a base's asked for by its revisions)
     for name, body in ctx.bodies.items():
         lets = [item for item in body if isinstance(item, A.Let)]
         if not lets:
             continue
-        mentioned = _mentioned(body)
+        mentioned = _mentioned(mentioned_in, name, body)
         for let in lets:
             if let.name in mentioned:
                 continue
             if _owned(ctx, name, let):
                 ctx.report(warning("W006", f"let `{let.name}` is never used in `{name}`", let.name_span,
                                    "use it in a rule or delete it"))
-            elif _orphaned_by_edits(ctx, name, let):
+            elif _orphaned_by_edits(ctx, mentioned_in, name, let):
                 # the base uses it, so it was not reported there; the revision's edits left it idle
                 rev = ctx.instructions[name]
                 ctx.report(warning("W006", f"let `{let.name}` is no longer used in `{name}` after its edits",
                                    rev.name_span, f"add `remove {let.name}` to the revision, or use it in a rule"))
 
 
-def _mentioned(body) -> set[str]:
-    names = set()
-    for item in body:
-        for expr in _exprs(item):
-            names |= {n.id for n in walk_expr(expr) if isinstance(n, A.Name)}
+def _mentioned(cache: dict, name: str, body) -> set[str]:
+    names = cache.get(name)
+    if names is None:
+        names = cache[name] = {n.id for item in body for expr in item_expressions(item)
+                               for n in walk_expr(expr) if type(n) is A.Name}
     return names
 
 
-def _orphaned_by_edits(ctx: Context, name: str, let: A.Let) -> bool:
+def _orphaned_by_edits(ctx: Context, cache: dict, name: str, let: A.Let) -> bool:
     """A let a revision inherits that its base uses: the revision removed or replaced every rule using it."""
     rev = ctx.instructions.get(name)
     if not isinstance(rev, A.Revision):
         return False
     base_body = ctx.bodies.get(rev.base)
-    return base_body is not None and let.name in _mentioned(base_body)
+    return base_body is not None and let.name in _mentioned(cache, rev.base, base_body)
 
 
 def _owned(ctx: Context, owner: str, let: A.Let) -> bool:
@@ -80,18 +81,6 @@ def _owned(ctx: Context, owner: str, let: A.Let) -> bool:
     if isinstance(node, A.Instruction):
         return any(item is let for item in node.body)
     return isinstance(node, A.Revision) and any(getattr(e, "item", None) is let for e in node.edits)
-
-
-def _exprs(item):
-    if isinstance(item, A.Let):
-        yield item.value
-        return
-    rule = item
-    while rule is not None:
-        yield rule.amount
-        if rule.when is not None:
-            yield rule.when
-        rule = rule.else_
 
 
 def _objectives(ctx: Context) -> None:

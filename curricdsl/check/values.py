@@ -101,7 +101,8 @@ def _world(ctx: Context, consts: dict) -> None:
             continue
         given[p.name] = value
     where = spans.get("n", spans.get("N", (None, world)))[1].span  # where the check across fields (n < N) points
-    ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where)
+    ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where,
+                          across="valid range: 0 <= n < N (n = 0 only with N = 1)")
 
 
 def _world_unknown(ctx: Context, p: A.Param) -> None:
@@ -114,30 +115,32 @@ def _world_unknown(ctx: Context, p: A.Param) -> None:
             return
 
 
-def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str, where: A.Span):
+def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str, where: A.Span,
+              across: str = "", words: dict | None = None):
     """model(**given), or None with each of its validation errors reported at the value's place (spans[name]:
-    (name span, value expression); `what` names a field, e.g. "world parameter `{name}`", and `where` is the
-    place of an error across fields); limits are read from the model's fields."""
+    (name span, value expression)). `what` names a field, e.g. "world parameter `{name}`" (`words` maps a
+    field to how the curriculum writes it); `where` is the place, and `across` the hint, of an error across
+    fields. Limits are read from the model's fields."""
     try:
         return model(**given)
     except ValidationError as exc:
         for problem in exc.errors():
             name = problem["loc"][0] if problem["loc"] else None
             span = spans[name][1].span if name in spans else where
-            ctx.report(_invalid(model, name, given.get(name), problem, what, span))
+            label = what.format(name=(words or {}).get(name, name))
+            ctx.report(_invalid(model, name, given.get(name), problem, label, span, across))
         return None
 
 
-def _invalid(model, name, value, problem, what: str, span):
+def _invalid(model, name, value, problem, label: str, span, across: str):
     message = problem["msg"].removeprefix("Value error, ")
-    label = what.format(name=name)
     if problem["type"] in ("int_from_float", "int_type", "int_parsing"):
         return error("E061", f"{label} must be a whole number, not {shown(value)}", span,
                      f"valid: {limits(model, name) or 'a whole number'}")
     if problem["type"] in ("literal_error", "enum"):
         return error("E056", f"{label} must be {message.removeprefix('Input should be ')}", span)
-    if name is None or problem["type"] == "value_error":
-        return error("E060", message, span, limits(model, name) and f"valid: {limits(model, name)}")
+    if name is None or problem["type"] == "value_error":  # a rule across fields: its message says it all
+        return error("E060", message, span, across)
     shown_value = "" if value is None else f" = {shown(value)}"
     return error("E060", f"{label}{shown_value} is out of range: it must be {limits(model, name) or message}",
                  span, f"valid: {limits(model, name)}" if limits(model, name) else "")
@@ -178,8 +181,9 @@ def _entry(ctx: Context) -> None:
         if abs(low - lo) > 1e-9 or abs(high - hi) > 1e-9:
             ctx.report(error("E045", f"the learner acts on `{action.name}` in {text}, not [{shown(low)}, "
                                      f"{shown(high)}]: it cannot map its outputs into another range",
-                             action.span, f"write `{action.name} in {text}`; to slow the shepherd down, reward "
-                                          "or punish its speed in the instruction instead"))
+                             action.span, f"write `{action.name} in {text}`" + (
+                                 "; to keep the shepherd slow, reward or punish its speed in an instruction"
+                                 if action.name == "speed" else "")))
     for limit in entry.limits:
         model = NETWORK_LIMITS.get(limit.name)
         value = known(ctx, limit.value, f"the network limit `{limit.name}`")
@@ -200,7 +204,8 @@ def _assessment(ctx: Context, a: A.Assessment) -> None:
         value = known(ctx, expr, f"`{name}` of assessment `{a.name}`")
         if value is not None:
             given[name], spans[name] = value, (expr.span, expr)
-    validated(ctx, AssessmentSettings, given, spans, f"`{{name}}` of assessment `{a.name}`", a.name_span)
+    validated(ctx, AssessmentSettings, given, spans, f"`{{name}}` of assessment `{a.name}`", a.name_span,
+              words={"pass_rate": "pass rate"})
     for p in a.start:
         for expr in _placement_exprs(p):
             known(ctx, expr, f"a start of assessment `{a.name}`")

@@ -260,12 +260,17 @@ class Printer:
 
 
 def rule_inline(rule: A.Rule) -> str:
-    text = f"{rule.kind} {expr(rule.amount)}"
-    if rule.when is not None:
-        text += f" when {expr(rule.when)}"
-        if rule.else_ is not None:
-            text += f" else {rule_inline(rule.else_)}"
-    return text
+    """`award a when c else punish b ...` on one line (an else-chain of any length: no recursion)."""
+    parts = []
+    while rule is not None:
+        parts.append(f"{rule.kind} {expr(rule.amount)}")
+        if rule.when is None:
+            break
+        parts.append(f" when {expr(rule.when)}")
+        rule = rule.else_
+        if rule is not None:
+            parts.append(" else ")
+    return "".join(parts)
 
 
 def concurrent(c: A.Concurrent) -> str:
@@ -277,9 +282,15 @@ def concurrent(c: A.Concurrent) -> str:
 
 
 def selector(s: A.Selector) -> str:
-    if s.when is None:
-        return s.skill.text
-    return f"{s.skill.text} when {expr(s.when)} else {selector(s.else_)}"
+    """`a when c else b ...` (a chain of any length: no recursion)."""
+    parts = []
+    while s is not None:
+        if s.when is None:
+            parts.append(s.skill.text)
+            break
+        parts.append(f"{s.skill.text} when {expr(s.when)} else ")
+        s = s.else_
+    return "".join(parts)
 
 
 def _placement(p: A.Placement) -> str:
@@ -349,20 +360,11 @@ def scan_comments(source: str) -> tuple[list[tuple[int, bool, str]], set[int]]:
 
 
 def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: bool) -> str:
+    """The output text: the printed lines with the source's comments and blank lines put back (linear time:
+    each comment placed by one sweep over the lines, however many there are)."""
     pending = [(n, text) for n, own, text in comments if own]
-    tails: dict[int, list[str]] = {}  # output line index -> trailing comments
-    sources = [line.source for line in lines]
-    for n, own, text in comments:
-        if own:
-            continue
-        # the last output line standing for this source line or one before it (a `when` line folded into
-        # its rule keeps its comment at the end of the rule's line)
-        at = max((i for i, src in enumerate(sources) if src <= n), default=None)
-        if at is None:
-            pending.append((n, text))
-        else:
-            tails.setdefault(at, []).append(text)
-    pending.sort()
+    tails, orphans = _trailing(lines, [(n, text) for n, own, text in comments if not own])
+    pending = sorted(pending + orphans)
     out: list[list[str]] = []  # [code, trailing comment or ""]
 
     def put(text: str, source: int, tail: str = "") -> None:
@@ -370,19 +372,39 @@ def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: 
             out.append(["", ""])
         out.append([text, tail])
 
+    next_comment = 0
     for index, line in enumerate(lines):
         pad = INDENT * line.depth
-        while pending and pending[0][0] < line.source:
-            n, text = pending.pop(0)
+        while next_comment < len(pending) and pending[next_comment][0] < line.source:
+            n, text = pending[next_comment]
             put(pad + text, n)
+            next_comment += 1
         if blank_between_sections and line.depth == 0 and index > 0:
             out.append(["", ""])
         put(pad + line.text, line.source, " ".join(tails.get(index, ())))
-    for n, text in pending:
+    for n, text in pending[next_comment:]:
         put(text, n)
     while out and out[-1][0] == "":
         out.pop()
     return "\n".join(_aligned(out)) + "\n"
+
+
+def _trailing(lines: list[Line], comments: list[tuple[int, str]]):
+    """(output line index -> its trailing comments, the comments no line takes). A comment goes to the last
+    output line standing for its source line or one before it (a `when` line folded into its rule keeps its
+    comment at the end of the rule's line): one sweep over the lines in source order."""
+    order = sorted(range(len(lines)), key=lambda i: lines[i].source)
+    tails: dict[int, list[str]] = {}
+    orphans, at, best = [], 0, None
+    for n, text in sorted(comments, key=lambda c: c[0]):
+        while at < len(order) and lines[order[at]].source <= n:
+            best = order[at] if best is None else max(best, order[at])
+            at += 1
+        if best is None:
+            orphans.append((n, text))
+        else:
+            tails.setdefault(best, []).append(text)
+    return tails, orphans
 
 
 def _aligned(rows: list[list[str]]) -> list[str]:

@@ -107,6 +107,7 @@ def _last(value):
 
 
 _SETATTR = object.__setattr__
+_NEW = object.__new__
 _LAYOUT: dict[type, dict[str, object]] = {}
 _REQUIRED = object()
 
@@ -117,18 +118,23 @@ def make(cls, **fields):
     if layout is None:  # every field, in declaration order, with its default (required ones: a marker)
         layout = _LAYOUT[cls] = {name: _REQUIRED if f.is_required() else f.default
                                  for name, f in cls.model_fields.items()}
-    obj = cls.__new__(cls)
-    values = dict(layout)
-    values.update(fields)
-    _SETATTR(obj, "__dict__", values)
+    obj = _NEW(cls)
+    _SETATTR(obj, "__dict__", {**layout, **fields})
     _SETATTR(obj, "__pydantic_fields_set__", set(fields))
     _SETATTR(obj, "__pydantic_extra__", None)
     _SETATTR(obj, "__pydantic_private__", None)
     return obj
 
 
-def _construct(**fields):
-    return make(A.Span, **fields)
+def _span(file: str, line: int, column: int, end_line: int, end_column: int) -> A.Span:
+    """A Span built without validation (the parser makes tens of thousands)."""
+    obj = _NEW(A.Span)
+    _SETATTR(obj, "__dict__", {"file": file, "line": line, "column": column, "end_line": end_line,
+                               "end_column": end_column})
+    _SETATTR(obj, "__pydantic_fields_set__", {"file", "line", "column", "end_line", "end_column"})
+    _SETATTR(obj, "__pydantic_extra__", None)
+    _SETATTR(obj, "__pydantic_private__", None)
+    return obj
 
 
 class ToAst:
@@ -158,13 +164,12 @@ class ToAst:
     def sp(self, children) -> A.Span:
         start, end = _first(children), _last(children)
         if start is None or end is None:
-            return _construct(file=self.file, line=1, column=1, end_line=1, end_column=1)
-        return _construct(file=self.file, line=start[0], column=start[1], end_line=end[0], end_column=end[1])
+            return _span(self.file, 1, 1, 1, 1)
+        return _span(self.file, start[0], start[1], end[0], end[1])
 
     def between(self, first: A.Span, last: A.Span) -> A.Span:
         """From the start of one span to the end of another (both known to be real)."""
-        return _construct(file=self.file, line=first.line, column=first.column, end_line=last.end_line,
-                          end_column=last.end_column)
+        return _span(self.file, first.line, first.column, last.end_line, last.end_column)
 
     # ------------------------------------------------------------ brackets the grammar drops
     def _line_starts(self) -> list[int]:
@@ -192,8 +197,7 @@ class ToAst:
         if close is None:
             return fallback
         line, column = self._position(close)
-        return _construct(file=self.file, line=fallback.line, column=fallback.column, end_line=line,
-                          end_column=column + 1)
+        return _span(self.file, fallback.line, fallback.column, line, column + 1)
 
     def closing_brackets(self, span: A.Span) -> A.Span:
         """A statement's span, extended over the brackets that close groups of its last expression."""
@@ -208,7 +212,7 @@ class ToAst:
         if last == start:
             return span
         line, column = self._position(last - 1)
-        return _construct(file=self.file, line=span.line, column=span.column, end_line=line, end_column=column + 1)
+        return _span(self.file, span.line, span.column, line, column + 1)
 
     def around(self, first: A.Span, last: A.Span) -> A.Span:
         """From first to last, widened over the brackets that group them: in `(a + b) * (c)` the product runs
@@ -226,7 +230,7 @@ class ToAst:
         if left is None or right is None:
             return self.between(first, last)
         (line, column), (end_line, end_column) = self._position(left), self._position(right)
-        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
+        return _span(self.file, line, column, end_line, end_column + 1)
 
     def pair(self, x, y, fallback: A.Span) -> A.Span:
         """The span of `(x, y)`: brackets grouping x or y themselves are counted past."""
@@ -241,11 +245,10 @@ class ToAst:
         if left is None or right is None:
             return fallback
         (line, column), (end_line, end_column) = self._position(left), self._position(right)
-        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
+        return _span(self.file, line, column, end_line, end_column + 1)
 
     def tsp(self, tok: Token) -> A.Span:
-        return _construct(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
-                          end_column=tok.end_column)
+        return _span(self.file, tok.line, tok.column, tok.end_line, tok.end_column)
 
     # ------------------------------------------------------------ file
     def start(self, children):

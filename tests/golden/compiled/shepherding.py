@@ -31,7 +31,6 @@ S_spread = 18
 S_t = 19
 S_T = 20
 S_L = 23
-S_r_a = 24
 S_r_s = 25
 S_goal_radius = 27
 
@@ -42,10 +41,23 @@ def _fmin(a, b):
 
 
 @njit(error_model="numpy")
+def _hypot(x, y):
+    ax = abs(x)
+    ay = abs(y)
+    if ax == math.inf or ay == math.inf:
+        return math.inf
+    if ax != ax or ay != ay:
+        return math.nan
+    big, small = (ax, ay) if ax >= ay else (ay, ax)
+    if big == 0.0:
+        return 0.0
+    r = small / big  # no square overflows: |v| = big * sqrt(1 + r^2)
+    return big * math.sqrt(1.0 + r * r)
+
+
+@njit(error_model="numpy")
 def _dist(a, b):
-    dx = a[0] - b[0]
-    dy = a[1] - b[1]
-    return math.sqrt(dx * dx + dy * dy)
+    return _hypot(a[0] - b[0], a[1] - b[1])
 
 
 @njit(error_model="numpy")
@@ -56,7 +68,16 @@ def _angle(a, b):
 
 @njit(error_model="numpy")
 def _bearing(a, b):
-    return math.atan2(b[1] - a[1], b[0] - a[0]) % TWO_PI
+    dx = b[0] - a[0]
+    dy = b[1] - a[1]
+    if dx == 0.0 and dy == 0.0:
+        return 0.0  # a = b, signed zeros too
+    theta = math.atan2(dy, dx)
+    if theta < 0.0:
+        theta += TWO_PI
+        if theta >= TWO_PI:
+            theta = 0.0  # a tiny negative angle rounds up to 2 pi
+    return theta + 0.0  # -0.0 becomes 0.0
 
 
 @njit(error_model="numpy")
@@ -140,7 +161,6 @@ def reward_collect(prev, cur):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     total = 0.0
     # rule 1 (done), line 104: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
@@ -162,11 +182,11 @@ def reward_collect(prev, cur):
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 115: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _e1 > 3.0 * cur_r_a and cur_force:
+    if _e1 > 6.0 and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 117: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _e1 <= 3.0 * cur_r_a:
-        total += 3.0 * cur_r_a - _e1
+    if _e1 <= 6.0:
+        total += 6.0 - _e1
     # let push_angle, line 121
     v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 122: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -205,7 +225,6 @@ def rules_collect(prev, cur, out):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     # rule 1 (done), line 104: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
     out[0] = 0.0
@@ -228,12 +247,12 @@ def rules_collect(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 115: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _e1 > 3.0 * cur_r_a and cur_force:
+    if _e1 > 6.0 and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 117: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _e1 <= 3.0 * cur_r_a:
-        out[4] = 3.0 * cur_r_a - _e1
+    if _e1 <= 6.0:
+        out[4] = 6.0 - _e1
     # let push_angle, line 121
     v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 122: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -273,7 +292,6 @@ def reward_drive(prev, cur):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     total = 0.0
@@ -298,11 +316,11 @@ def reward_drive(prev, cur):
     else:
         total -= 1.0 * -v_approach
     # rule 4 (disrupt), line 138: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
-    if _e3 > 3.0 * cur_r_a and cur_force:
+    if _e3 > 6.0 and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 139: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _e3 <= 3.0 * cur_r_a:
-        total += 3.0 * cur_r_a - _e3
+    if _e3 <= 6.0:
+        total += 6.0 - _e3
     # let push_angle, line 143
     v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 6 (push), line 144: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -340,7 +358,6 @@ def rules_drive(prev, cur, out):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     # rule 1 (done), line 132: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
@@ -366,12 +383,12 @@ def rules_drive(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (disrupt), line 138: disrupt: punish disrupt_cost when dist(shepherd, drive_point) > delta and force
     out[3] = 0.0
-    if _e3 > 3.0 * cur_r_a and cur_force:
+    if _e3 > 6.0 and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 139: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[4] = 0.0
-    if _e3 <= 3.0 * cur_r_a:
-        out[4] = 3.0 * cur_r_a - _e3
+    if _e3 <= 6.0:
+        out[4] = 6.0 - _e3
     # let push_angle, line 143
     v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 6 (push), line 144: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -512,7 +529,6 @@ def reward_collect_literal(prev, cur):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     total = 0.0
     # rule 1 (done), line 104: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
@@ -534,11 +550,11 @@ def reward_collect_literal(prev, cur):
     else:
         total -= 2.0 * -v_approach
     # rule 4 (disrupt), line 115: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
-    if _e1 > 3.0 * cur_r_a and cur_force:
+    if _e1 > 6.0 and cur_force:
         total -= 0.1
     # rule 5 (arrive), line 117: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
-    if _e1 <= 3.0 * cur_r_a:
-        total += 3.0 * cur_r_a - _e1
+    if _e1 <= 6.0:
+        total += 6.0 - _e1
     # let push_angle, line 121
     v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 122: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -577,7 +593,6 @@ def rules_collect_literal(prev, cur, out):
     cur_force = cur[S_force] > 0.5
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     # rule 1 (done), line 104: done: award C(t) when furthest_dist <= f_N and prev(furthest_dist) > f_N
     out[0] = 0.0
@@ -600,12 +615,12 @@ def rules_collect_literal(prev, cur, out):
         out[2] = -(2.0 * -v_approach)
     # rule 4 (disrupt), line 115: disrupt: punish disrupt_cost when dist(shepherd, collect_point) > delta and force
     out[3] = 0.0
-    if _e1 > 3.0 * cur_r_a and cur_force:
+    if _e1 > 6.0 and cur_force:
         out[3] = -0.1
     # rule 5 (arrive), line 117: arrive: award delta - dist(shepherd, collect_point) when dist(shepherd, collect_point) <= delta
     out[4] = 0.0
-    if _e1 <= 3.0 * cur_r_a:
-        out[4] = 3.0 * cur_r_a - _e1
+    if _e1 <= 6.0:
+        out[4] = 6.0 - _e1
     # let push_angle, line 121
     v_push_angle = _angle(_bearing(cur_shepherd, cur_furthest), _bearing(cur_furthest, cur_gcm))
     # rule 6 (push), line 122: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -644,7 +659,6 @@ def reward_drive_quiet(prev, cur):
     cur_goal = (cur[S_goal], cur[S_goal + 1])
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     total = 0.0
@@ -669,8 +683,8 @@ def reward_drive_quiet(prev, cur):
     else:
         total -= 1.0 * -v_approach
     # rule 4 (arrive), line 139: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
-    if _e3 <= 3.0 * cur_r_a:
-        total += 3.0 * cur_r_a - _e3
+    if _e3 <= 6.0:
+        total += 6.0 - _e3
     # let push_angle, line 143
     v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 5 (push), line 144: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle
@@ -707,7 +721,6 @@ def rules_drive_quiet(prev, cur, out):
     cur_goal = (cur[S_goal], cur[S_goal + 1])
     cur_t = cur[S_t]
     cur_T = cur[S_T]
-    cur_r_a = cur[S_r_a]
     cur_r_s = cur[S_r_s]
     cur_goal_radius = cur[S_goal_radius]
     # rule 1 (done), line 132: done: award D(t) when dist(gcm, goal) <= goal_radius and prev(dist(gcm, goal)) > goal_radius
@@ -733,8 +746,8 @@ def rules_drive_quiet(prev, cur, out):
         out[2] = -(1.0 * -v_approach)
     # rule 4 (arrive), line 139: arrive: award delta - dist(shepherd, drive_point) when dist(shepherd, drive_point) <= delta
     out[3] = 0.0
-    if _e3 <= 3.0 * cur_r_a:
-        out[3] = 3.0 * cur_r_a - _e3
+    if _e3 <= 6.0:
+        out[3] = 6.0 - _e3
     # let push_angle, line 143
     v_push_angle = _angle(_bearing(cur_shepherd, cur_gcm), _bearing(cur_gcm, cur_goal))
     # rule 5 (push), line 144: push: award dtheta - push_angle when push_angle <= dtheta else punish push_angle

@@ -28,10 +28,23 @@ S_goal_radius = 27
 
 
 @njit(error_model="numpy")
+def _hypot(x, y):
+    ax = abs(x)
+    ay = abs(y)
+    if ax == math.inf or ay == math.inf:
+        return math.inf
+    if ax != ax or ay != ay:
+        return math.nan
+    big, small = (ax, ay) if ax >= ay else (ay, ax)
+    if big == 0.0:
+        return 0.0
+    r = small / big  # no square overflows: |v| = big * sqrt(1 + r^2)
+    return big * math.sqrt(1.0 + r * r)
+
+
+@njit(error_model="numpy")
 def _dist(a, b):
-    dx = a[0] - b[0]
-    dy = a[1] - b[1]
-    return math.sqrt(dx * dx + dy * dy)
+    return _hypot(a[0] - b[0], a[1] - b[1])
 
 
 @njit(error_model="numpy")
