@@ -246,3 +246,17 @@ def _too_large(ctx: Context, expr, size: int, what: str) -> None:
     if size > MAX_NODES:
         ctx.report(error("E012", f"{what} grows past {MAX_NODES} nodes when its defs are inlined", expr.span,
                          "use `let` for repeated parts instead of nesting defs inside defs"))
+
+
+def instruction_sizes(ctx: Context) -> dict[str, int]:
+    """The IR nodes lowering builds for each instruction and revision body (what MAX_NODES bounds); for
+    tests that hold the compiler's own count to it."""
+    inliner = Inliner(ctx)
+    inliner.prepare()
+    sizes = {}
+    for name, body in ctx.bodies.items():
+        def visit(expr, form, before, total, name=name):
+            sizes[name] = total
+        sizes[name] = 0
+        instruction_forms(inliner, body, visit)
+    return sizes
