@@ -186,6 +186,7 @@ class Driver:
                              _direct(callbacks[arg])))
                     for symbol, (action, arg) in actions.items()}
             for state, actions in table.states.items()}
+        self.lexable = _lexable(lark, table.states)
         terminals = {t.name: t for t in lark.terminals}
         self.keywords = {t.pattern.value: t.name for t in terminals.values()
                          if t.pattern.type == "str" and t.pattern.value.isidentifier()}
@@ -245,10 +246,10 @@ class Driver:
         for lexed in self.tokens(source):
             for token in (indenter.handle_NL(lexed) if lexed.type == "_NL" else (lexed,)):
                 indenter.before, indenter.last = indenter.last, token
+                entry = states[state_stack[-1]].get(token.type)
+                if entry is None:  # what the token means is decided where it is read, before any reduction
+                    entry = self._meaning(token, state_stack[-1], source)
                 while True:  # reduce as the table says, then shift the token (as _feed does; inlined: the hot loop)
-                    entry = states[state_stack[-1]].get(token.type)
-                    if entry is None:
-                        entry = self._meaning(token, states[state_stack[-1]], source)
                     if entry[0]:
                         state_stack.append(entry[1])
                         values.append(token)
@@ -265,6 +266,9 @@ class Driver:
                             children = []
                         values.append(callback(children))
                     state_stack.append(states[state_stack[-1]][origin][1])
+                    entry = states[state_stack[-1]].get(token.type)
+                    if entry is None:  # the parser refuses it after reducing: lark's parser error
+                        raise UnexpectedToken(token, _expected(states[state_stack[-1]]))
         while len(indenter.indent_level) > 1:  # the blocks still open at the end of the file
             indenter.indent_level.pop()
             token = Token("_DEDENT", "")
@@ -289,33 +293,31 @@ class Driver:
                 return values[-1]
 
     def _feed(self, token: Token, states: dict, state_stack: list, values: list, source: str) -> None:
-        """Reduce as the table says, then shift the token."""
-        while True:
+        """Reduce as the table says, then shift the token (what the loop in `parse` does, inlined)."""
+        entry = states[state_stack[-1]].get(token.type)
+        if entry is None:
+            entry = self._meaning(token, state_stack[-1], source)
+        while not entry[0]:
+            size, origin, callback = entry[1]
+            if size < 0:
+                del state_stack[-1]
+            else:
+                children = values[-size:] if size else []
+                if size:
+                    del state_stack[-size:]
+                    del values[-size:]
+                values.append(callback(children))
+            state_stack.append(states[state_stack[-1]][origin][1])
             entry = states[state_stack[-1]].get(token.type)
             if entry is None:
-                entry = self._meaning(token, states[state_stack[-1]], source)
-            if entry[0]:  # shift
-                state_stack.append(entry[1])
-                values.append(token)
-                return
-            size, origin, callback = entry[1]  # reduce
-            if size < 0:  # `?rule: other_rule`: the child is the result, only the state changes
-                del state_stack[-1]
-                state_stack.append(states[state_stack[-1]][origin][1])
-                continue
-            if size:
-                children = values[-size:]
-                del state_stack[-size:]
-                del values[-size:]
-            else:
-                children = []
-            values.append(callback(children))
-            state_stack.append(states[state_stack[-1]][origin][1])
+                raise UnexpectedToken(token, _expected(states[state_stack[-1]]))
+        state_stack.append(entry[1])
+        values.append(token)
 
-    def _meaning(self, token: Token, accepted: dict, source: str):
+    def _meaning(self, token: Token, state: int, source: str):
         """The action for a token another terminal may stand for: a keyword as a name, digits as a rule's
         position, `<=` as a limit's bound, `+` as the concurrent joiner - whichever this state accepts."""
-        text, kind = str(token), token.type
+        text, kind, accepted = str(token), token.type, self.states[state]
         if kind in self.keyword_types:
             options = ["NAME"]
         elif kind == "NUMBER":
@@ -330,8 +332,11 @@ class Driver:
                 return entry
         if kind == "NAME":
             self._glued(token, accepted)
-        lexed = token is self.lexed  # lark words a token its lexer refuses with the token read before it
-        raise UnexpectedToken(token, _expected(accepted), token_history=[self.lexed_before] if lexed else None)
+        if token is self.lexed and kind != "_NL":
+            # lark's contextual lexer refuses this token: it words the error with what that lexer accepts and
+            # the token read before (a line end is always lexed; the parser refuses it, as it does an indent)
+            raise UnexpectedToken(token, self.lexable[state], token_history=[self.lexed_before])
+        raise UnexpectedToken(token, _expected(accepted))
 
     def _glued(self, token: Token, accepted: dict) -> None:
         """A name that starts with a keyword this state accepts is that keyword run into a name (`constbonus`)."""
@@ -374,6 +379,13 @@ def _glued_after_number(token: Token, source: str) -> None:
     while start > 0 and source[start - 1] in _WORD:
         start -= 1
     raise GluedKeyword(token, source[start:token.start_pos], after=False)
+
+
+def _lexable(lark: Lark, states: dict) -> dict[int, set[str]]:
+    """Per parser state, the terminals lark's contextual lexer reads there (what its errors say it expected)."""
+    lexers = lark.parser.lexer.lexer.lexers  # PostLexConnector -> ContextualLexer
+    return {state: set(lexers[state].scanner.allowed_types - lexers[state].ignore_types) or {"<END-OF-FILE>"}
+            for state in states}
 
 
 def _expected(accepted: dict) -> set[str]:
