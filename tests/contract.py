@@ -185,7 +185,7 @@ def curricula(draw, train_ready: bool = False) -> str:
     if "nested" in bad:
         inner = draw(st.sampled_from(lets + ["spread"]))
         items.append(draw(st.sampled_from([f"award prev(prev({inner}))", f"award prev(change({inner}))",
-                                           f"award change(heading(prev(shepherd)))"])))
+                                           "award change(heading(prev(shepherd)))"])))
     if not labels:
         items.append("r9: award 1")
         labels.append("r9")

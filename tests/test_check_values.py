@@ -66,3 +66,73 @@ def test_settings_words_and_unknown_keys():
     assert d.code == "E052" and "did you mean `population`?" in d.hints
     (d,) = errors(TUTORIAL.replace("train driving with drive on drive_env", "train driving with drive on drive_env runs 0"))
     assert d.code == "E060"
+
+
+# ---------------------------------------------------------------- one schema: check refuses what training refuses
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from curricdsl.schema import AssessmentSettings, Strategy, TrainSettings  # noqa: E402
+
+NUMBERS = st.sampled_from([-1, 0, 1, 2, 3, 4, 5, 8, 20, 999, 1000, 1001, 100_000, 100_001, 1_000_001,
+                           2**31 - 1, 2**31, 3_000_000_000, 2.5])
+
+
+@settings(max_examples=120, deadline=None, derandomize=True)
+@given(population=NUMBERS, parents=NUMBERS, generations=NUMBERS, runs=NUMBERS, seed=NUMBERS, hidden=NUMBERS,
+       episodes=NUMBERS)
+def test_the_strategy_check_accepts_is_the_one_training_takes(population, parents, generations, runs, seed,
+                                                               hidden, episodes):
+    """No limit of its own: the checker accepts a strategy exactly when curricdsl.schema.Strategy (derived
+    from TrainSettings) does, and then training's own record builds from it."""
+    given_ = dict(population=population, parents=parents, generations=generations, runs=runs, seed=seed,
+                  hidden=hidden, episodes=episodes)
+    line = " ".join(f"{k} {v}" for k, v in given_.items())
+    text = TUTORIAL.replace(LEARNER, f"learner spann_r {line}").replace("hidden 10 episodes 4", "episodes 4").replace(
+        "network hidden <= 10", "network hidden <= 1000")
+    refused = any(d.code in ("E060", "E061") for d in errors(text))
+    try:
+        Strategy(**given_).train_settings()
+        valid = True
+    except ValueError:
+        valid = False
+    assert refused != valid, (given_, [d.message for d in errors(text)])
+
+
+def test_the_defaults_are_one_value_each():
+    from curricdsl.compiler import api
+    from curricdsl.learn.problem import Assessment
+
+    assert api.DEFAULT_PASS_RATE == AssessmentSettings().pass_rate == Assessment("a", None, None, 1).pass_rate == 0.5
+    assert api.DEFAULT_EPISODES == AssessmentSettings().episodes == Assessment("a", None, None, 1).episodes
+    strategy = Strategy()
+    assert {k: api.STRATEGY_DEFAULTS[k] for k in strategy.model_dump()} == strategy.model_dump()
+    assert strategy.train_settings() == TrainSettings()  # the section's defaults are the learner's
+
+
+def test_act_ranges_are_the_learners_or_refused():
+    """Honoured or refused: the learner's outputs are not rescaled, so another range is an error at its place
+    (before this, `heading in [0, 1]` trained exactly as [0, 2 pi])."""
+    from curricdsl.compiler import api
+    from curricdsl.schema import ACTIONS
+    from curricdsl.syntax import parse
+
+    assert errors(TUTORIAL) == []
+    for act, bad in [("act heading in [0, 1], speed in [0, 1]", ["heading"]),
+                     ("act heading in [0, 2 * pi], speed in [0, 0.5]", ["speed"]),
+                     ("act heading in [-pi, pi], speed in [0.5, 1]", ["heading", "speed"])]:
+        text = TUTORIAL.replace("act heading in [0, 2 * pi], speed in [0, 1]", act)
+        found = [d for d in errors(text) if d.code == "E045"]
+        line = text.split("\n").index(f"    {act}") + 1
+        assert [d.message.split("`")[1] for d in found] == bad and {d.span.line for d in found} == {line}
+    ctx = __import__("curricdsl.check", fromlist=["analyse"]).analyse(parse(TUTORIAL))
+    assert api.actions(ctx) == {name: (lo, hi) for name, (lo, hi, _, _) in ACTIONS.items()}
+
+
+def test_the_ir_does_not_import_the_interpreter():
+    """The circle ir <-> interpret (through folding) is cut: folding uses the prelude."""
+    import subprocess
+    import sys
+
+    code = "import sys, curricdsl.compiler.ir; sys.exit('curricdsl.compiler.interpret' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -207,3 +207,27 @@ def test_expressions_print_with_the_fewest_brackets_that_keep_them(text):
     again = parse(f"curriculum x\nconst c = {printed}\n").consts[0].value
     assert to_data(again) == to_data(tree)
     assert "((" not in printed or "((" in text.replace(" ", "")  # no doubled brackets the input lacked
+
+
+def test_a_negative_base_is_printed_in_brackets():
+    """A built negative number binds as a negation: `(-8) ** 0.5` prints so, and parses back to the same."""
+    from curricdsl.syntax import ast as A
+
+    node = A.Binary(op="**", left=A.Number(value=-8.0), right=A.Number(value=0.5))
+    assert expr(node) == "(-8) ** 0.5"
+    back = parse(f"curriculum x\nconst c = {expr(node)}\n").consts[0].value
+    assert back.op == "**" and isinstance(back.left, A.Unary)  # not -(8 ** 0.5)
+
+
+def test_a_rule_text_falls_back_to_the_printer_for_every_node():
+    """The compiler quotes a rule's source, or prints the node when its span's text is not balanced: a
+    switched concurrent line too (it once raised `the printer has no rule for Concurrent`)."""
+    from curricdsl.compiler.plan import source_text
+    from curricdsl.syntax import ast as A
+
+    text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8").replace(
+        "    concurrent collect + drive\n", "    concurrent collect when (furthest_dist > f_N) else drive\n")
+    node = parse(text).summative.concurrent
+    unbalanced = node.span.model_copy(update={"end_column": node.span.column + 30})
+    assert source_text(text.split("\n"), unbalanced, node) == "collect when furthest_dist > f_N else drive"
+    assert isinstance(node, A.Concurrent)

@@ -1,4 +1,6 @@
-"""`curricc bench parse`: parse and check time for the shipped curriculum and a generated 5,000-line one."""
+"""`curricc bench parse`: parse and check time for the shipped curriculum and a generated 5,000-line one; with
+--scaling, how parse + check, compile to source and fmt grow with the input (n and 4n: a ratio near 4 is
+linear, near 16 quadratic)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,8 @@ TARGET_LARGE_S = 0.5  # issue 3: parse + check of the large curriculum
 def add_arguments(parser) -> None:
     parser.add_argument("--lines", type=int, default=5000, help="size of the generated curriculum (default 5000)")
     parser.add_argument("--repeat", type=int, default=5, help="timed repetitions; the best is reported")
+    parser.add_argument("--scaling", action="store_true",
+                        help="also time n and 4n: a generated curriculum, chained revisions, trailing comments")
 
 
 def shipped_text() -> str:
@@ -52,6 +56,43 @@ def generated_curriculum(lines: int = 5000) -> str:
                  "    regroup: award 2 * regroup when regroup > 0 else punish 2 * -regroup",
                  f"    pressure: award 0.5 when dist(shepherd, furthest) <= r_s + {k % 7}", ""]
     return "\n".join(out + analysis + [""] + body + formative) + "\n"
+
+
+def revision_chain(count: int) -> str:
+    """The tutorial with `count` revisions, each revising the one before."""
+    base = Path(__file__).resolve().parents[2] / "curricula" / "tutorial.curric"
+    edits = "".join(f"\nrevise {'drive' if k == 0 else f'r{k - 1}'} as r{k}:\n"
+                    f"    replace 1 with approach: award approach * {k}\n" for k in range(count))
+    return base.read_text(encoding="utf-8") + edits
+
+
+def trailing_comments(count: int) -> str:
+    """The tutorial with an instruction of `count` rules, each with a trailing comment."""
+    base = (Path(__file__).resolve().parents[2] / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+    rules = "".join(f"    r{k}: award {k}  # comment {k}\n" for k in range(count))
+    return base.replace("    done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius\n", rules)
+
+
+def _scaling(repeat: int) -> dict:
+    """Seconds (CPU) at n and 4n for each kind of growth, and their ratio."""
+    from curricdsl.check import check
+    from curricdsl.compiler.api import generate
+    from curricdsl.syntax import parse
+    from curricdsl.syntax.formatter import format_source
+
+    cases = {
+        "parse + check, lines": (1250, generated_curriculum, lambda t: check(parse(t, "s.curric"))),
+        "compile to source, chained revisions": (500, revision_chain,
+                                                 lambda t: generate(t.encode("utf-8"), "s.curric")),
+        "fmt, trailing comments": (5000, trailing_comments, lambda t: format_source(t, "s.curric")),
+    }
+    out = {}
+    for name, (n, make, work) in cases.items():
+        small, large = make(n), make(4 * n)
+        t_small = _time(lambda: work(small), repeat)[1]
+        t_large = _time(lambda: work(large), repeat)[1]
+        out[name] = {"n": n, "n_s": t_small, "4n_s": t_large, "ratio": t_large / t_small}
+    return out
 
 
 def _time(fn, repeat: int) -> tuple[float, float]:
@@ -98,4 +139,10 @@ def run(args) -> dict:
                   f"{f['total_s'] * 1e3:>11.1f}{f['total_cpu_s'] * 1e3:>9.1f}{f['lines_per_s']:>10.0f}")
         verdict = "within" if figures["large_within_target"] else "over"
         print(f"large curriculum: {large['total_s']:.3f} s, {verdict} the {TARGET_LARGE_S} s target")
+    if getattr(args, "scaling", False):
+        figures["scaling"] = _scaling(max(1, min(args.repeat, 3)))
+        if not args.json:
+            print(f"\n{'growth (CPU seconds)':<40}{'n':>7}{'at n':>9}{'at 4n':>9}{'ratio':>7}  (4 linear, 16 quadratic)")
+            for name, f in figures["scaling"].items():
+                print(f"{name:<40}{f['n']:>7}{f['n_s']:>9.3f}{f['4n_s']:>9.3f}{f['ratio']:>7.1f}")
     return figures

@@ -74,7 +74,8 @@ def _logic(node: A.Logic) -> tuple[str, int]:
 
 
 _EXPR = {
-    A.Number: lambda n: (number(n.value), _PREC["atom"]),
+    # a negative number (built, never parsed) binds as a negation: `(-8) ** 0.5`, not -(8 ** 0.5)
+    A.Number: lambda n: (number(n.value), _PREC["neg"] if number(n.value).startswith("-") else _PREC["atom"]),
     A.Name: lambda n: (n.id, _PREC["atom"]),
     A.Call: lambda n: (f"{n.func}({', '.join(expr(a) for a in n.args)})", _PREC["atom"]),
     A.Vector: lambda n: (f"({expr(n.x)}, {expr(n.y)})", _PREC["atom"]),
