@@ -103,13 +103,11 @@ def test_the_corpus_keeps_the_contract(path):
         assert kind == "refused" and set(expected["codes"].split()) <= {d.code for d in found}, found
 
 
-def test_a_megabyte_expression_is_refused_fast_at_its_place():
-    import time
-
+def test_a_megabyte_expression_is_refused_at_its_place():
+    """Refused as it is read, at the expression (not at the header after the checker's recursion failed);
+    `curricc bench parse --scaling` measures how fast."""
     text = (Path(__file__).parents[1] / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
     big = text.replace("const bonus = 10", "const bonus = " + " + ".join(["1"] * 250_000))
-    start = time.process_time()
     kind, errors = outcome(big)
-    assert time.process_time() - start < 2.0
     line = source_lines(big).index(next(x for x in source_lines(big) if x.startswith("const bonus"))) + 1
     assert kind == "refused" and [(d.code, d.span.line, d.span.column) for d in errors] == [("E012", line, 15)]

@@ -13,17 +13,21 @@ from curricdsl.schema import WORDS, Strategy
 from curricdsl.syntax import ast as A
 
 
+ACROSS = {"parents": "keep fewer parents than networks: parents below the population",  # the rules across settings
+          "seed": "lower the seed, or run fewer runs: run k trains with seed + k - 1"}
+
+
 def strategy(ctx: Context) -> None:
     s = ctx.curriculum.strategy
     written, spans = _written(ctx, s.settings if s is not None else ())
     where = s.span if s is not None else ctx.curriculum.span
-    validated(ctx, Strategy, written, spans, "`{name}`", where)
+    validated(ctx, Strategy, written, spans, "`{name}`", where, across=ACROSS)
     limit = hidden_limit(ctx)
     _fits(ctx, written, spans, limit)
     formative = ctx.curriculum.formative
     for train in formative.trains if formative is not None else ():
         own, own_spans = _written(ctx, train.settings)
-        validated(ctx, Strategy, written | own, spans | own_spans, "`{name}`", train.span)
+        validated(ctx, Strategy, written | own, spans | own_spans, "`{name}`", train.span, across=ACROSS)
         _fits(ctx, own, own_spans, limit)
 
 

@@ -102,7 +102,7 @@ def _world(ctx: Context, consts: dict) -> None:
         given[p.name] = value
     where = spans.get("n", spans.get("N", (None, world)))[1].span  # where the check across fields (n < N) points
     ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where,
-                          across="valid range: 0 <= n < N (n = 0 only with N = 1)")
+                          across={None: "valid range: 0 <= n < N (n = 0 only with N = 1)"})
 
 
 def _world_unknown(ctx: Context, p: A.Param) -> None:
@@ -116,11 +116,11 @@ def _world_unknown(ctx: Context, p: A.Param) -> None:
 
 
 def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str, where: A.Span,
-              across: str = "", words: dict | None = None):
+              across: dict | None = None, words: dict | None = None):
     """model(**given), or None with each of its validation errors reported at the value's place (spans[name]:
     (name span, value expression)). `what` names a field, e.g. "world parameter `{name}`" (`words` maps a
-    field to how the curriculum writes it); `where` is the place, and `across` the hint, of an error across
-    fields. Limits are read from the model's fields."""
+    field to how the curriculum writes it); `where` is the place of an error across fields, and across[field]
+    (None: the model's own) its hint. Limits are read from the model's fields."""
     try:
         return model(**given)
     except ValidationError as exc:
@@ -128,7 +128,7 @@ def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, wh
             name = problem["loc"][0] if problem["loc"] else None
             span = spans[name][1].span if name in spans else where
             label = what.format(name=(words or {}).get(name, name))
-            ctx.report(_invalid(model, name, given.get(name), problem, label, span, across))
+            ctx.report(_invalid(model, name, given.get(name), problem, label, span, (across or {}).get(name, "")))
         return None
 
 
