@@ -66,6 +66,14 @@ def revision_chain(count: int) -> str:
     return base.read_text(encoding="utf-8") + edits
 
 
+def many_lets(count: int) -> str:
+    """The tutorial with an instruction of `count` lets, each read by the rule after it and under prev."""
+    base = (Path(__file__).resolve().parents[2] / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+    items = "".join(f"    let w{k} = dist(shepherd, gcm) + {k}\n    award change(w{k}) when w{k} > {k}\n"
+                    for k in range(count))
+    return base.replace("    done: award bonus * (T - t) when dist(gcm, goal) <= goal_radius\n", items)
+
+
 def trailing_comments(count: int) -> str:
     """The tutorial with an instruction of `count` rules, each with a trailing comment."""
     base = (Path(__file__).resolve().parents[2] / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
@@ -84,6 +92,8 @@ def _scaling(repeat: int) -> dict:
         "parse + check, lines": (1250, generated_curriculum, lambda t: check(parse(t, "s.curric"))),
         "compile to source, chained revisions": (500, revision_chain,
                                                  lambda t: generate(t.encode("utf-8"), "s.curric")),
+        "compile to source, lets of one instruction": (250, many_lets,
+                                                       lambda t: generate(t.encode("utf-8"), "s.curric")),
         "fmt, trailing comments": (5000, trailing_comments, lambda t: format_source(t, "s.curric")),
     }
     out = {}
