@@ -18,6 +18,7 @@ from curricdsl.diagnostics import error
 from curricdsl.prelude import BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR
 from curricdsl.syntax import ast as A
 from sim.settings import WorldSettings
+from sim.vocabulary import BY_NAME
 
 MAX_STEPS = 400_000  # operations one site may take to fold (defs inlined); beyond, it counts as not known
 
@@ -57,12 +58,13 @@ class Folder:
         self.consts = ctx.static if consts is None else consts
         self.steps = 0
         self.memo: dict[tuple, object] = {}
-        self.runtime: tuple[A.Call, str] | None = None  # a def call whose body reads a run-time name
+        self.runtime: tuple[A.Call, str, str] | None = None  # (a def call, the def, the quantity its body reads)
+        self.read: str | None = None  # the last quantity of the frame met
 
     def site(self, expr, lets=()) -> object | None:
         """The value of a whole expression (None: not known before the run), reporting E062 where a value stops
         being finite. `lets`: names of lets visible there (run-time values)."""
-        self.steps, self.runtime = 0, None
+        self.steps, self.runtime, self.read = 0, None, None
         try:
             return self._value(expr, None, lets, True)
         except (RecursionError, _TooLong):
@@ -106,6 +108,8 @@ class Folder:
         world = self.ctx.world
         if self.world and world is not None and (name == "f_N" or name in WorldSettings.model_fields):
             return float(world.f_N if name == "f_N" else getattr(world, name))
+        if name in BY_NAME:
+            self.read = name  # a quantity of the frame: known only during the run
         return None
 
     def _call(self, node: A.Call, params, lets, at_site: bool):
@@ -132,16 +136,14 @@ class Folder:
         if len(args) != len(d.params):
             return None
         key = (d.name, *args)
-        try:
-            if key in self.memo:
-                return self.memo[key]
-        except TypeError:
-            key = None
-        value = self._value(d.body, dict(zip(d.params, args)), (), False)
-        if value is None and self.runtime is None and not any(a is None for a in args):
-            self.runtime = (node, d.name)
-        if key is not None:
-            self.memo[key] = value
+        if key not in self.memo:  # (its value, the quantity of the run its body reads, if any)
+            outer, self.read = self.read, None
+            self.memo[key] = (self._value(d.body, dict(zip(d.params, args)), (), False), self.read)
+            self.read = outer
+        value, read = self.memo[key]
+        self.read = self.read or read  # what the def reads, its caller reads
+        if value is None and self.runtime is None and read and not any(a is None for a in args):
+            self.runtime = (node, d.name, read)
         return value
 
     def _problem(self, node, what: str) -> None:

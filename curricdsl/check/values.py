@@ -44,8 +44,8 @@ def known(ctx: Context, expr, what: str, folder: Folder | None = None):
     folder = folder or Folder(ctx, world=True)
     value = folder.site(expr)
     if value is None and folder.runtime is not None:
-        call, name = folder.runtime
-        ctx.report(error("E038", f"`{name}` reads a quantity that changes during a run, but {what} must be known "
+        call, name, quantity = folder.runtime
+        ctx.report(error("E038", f"`{name}` reads `{quantity}`, which changes during a run, but {what} must be known "
                                  "before it", call.span, "use numbers, consts and world parameters here"))
     return value
 
