@@ -116,7 +116,7 @@ class Folder:
         func = node.func
         args = [self._value(arg, params, lets, at_site) for arg in node.args]
         if func in self.ctx.defs and func not in FUNCTIONS:
-            value = self._inline(node, args)
+            value = self._inline(node, args, at_site)
         elif func == "prev":
             value = args[0] if len(args) == 1 else None
         elif func == "change":  # x - prev(x), both known: the same value
@@ -131,7 +131,7 @@ class Folder:
                                 f"{shown(value)}")
         return value
 
-    def _inline(self, node: A.Call, args: list):
+    def _inline(self, node: A.Call, args: list, at_site: bool):
         d = self.ctx.defs[node.func]
         if len(args) != len(d.params):
             return None
@@ -142,7 +142,7 @@ class Folder:
             self.read = outer
         value, read = self.memo[key]
         self.read = self.read or read  # what the def reads, its caller reads
-        if value is None and self.runtime is None and read and not any(a is None for a in args):
+        if at_site and value is None and self.runtime is None and read and not any(a is None for a in args):
             self.runtime = (node, d.name, read)
         return value
 
