@@ -186,7 +186,7 @@ class Driver:
                              _direct(callbacks[arg])))
                     for symbol, (action, arg) in actions.items()}
             for state, actions in table.states.items()}
-        self.lexable = _lexable(lark, table.states)
+        self.lark = lark
         terminals = {t.name: t for t in lark.terminals}
         self.keywords = {t.pattern.value: t.name for t in terminals.values()
                          if t.pattern.type == "str" and t.pattern.value.isidentifier()}
@@ -335,7 +335,7 @@ class Driver:
         if token is self.lexed and kind != "_NL":
             # lark's contextual lexer refuses this token: it words the error with what that lexer accepts and
             # the token read before (a line end is always lexed; the parser refuses it, as it does an indent)
-            raise UnexpectedToken(token, self.lexable[state], token_history=[self.lexed_before])
+            raise UnexpectedToken(token, _lexable(self.lark, state), token_history=[self.lexed_before])
         raise UnexpectedToken(token, _expected(accepted))
 
     def _glued(self, token: Token, accepted: dict) -> None:
@@ -381,11 +381,10 @@ def _glued_after_number(token: Token, source: str) -> None:
     raise GluedKeyword(token, source[start:token.start_pos], after=False)
 
 
-def _lexable(lark: Lark, states: dict) -> dict[int, set[str]]:
-    """Per parser state, the terminals lark's contextual lexer reads there (what its errors say it expected)."""
-    lexers = lark.parser.lexer.lexer.lexers  # PostLexConnector -> ContextualLexer
-    return {state: set(lexers[state].scanner.allowed_types - lexers[state].ignore_types) or {"<END-OF-FILE>"}
-            for state in states}
+def _lexable(lark: Lark, state: int) -> set[str]:
+    """The terminals lark's contextual lexer reads in a parser state (what its errors say it expected)."""
+    lexer = lark.parser.lexer.lexer.lexers[state]  # PostLexConnector -> ContextualLexer -> the state's lexer
+    return set(lexer.scanner.allowed_types - lexer.ignore_types) or {"<END-OF-FILE>"}
 
 
 def _expected(accepted: dict) -> set[str]:
