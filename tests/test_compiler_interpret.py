@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from curricdsl.compiler import api, emit, interpret, ir
@@ -172,8 +172,16 @@ def same(a: float, b: float) -> bool:
 
 
 def compile_rules(text: str, root):
-    """The instruction's IR and its compiled per-rule and reward kernels (observe and pass tests left out)."""
-    g = api.generate(text.encode(), "prop.curric")
+    """The instruction's IR and its compiled per-rule and reward kernels (observe and pass tests left out).
+    A drawn rule whose numbers alone fold to inf or nan (`log(0)`, `1e300 * 1e300`) is refused by the checker
+    (E062): such a draw is not a test of the kernels."""
+    from curricdsl.errors import WorkError
+
+    try:
+        g = api.generate(text.encode(), "prop.curric")
+    except WorkError as err:
+        assume({d.code for d in getattr(err, "diagnostics", ())} != {"E062"})  # skip such a draw
+        raise
     plan = g.plan
     reduced = emit.Plan(**{**plan.__dict__, "senses": (), "hierarchy": (), "concurrent": ()})
     code = emit.module(reduced)
