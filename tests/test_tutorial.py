@@ -265,7 +265,7 @@ def test_evaluations_summarise_the_rows_the_tutorial_compares(walk):
         assert 0 <= row["successful_runs"] <= 2 and row["ci95"][0] <= row["success_rate"] <= row["ci95"][1]
     assert revised["curriculum"]["hash"] != first["curriculum"]["hash"]
     # --reuse copied the unchanged instruction's run: the same held-out result, and it says where it came from
-    assert rows["drive"]["pass_rates"]["1"] == first["rows"][0]["pass_rates"]["1"]
+    assert rows["drive"]["pass_rates"][0] == first["rows"][0]["pass_rates"][0]
     info = json.loads((work / "results-revised" / "formative" / "drive" / "seed-1" / "run.json").read_text())
     assert info["reused_from"] == "results/formative/drive/seed-1"
 
@@ -298,10 +298,10 @@ def _subparsers(parser):
 def test_cli_md_documents_every_command_and_flag():
     """Every subcommand (and bench's benchmarks) has a section or row in docs/cli.md, and every long flag of
     every parser is mentioned there."""
-    from curricdsl.cli import build_parser
+    from curricdsl.cli import COMMANDS, build_parser
 
     text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
-    commands = _subparsers(build_parser())
+    commands = {name: _subparsers(build_parser(name))[name] for name in COMMANDS}  # each one built whole
     missing = []
     for name, parser in commands.items():
         if f"## curricc {name}\n" not in text:

@@ -14,6 +14,7 @@ from curricdsl.check.context import Context
 from curricdsl.check.inlining import inlining
 from curricdsl.check.method import method
 from curricdsl.check.names import names
+from curricdsl.check.reproduction import reproduction
 from curricdsl.check.strategy import strategy
 from curricdsl.check.symbols import symbols
 from curricdsl.check.types import types
@@ -24,8 +25,8 @@ from curricdsl.syntax import CurricSyntaxError, parse_bytes
 from curricdsl.syntax.ast import Curriculum, Span
 
 # Run order: tables first; names before types (types skip what names reported); inlining once the defs are
-# typed; values need the world, the strategy the values.
-PASSES = (symbols, names, types, method, inlining, values, strategy, usage)
+# typed; values need the world, the strategy the values; the paper a curriculum reproduces last.
+PASSES = (symbols, names, types, method, inlining, values, strategy, usage, reproduction)
 
 
 def analyse(curriculum: Curriculum) -> Context:

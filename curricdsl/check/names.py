@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from curricdsl.check.context import Context
 from curricdsl.check.revisions import each_body
-from curricdsl.check.scope import (BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, instruction_sites, sites,
-                                   walk_expr)
+from curricdsl.check.scope import (BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, instruction_sites,
+                                   section_sites, walk_expr)
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -16,7 +16,7 @@ LEARNERS = ("spann_r",)
 
 
 def names(ctx: Context) -> None:
-    for site in sites(ctx):
+    for site in section_sites(ctx):
         _expression(ctx, site.expr, site.scope)
     each_body(ctx, lambda name, body: [_expression(ctx, site.expr, site.scope)
                                        for site in instruction_sites(name, body)])

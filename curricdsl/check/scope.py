@@ -98,12 +98,38 @@ class Site:
     role: str = "expression"  # words: "a `when` condition", "a reward amount"
 
 
-def sites(ctx) -> Iterator[Site]:
+def section_sites(ctx) -> Iterator[Site]:
     """Every expression of the curriculum with its scope, in source order of sections, but those of the
     instruction bodies: a pass checks those with curricdsl.check.revisions.each_body and instruction_sites."""
     c = ctx.curriculum
     for node in c.body:
         yield from _SECTION_SITES[node.kind](ctx, node)
+
+
+def sites(ctx) -> Iterator[Site]:
+    """Every expression of the curriculum with its scope, in source order of sections (an instruction's
+    items in its own lets; a revision's own items in the lets of the body its edits make): for tools that
+    look at what is written, such as the language server."""
+    c = ctx.curriculum
+    for node in c.body:
+        if node.kind == "instruction":
+            yield from instruction_sites(node.name, node.body)
+        elif node.kind == "revision":
+            own = {id(e.item) for e in node.edits if not isinstance(e, A.Remove)}
+            body = ctx.bodies.get(node.name) or tuple(e.item for e in node.edits if not isinstance(e, A.Remove))
+            yield from (site for site, item in _sites_with_items(node.name, body) if id(item) in own)
+        else:
+            yield from _SECTION_SITES[node.kind](ctx, node)
+
+
+def _sites_with_items(name: str, items):
+    lets = Lets(items)
+    for position, item in enumerate(items):
+        scope = Scope(f"instruction `{name}`", lets=lets.before(position))
+        if isinstance(item, A.Let):
+            yield Site(item.value, scope, None, f"the let `{item.name}`"), item
+        else:
+            yield from ((site, item) for site in _rule_sites(item, scope))
 
 
 def _goal(ctx, goal: A.Goal):

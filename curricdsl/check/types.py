@@ -9,7 +9,7 @@ from __future__ import annotations
 from curricdsl.check.context import Context
 from curricdsl.check.revisions import each_body
 from curricdsl.check.scope import (BIAS, BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR, Scope, Site, cycle_text,
-                                   def_calls, dependency_order, instruction_sites, sites, vocabulary_kind)
+                                   def_calls, dependency_order, instruction_sites, section_sites, vocabulary_kind)
 from curricdsl.diagnostics import error
 from curricdsl.prelude import ARITHMETIC
 from curricdsl.syntax import ast as A
@@ -22,7 +22,7 @@ def types(ctx: Context) -> None:
     order, _ = _def_cycles(ctx)
     for name in order:  # callees first: typing a def never recurses into another
         def_type(ctx, ctx.defs[name])
-    for site in sites(ctx):
+    for site in section_sites(ctx):
         check_site(ctx, site)
     each_body(ctx, lambda name, body: [check_site(ctx, site) for site in instruction_sites(name, body)])
 
