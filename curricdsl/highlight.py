@@ -13,7 +13,8 @@ from pygments.lexer import RegexLexer, bygroups, words
 from pygments.token import (Comment, Error, Keyword, Name, Number, Operator, Punctuation, String, Text,
                             Whitespace)
 
-from curricdsl.check.scope import BIAS, BUILTINS, CONSTANTS, VARIADIC
+from curricdsl.prelude import BIAS, CONSTANTS
+from curricdsl.prelude import FUNCTIONS as _BUILTINS
 from sim.vocabulary import BY_NAME
 
 # The ten steps' section keywords, and the words statements are made of (grammars/curric.lark).
@@ -24,7 +25,7 @@ STATEMENTS = ("world", "expert", "skill", "measure", "sense", "act", "network", 
               "with", "on", "add", "replace", "remove", "as", "hierarchy", "concurrent", "baseline", "in", "at",
               "scattered", "clustered", "box", "disc")
 OPERATOR_WORDS = ("and", "or", "not")
-FUNCTIONS = tuple(sorted(set(BUILTINS) | VARIADIC))
+FUNCTIONS = tuple(sorted(_BUILTINS))
 QUANTITIES = tuple(sorted(BY_NAME))
 CONSTANT_NAMES = tuple(sorted(set(CONSTANTS) | {BIAS}))
 

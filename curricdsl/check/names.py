@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, sites, walk_expr
+from curricdsl.check.revisions import each_body
+from curricdsl.check.scope import (BIAS, CONSTANTS, FUNCTIONS, STATIC_WORLD, Scope, instruction_sites,
+                                   section_sites, walk_expr)
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -14,8 +16,10 @@ LEARNERS = ("spann_r",)
 
 
 def names(ctx: Context) -> None:
-    for site in sites(ctx):
+    for site in section_sites(ctx):
         _expression(ctx, site.expr, site.scope)
+    each_body(ctx, lambda name, body: [_expression(ctx, site.expr, site.scope)
+                                       for site in instruction_sites(name, body)])
     _skill_refs(ctx)
     _stage_refs(ctx)
     _goal(ctx)
@@ -60,8 +64,8 @@ def _name(ctx: Context, node: A.Name, scope: Scope) -> None:
         ctx.report(error("E020", f"`{name}` is a def: call it with its arguments", node.span,
                          f"write {name}({', '.join(ctx.defs[name].params)})"))
         return
-    if name in scope.later_lets:
-        later = scope.later_lets[name]
+    later = scope.lets.later(name)
+    if later is not None:
         ctx.report(error("E020", f"`{name}` is used before its `let` (line {later.span.line})", node.span,
                          "move the `let` above the first rule that uses it"))
         return
@@ -97,12 +101,15 @@ def _skill_refs(ctx: Context) -> None:
         _resolve(ctx, objective.skill, "objective")
     for ins in c.instructions:
         ctx.teaches[ins.name] = _resolve(ctx, ins.skill, "instruction")
-    for rev in c.revisions:
-        base, seen = ctx.instructions.get(rev.base), {rev.name}
-        while isinstance(base, A.Revision) and base.name not in seen:  # follow revisions back to an instruction
-            seen.add(base.name)
-            base = ctx.instructions.get(base.base)
-        ctx.teaches[rev.name] = ctx.teaches.get(base.name) if isinstance(base, A.Instruction) else None
+    for rev in c.revisions:  # a revision teaches what its chain of bases starts from (each chain walked once)
+        chain, seen, node = [], set(), rev
+        while isinstance(node, A.Revision) and node.name not in ctx.teaches and node.name not in seen:
+            chain.append(node.name)
+            seen.add(node.name)
+            node = ctx.instructions.get(node.base)
+        taught = ctx.teaches.get(node.name) if node is not None else None
+        for name in chain:
+            ctx.teaches[name] = taught
     if c.formative is not None:
         for train in c.formative.trains:
             _resolve(ctx, train.skill, "formative")

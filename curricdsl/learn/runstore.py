@@ -6,6 +6,7 @@
     checkpoint.npz       PDE state and the Generator's state after the last finished generation
     best_networks.npz    the best network of each recorded generation, keys "gen_00000", ...; "final"
     front.npz            the final Pareto front: params (F, K), fitness (F,), hidden (F,)
+    population.npz       the final population, params (P, K): what a later stage of a chain starts from
     run.json             the summary: status, generations done, final best fitness, held-out pass rate
 
 Every file is written atomically, so an interrupted run leaves the last complete state behind.
@@ -23,7 +24,7 @@ import numpy as np
 from curricdsl.files import write_atomic
 
 FILES = ("curriculum.curric", "settings.json", "history.jsonl", "checkpoint.npz", "best_networks.npz",
-         "front.npz", "run.json")
+         "front.npz", "population.npz", "run.json")
 
 
 def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from curricdsl.check.scope import BIAS, BUILTINS, CONSTANTS, VARIADIC
+from curricdsl.prelude import BIAS, CONSTANTS, FUNCTIONS
 
 # The statements each section's block may hold, in the order the language reference gives them.
 SECTION_STATEMENTS: dict[str, tuple[str, ...]] = {
@@ -24,11 +24,11 @@ STEP_OF = {"goal": 1, "analysis": 2, "entry": 3, "objective": 4, "assessment": 5
 
 
 def _signature(name: str) -> str:
-    if name in VARIADIC:
+    fn = FUNCTIONS[name]
+    if fn.variadic:
         return f"{name}(scalar, scalar, ...) -> scalar"
-    args, result = BUILTINS[name]
-    result = "the argument's type" if result == "same" else result
-    return f"{name}({', '.join(args)}) -> {result}"
+    result = "the argument's type" if fn.result in ("any", "number") else fn.result
+    return f"{name}({', '.join(fn.params)}) -> {result}"
 
 
 def world_names() -> dict[str, tuple[str, str]]:
@@ -37,8 +37,8 @@ def world_names() -> dict[str, tuple[str, str]]:
 
     names = {q.name: ("quantity", f"**{q.kind}** `{q.name}` (the world's vocabulary)\n\n{q.meaning}")
              for q in VOCABULARY}
-    for name in sorted(set(BUILTINS) | VARIADIC):
-        names[name] = ("builtin", f"**built-in** `{_signature(name)}`")
+    for name in sorted(FUNCTIONS):
+        names[name] = ("builtin", f"**built-in** `{_signature(name)}`: {FUNCTIONS[name].meaning}")
     for name, value in CONSTANTS.items():
         names[name] = ("builtin", f"**constant** `{name}` = {value!r}")
     names[BIAS] = ("builtin", f"**`{BIAS}`**: the constant input 1 of the network (in `sense` only)")

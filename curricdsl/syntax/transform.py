@@ -10,8 +10,20 @@ from __future__ import annotations
 import bisect
 
 from lark import Token
+from lark.exceptions import LarkError
 
 from curricdsl.syntax import ast as A
+
+MAX_DEPTH = 200  # operators and calls nested in one expression; deeper input is refused as it is read
+
+
+class TooDeep(LarkError):
+    """An expression nested more than MAX_DEPTH deep (every later stage walks expressions recursively)."""
+
+    def __init__(self, node):
+        super().__init__(f"an expression nested more than {MAX_DEPTH} deep")
+        self.node = node
+
 
 _ASSESS_FIELDS = {"start_stmt": "start", "steps": "steps", "pass_when": "passes", "episodes": "episodes",
                   "pass_rate": "pass_rate"}
@@ -95,6 +107,7 @@ def _last(value):
 
 
 _SETATTR = object.__setattr__
+_NEW = object.__new__
 _LAYOUT: dict[type, dict[str, object]] = {}
 _REQUIRED = object()
 
@@ -105,18 +118,23 @@ def make(cls, **fields):
     if layout is None:  # every field, in declaration order, with its default (required ones: a marker)
         layout = _LAYOUT[cls] = {name: _REQUIRED if f.is_required() else f.default
                                  for name, f in cls.model_fields.items()}
-    obj = cls.__new__(cls)
-    values = dict(layout)
-    values.update(fields)
-    _SETATTR(obj, "__dict__", values)
+    obj = _NEW(cls)
+    _SETATTR(obj, "__dict__", {**layout, **fields})
     _SETATTR(obj, "__pydantic_fields_set__", set(fields))
     _SETATTR(obj, "__pydantic_extra__", None)
     _SETATTR(obj, "__pydantic_private__", None)
     return obj
 
 
-def _construct(**fields):
-    return make(A.Span, **fields)
+def _span(file: str, line: int, column: int, end_line: int, end_column: int) -> A.Span:
+    """A Span built without validation (the parser makes tens of thousands)."""
+    obj = _NEW(A.Span)
+    _SETATTR(obj, "__dict__", {"file": file, "line": line, "column": column, "end_line": end_line,
+                               "end_column": end_column})
+    _SETATTR(obj, "__pydantic_fields_set__", {"file", "line", "column", "end_line", "end_column"})
+    _SETATTR(obj, "__pydantic_extra__", None)
+    _SETATTR(obj, "__pydantic_private__", None)
+    return obj
 
 
 class ToAst:
@@ -126,18 +144,32 @@ class ToAst:
         self.file = file
         self.source = ""  # the text being parsed: spans are widened over the brackets the grammar drops
         self._starts: list[int] | None = None  # offsets of the source's line starts, made when first needed
+        self.depths: dict[int, int] = {}  # id(expression) -> its depth, for those deeper than 1
+
+    def begin(self, file: str, source: str) -> None:
+        """Make ready for one parse."""
+        self.file, self.source, self._starts, self.depths = file, source, None, {}
+
+    def deep(self, node, *children):
+        """node, whose depth is one more than its deepest child's; TooDeep beyond MAX_DEPTH."""
+        depths = self.depths
+        d = 1 + max([depths.get(id(c), 1) for c in children]) if children else 1
+        if d > 1:
+            if d > MAX_DEPTH:
+                raise TooDeep(node)
+            depths[id(node)] = d
+        return node
 
     # ------------------------------------------------------------ spans
     def sp(self, children) -> A.Span:
         start, end = _first(children), _last(children)
         if start is None or end is None:
-            return _construct(file=self.file, line=1, column=1, end_line=1, end_column=1)
-        return _construct(file=self.file, line=start[0], column=start[1], end_line=end[0], end_column=end[1])
+            return _span(self.file, 1, 1, 1, 1)
+        return _span(self.file, start[0], start[1], end[0], end[1])
 
     def between(self, first: A.Span, last: A.Span) -> A.Span:
         """From the start of one span to the end of another (both known to be real)."""
-        return _construct(file=self.file, line=first.line, column=first.column, end_line=last.end_line,
-                          end_column=last.end_column)
+        return _span(self.file, first.line, first.column, last.end_line, last.end_column)
 
     # ------------------------------------------------------------ brackets the grammar drops
     def _line_starts(self) -> list[int]:
@@ -165,8 +197,7 @@ class ToAst:
         if close is None:
             return fallback
         line, column = self._position(close)
-        return _construct(file=self.file, line=fallback.line, column=fallback.column, end_line=line,
-                          end_column=column + 1)
+        return _span(self.file, fallback.line, fallback.column, line, column + 1)
 
     def closing_brackets(self, span: A.Span) -> A.Span:
         """A statement's span, extended over the brackets that close groups of its last expression."""
@@ -181,7 +212,7 @@ class ToAst:
         if last == start:
             return span
         line, column = self._position(last - 1)
-        return _construct(file=self.file, line=span.line, column=span.column, end_line=line, end_column=column + 1)
+        return _span(self.file, span.line, span.column, line, column + 1)
 
     def around(self, first: A.Span, last: A.Span) -> A.Span:
         """From first to last, widened over the brackets that group them: in `(a + b) * (c)` the product runs
@@ -199,7 +230,7 @@ class ToAst:
         if left is None or right is None:
             return self.between(first, last)
         (line, column), (end_line, end_column) = self._position(left), self._position(right)
-        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
+        return _span(self.file, line, column, end_line, end_column + 1)
 
     def pair(self, x, y, fallback: A.Span) -> A.Span:
         """The span of `(x, y)`: brackets grouping x or y themselves are counted past."""
@@ -214,11 +245,10 @@ class ToAst:
         if left is None or right is None:
             return fallback
         (line, column), (end_line, end_column) = self._position(left), self._position(right)
-        return _construct(file=self.file, line=line, column=column, end_line=end_line, end_column=end_column + 1)
+        return _span(self.file, line, column, end_line, end_column + 1)
 
     def tsp(self, tok: Token) -> A.Span:
-        return _construct(file=self.file, line=tok.line, column=tok.column, end_line=tok.end_line,
-                          end_column=tok.end_column)
+        return _span(self.file, tok.line, tok.column, tok.end_line, tok.end_column)
 
     # ------------------------------------------------------------ file
     def start(self, children):
@@ -547,34 +577,38 @@ class ToAst:
         func, *args = children
         args = tuple(a for a in args if a is not None)
         span = self.through(func, self.sp(children))  # to the `)`, which the grammar does not keep
-        return make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span)
+        return self.deep(make(A.Call, func=str(func), args=args, func_span=self.tsp(func), span=span), *args)
 
     def vector(self, children):
         x, y = children
-        return make(A.Vector, x=x, y=y, span=self.pair(x, y, self.sp(children)))
+        return self.deep(make(A.Vector, x=x, y=y, span=self.pair(x, y, self.sp(children))), x, y)
 
     def neg(self, children):
         op, operand = children
         if op == "+":
             return operand
-        return make(A.Unary, op="-", operand=operand, span=self.around(self.tsp(op), operand.span))
+        return self.deep(make(A.Unary, op="-", operand=operand, span=self.around(self.tsp(op), operand.span)), operand)
 
     def binary(self, children):
         left, op, right = children
-        return make(A.Binary, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Binary, op=str(op), left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def compare(self, children):
         left, op, right = children
-        return make(A.Compare, op=str(op), left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Compare, op=str(op), left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def or_(self, children):
         left, right = children
-        return make(A.Logic, op="or", left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Logic, op="or", left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def and_(self, children):
         left, right = children
-        return make(A.Logic, op="and", left=left, right=right, span=self.around(left.span, right.span))
+        return self.deep(make(A.Logic, op="and", left=left, right=right, span=self.around(left.span, right.span)),
+                         left, right)
 
     def not_(self, children):
         keyword, operand = children
-        return make(A.Not, operand=operand, span=self.around(self.tsp(keyword), operand.span))
+        return self.deep(make(A.Not, operand=operand, span=self.around(self.tsp(keyword), operand.span)), operand)
