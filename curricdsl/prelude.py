@@ -95,8 +95,12 @@ def clip(x: float, lo: float, hi: float) -> float:
 
 
 def hypot(x: float, y: float) -> float:
-    """sqrt(x^2 + y^2) without overflow or underflow in the squares: the larger magnitude times
-    sqrt(1 + r^2), r = smaller / larger (exact to about an ulp from 1e-308 to 1e308)."""
+    """sqrt(x^2 + y^2) without overflow or underflow in the squares: the root of the sum where it lies
+    between 1e-290 and 1e290 (every distance of a world: a root, two products and a sum, the cost of a step),
+    else the larger magnitude times sqrt(1 + r^2), r = smaller / larger (within about an ulp throughout)."""
+    q = x * x + y * y
+    if 1e-290 < q < 1e290:
+        return math.sqrt(q)
     ax, ay = abs(x), abs(y)
     if ax == math.inf or ay == math.inf:
         return math.inf
@@ -130,7 +134,9 @@ def unit(v):
 
 def angle(a: float, b: float) -> float:
     """The smallest absolute difference of two headings, in [0, pi]."""
-    d = abs(a - b) % TWO_PI
+    d = abs(a - b)
+    if not d < TWO_PI:  # the % is the identity below 2 pi, where headings and bearings differ: skip its fmod
+        d = d % TWO_PI
     return fmin(d, TWO_PI - d)
 
 

@@ -91,7 +91,7 @@ def frame(**values) -> np.ndarray:
 
 ALLOWED_NAMES = {"math", "njit", "types", "OBSERVE_SIG", "PASSES_SIG", "REWARD_SIG", "SELECT_SIG", "TWO_PI",
                  "abs", "float", "prev", "cur", "frame", "obs", "out", "k", "x", "total", "a", "b", "v", "s", "n",
-                 "d", "dx", "dy", "lo", "hi", "y", "ax", "ay", "big", "small", "r", "theta", "SOURCE_SHA256", "N_OBS",
+                 "d", "dx", "dy", "lo", "hi", "y", "ax", "ay", "big", "small", "r", "q", "theta", "SOURCE_SHA256", "N_OBS",
                  "select_hierarchy"}
 
 

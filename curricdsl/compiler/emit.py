@@ -80,6 +80,8 @@ HELPERS: dict[str, tuple[tuple[str, ...], str]] = {
     "_fmax": ((), "def _fmax(a, b):\n    return a if (a > b or a != a) else b\n"),
     "_clip": (("_fmin", "_fmax"), "def _clip(x, lo, hi):\n    return _fmin(_fmax(x, lo), hi)\n"),
     "_hypot": ((), "def _hypot(x, y):\n"
+                   "    q = x * x + y * y\n"
+                   "    if 1e-290 < q < 1e290:\n        return math.sqrt(q)  # no square under- or overflowed\n"
                    "    ax = abs(x)\n    ay = abs(y)\n"
                    "    if ax == math.inf or ay == math.inf:\n        return math.inf\n"
                    "    if ax != ax or ay != ay:\n        return math.nan\n"
@@ -92,7 +94,9 @@ HELPERS: dict[str, tuple[tuple[str, ...], str]] = {
     "_unit": (("_hypot",), "def _unit(v):\n    n = _hypot(v[0], v[1])\n    if n == 0.0:\n"
                            "        return (0.0, 0.0)  # the zero vector stays zero, as in the world\n"
                            "    return (v[0] / n, v[1] / n)\n"),
-    "_angle": (("_fmin",), "def _angle(a, b):\n    d = abs(a - b) % TWO_PI\n    return _fmin(d, TWO_PI - d)\n"),
+    "_angle": (("_fmin",), "def _angle(a, b):\n    d = abs(a - b)\n"
+                           "    if not d < TWO_PI:  # below 2 pi the % is the identity: skip its fmod\n"
+                           "        d = d % TWO_PI\n    return _fmin(d, TWO_PI - d)\n"),
     "_bearing": ((), "def _bearing(a, b):\n"
                      "    dx = b[0] - a[0]\n    dy = b[1] - a[1]\n"
                      "    if dx == 0.0 and dy == 0.0:\n        return 0.0  # a = b, signed zeros too\n"

@@ -42,6 +42,9 @@ def _fmin(a, b):
 
 @njit(error_model="numpy")
 def _hypot(x, y):
+    q = x * x + y * y
+    if 1e-290 < q < 1e290:
+        return math.sqrt(q)  # no square under- or overflowed
     ax = abs(x)
     ay = abs(y)
     if ax == math.inf or ay == math.inf:
@@ -62,7 +65,9 @@ def _dist(a, b):
 
 @njit(error_model="numpy")
 def _angle(a, b):
-    d = abs(a - b) % TWO_PI
+    d = abs(a - b)
+    if not d < TWO_PI:  # below 2 pi the % is the identity: skip its fmod
+        d = d % TWO_PI
     return _fmin(d, TWO_PI - d)
 
 

@@ -29,6 +29,9 @@ S_goal_radius = 27
 
 @njit(error_model="numpy")
 def _hypot(x, y):
+    q = x * x + y * y
+    if 1e-290 < q < 1e290:
+        return math.sqrt(q)  # no square under- or overflowed
     ax = abs(x)
     ay = abs(y)
     if ax == math.inf or ay == math.inf:
