@@ -86,7 +86,7 @@ def recorded(replay: Replay, key: str, seed: int, history: list[dict]) -> Record
     names = sorted(k for k in kept if k.startswith("gen_"))
     if not names:
         return None
-    prob = problem(replay.compiled, replay.rows[key])
+    prob = problem(replay.compiled, replay.rows[key], replay.directory, seed)
     a = prob.assessment
     params = np.vstack([kept[k] for k in names])
     batch = a.draw(prob.world, held_out_seeds(seed, replay.episodes or a.episodes))
@@ -158,7 +158,7 @@ def _run(replay: Replay, row, seed: int, tests: dict, rules, completion, out: Ga
         history = store.read_history()
         return run_evidence(seed, held, int(assessment.steps), compiled.world.delta_s, tests.get(row.assessment),
                             rules, completion, history, recorded(replay, row.key, seed, history))
-    held = replay.summative(seed, (row.kind,))[row.kind]
+    held = replay.summative(seed, (row.variant,))[row.variant]
     out.episodes[(row.key, seed)] = episodes_npz(held)
     hand = hand_over(compiled, held) if row.kind == "hierarchy" and compiled.select_hierarchy else None
     return run_evidence(seed, held, int(assessment.steps), compiled.world.delta_s, tests.get(row.assessment),

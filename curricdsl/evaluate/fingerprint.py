@@ -12,6 +12,7 @@ A run depends on
   instruction or adding an unrelated one does not change them, changing any number or operator does;
 - the world settings, the assessment's starts, steps, episodes and pass rate, and the network's inputs;
 - the effective training settings (seed included) and the held-out episodes;
+- the fingerprints of the runs it starts from: a chain's stage before it, the runs that hand over to it;
 - the code that trains and simulates: every source file of `sim`, `curricdsl.learn` and `curricdsl.compiler`,
   as its syntax tree without docstrings (comments are not in it): editing a comment or a docstring keeps every
   earlier run reusable, any other edit there makes them unusable, which is conservative on purpose.
@@ -111,8 +112,11 @@ def _kernels(compiled, row, record: bool) -> dict[str, str]:
     return kernels
 
 
-def run_fingerprint(compiled, row, settings, held_out: int | None, record: bool) -> str:
-    """The hex fingerprint of the run that `row` trains with `settings` (TrainSettings), `held_out` episodes."""
+def run_fingerprint(compiled, row, settings, held_out: int | None, record: bool,
+                    upstream: tuple[str, ...] = ()) -> str:
+    """The hex fingerprint of the run that `row` trains with `settings` (TrainSettings), `held_out` episodes;
+    upstream: the fingerprints of the runs it starts from (a chain's stage before, the skills that hand over),
+    so that a changed earlier stage makes every later one new."""
     from curricdsl.compiler.settings import spec_data
 
     content = {
@@ -127,4 +131,6 @@ def run_fingerprint(compiled, row, settings, held_out: int | None, record: bool)
         "held_out": held_out,
         "record": bool(record),
     }
+    if upstream:  # absent for a run that starts from nothing: its fingerprint is what it was before chains
+        content["upstream"] = list(upstream)
     return hashlib.sha256(json.dumps(content, sort_keys=True, default=repr).encode()).hexdigest()

@@ -52,7 +52,6 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
 
     compiled = replay.compiled
     row = next(r for r in hierarchy_rows(compiled, list(replay.rows.values())) if r.skill == skill)
-    a = problem(compiled, row).assessment
     goal = np.array([compiled.world.goal_x, compiled.world.goal_y])
     found = []
     for seed in seeds:
@@ -60,6 +59,7 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
         if not store.file("settings.json").exists():
             continue
         settings = TrainSettings(**store.read_json("settings.json")["strategy"])
+        a = problem(compiled, row, replay.directory, seed).assessment
         batch = a.draw(compiled.world, training_seeds(settings, 0))
         found += [flock_frame(batch.shepherd0[k], batch.sheep0[k].mean(axis=0), goal) for k in range(len(batch.seeds))]
     return Starts(skill, np.array([f[0] for f in found]), np.array([f[1] for f in found]),

@@ -41,12 +41,24 @@ class Variant:
     n_obs: int
 
 
-def problem(compiled, row: Row):
-    """The training problem of a trained row (the concurrent row gets the summative's combined reward)."""
+def problem(compiled, row: Row, out: Path | None = None, seed: int | None = None):
+    """The training problem of a trained row (the concurrent row gets the summative's combined reward). A row on
+    a hand-over assessment starts where run `seed` of the evaluation in `out` hands over (evaluate/hand_over.py),
+    so it needs both."""
+    from dataclasses import replace
+
+    from curricdsl.evaluate.hand_over import HandOverStarts
     from curricdsl.learn.curriculum import problem as make_problem
 
     reward = compiled.concurrent_reward if row.kind == "concurrent" else None
-    return make_problem(compiled, row.skill or row.kind, row.instruction, row.assessment, reward=reward)
+    prob = make_problem(compiled, row.skill or row.kind, row.instruction, row.assessment, reward=reward)
+    spec = compiled.assessment(row.assessment).hand_over
+    if spec is None:
+        return prob
+    if out is None or seed is None:
+        raise ValueError(f"{row.key} starts at hand-overs: its problem needs the evaluation and the run seed")
+    starts = HandOverStarts(compiled, Path(out), seed, spec.skill, spec.source, prob.assessment.steps)
+    return replace(prob, assessment=replace(prob.assessment, starts=starts))
 
 
 def summative_problem(compiled, assessment: str):
@@ -151,17 +163,26 @@ def summative_variants(compiled, out: Path, seed: int, names: tuple[str, ...] = 
 
 
 def summative(compiled, out: Path, seed: int, episodes: int | None,
-              names: tuple[str, ...] = SUMMATIVE_ORDER) -> dict[str, HeldOut]:
-    """The summative variants of run `seed` (those in `names`) on the summative assessment's held-out episodes."""
-    prob = summative_problem(compiled, compiled.summative.assessment)
-    return {v.name: held_out(prob, v.params, seed, episodes, v.observe, v.policy, v.n_obs)
-            for v in summative_variants(compiled, out, seed, names)}
+              names: tuple[str, ...] | None = None) -> dict[str, HeldOut]:
+    """The summative variants of run `seed` on each summative assessment's held-out episodes, by variant name:
+    the kind on the first assessment (`hierarchy`), the kind at the assessment on the others
+    (`hierarchy@far_env`), as the rows' keys end (plan.Row.variant); `names` picks some (default all)."""
+    out_held = {}
+    for k, a in enumerate(compiled.summative.assessments):
+        suffix = "" if k == 0 else f"@{a}"
+        kinds = tuple(n for n in SUMMATIVE_ORDER if names is None or n + suffix in names)
+        if not kinds:
+            continue
+        prob = summative_problem(compiled, a)
+        for v in summative_variants(compiled, out, seed, kinds):
+            out_held[v.name + suffix] = held_out(prob, v.params, seed, episodes, v.observe, v.policy, v.n_obs)
+    return out_held
 
 
 def summative_file(name: str) -> str:
     """Where the summative writes a variant's episodes in its run directory: a trained variant's run store
     holds its own held-out episodes, scored with its reward, so the summative ones go beside them."""
-    return "summative_episodes.npz" if name in ("concurrent", "baseline") else "episodes.npz"
+    return "summative_episodes.npz" if name in ("concurrent", "baseline") else "episodes.npz"  # trained: no @
 
 
 # ---------------------------------------------------------------- an evaluation directory
@@ -221,14 +242,14 @@ class Replay:
     def run(self, key: str, seed: int) -> HeldOut:
         """The final best network of a trained run on its held-out episodes."""
         row = self.rows[key]
-        prob = problem(self.compiled, row)
+        prob = problem(self.compiled, row, self.directory, seed)
         return held_out(prob, self.store(key, seed).read_npz("best_networks.npz")["final"], seed, self.episodes)
 
     def generations(self, key: str, seed: int) -> dict[str, np.ndarray] | None:
         kept = self.store(key, seed).read_npz("best_networks.npz")
         if not any(k.startswith("gen_") for k in kept):
             return None
-        return generations(problem(self.compiled, self.rows[key]), kept, seed)
+        return generations(problem(self.compiled, self.rows[key], self.directory, seed), kept, seed)
 
     def attribution(self, key: str, seed: int, episodes: dict | None = None) -> dict[str, np.ndarray] | None:
         """attribution.npz of a run, from its episodes (episodes_npz; replayed when not given)."""
@@ -237,7 +258,7 @@ class Replay:
             return None
         return attribution(self.compiled, row.instruction, episodes or episodes_npz(self.run(key, seed)))
 
-    def summative(self, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER) -> dict[str, HeldOut]:
+    def summative(self, seed: int, names: tuple[str, ...] | None = None) -> dict[str, HeldOut]:
         return summative(self.compiled, self.directory, seed, self.episodes, names)
 
 

@@ -50,15 +50,32 @@ def run_job(job: Job) -> dict:
 
 def job_settings(compiled, job: Job):
     """The TrainSettings of a training job: the strategy, its formative line's own settings, the preset, its seed."""
-    from curricdsl.learn.curriculum import line_settings, strategy_settings
+    from curricdsl.learn.curriculum import strategy_settings
 
     row = job.row
-    line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
+    line = next((dict(f.settings) for f in compiled.formative_lines if f"formative/{f.name}" == row.key), {})
     return strategy_settings(compiled, line, **dict(job.overrides), seed=job.seed)
 
 
 def job_fingerprint(compiled, job: Job) -> str:
-    return run_fingerprint(compiled, job.row, job_settings(compiled, job), job.held_out, job.record)
+    return run_fingerprint(compiled, job.row, job_settings(compiled, job), job.held_out, job.record,
+                           upstream_fingerprints(job))
+
+
+def upstream_fingerprints(job: Job) -> tuple[str, ...]:
+    """The fingerprints of the runs a job starts from (its row's needs, seed for seed): a run is the same only
+    if what it started from is. WorkError when one is not finished."""
+    from curricdsl.errors import WorkError
+
+    found = []
+    for key in job.row.needs:
+        store = RunStore(Path(job.out) / key / f"seed-{job.seed}")
+        info = store.read_json("run.json") if store.exists() else {}
+        if info.get("status") != "finished" or not info.get("fingerprint"):
+            raise WorkError(f"{job.row.key} seed {job.seed} starts from {key} seed {job.seed}, which has not "
+                            "finished (its training failed or was not run)")
+        found.append(info["fingerprint"])
+    return tuple(found)
 
 
 def _train(job: Job) -> dict:
@@ -70,15 +87,17 @@ def _train(job: Job) -> dict:
     (store.path / "failed.json").unlink(missing_ok=True)
     row = job.row
     settings = job_settings(compiled, job)
-    fingerprint = run_fingerprint(compiled, row, settings, job.held_out, job.record)
+    fingerprint = run_fingerprint(compiled, row, settings, job.held_out, job.record, upstream_fingerprints(job))
     source = reuse.find(job.reuse, fingerprint)
     if source is not None:
         labels = replay.rule_labels(compiled, row.instruction) if row.kind != "concurrent" else None
         reuse.adopt(source, store.path, fingerprint, labels)
         return {"job": job.name, "status": "reused", "from": str(source),
                 "pass_rate": store.read_json("run.json")["held_out"]["pass_rate"]}
-    prob = replay.problem(compiled, row)
-    result = train(prob, settings, out=store.path, resume=True)
+    prob = replay.problem(compiled, row, Path(job.out), job.seed)
+    start = RunStore(Path(job.out) / row.after / f"seed-{job.seed}").read_npz("population.npz")["params"] \
+        if row.after else None
+    result = train(prob, settings, out=store.path, resume=True, start=start)
     held = replay.held_out(prob, result.best, job.seed, job.held_out)
     episodes = replay.episodes_npz(held)
     store.write_npz("episodes.npz", episodes)
@@ -86,8 +105,9 @@ def _train(job: Job) -> dict:
         store.write_npz("generations.npz", replay.generations(prob, store.read_npz("best_networks.npz"), job.seed))
         if row.kind != "concurrent":
             store.write_npz("attribution.npz", replay.attribution(compiled, row.instruction, episodes))
+    extra = {"hand_over": prob.assessment.starts.found} if prob.assessment.starts is not None else {}
     store.write_json("run.json", store.read_json("run.json") | {"held_out": held.report,
-                                                                "fingerprint": fingerprint})
+                                                                "fingerprint": fingerprint} | extra)
     return {"job": job.name, "status": "finished", "pass_rate": held.report["pass_rate"]}
 
 
@@ -105,5 +125,6 @@ def _summative(job: Job) -> dict:
     from curricdsl.files import write_atomic
 
     write_atomic(out, json.dumps({"seed": job.seed, "assessment": compiled.summative.assessment,
-                                  "variants": results}, indent=2, sort_keys=True) + "\n")
+                                  "assessments": list(compiled.summative.assessments), "variants": results},
+                                 indent=2, sort_keys=True) + "\n")
     return {"job": job.name, "status": "finished"}

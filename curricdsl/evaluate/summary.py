@@ -40,7 +40,7 @@ def _summative_row(out: Path, row: Row, seeds: list[int]) -> dict:
         path = out / "summative" / f"seed-{s}.json"
         if not path.exists():
             continue
-        variant = json.loads(path.read_text()).get("variants", {}).get(row.kind)
+        variant = json.loads(path.read_text()).get("variants", {}).get(row.variant)
         if variant is None:
             continue
         rates[s] = (variant["pass_rate"], bool(variant["success"]))

@@ -28,8 +28,13 @@ def formative_line(compiled, skill: str, instruction: str | None = None) -> tupl
 
 
 def assessment_of(compiled, name: str) -> Assessment:
+    """The assessment as the learner takes it; several layouts as tuples of starts (sim.starts), one layout as
+    its two starts. (A hand-over assessment's starts are the evaluation's to make: evaluate/replay.problem.)"""
     spec = compiled.assessment(name)
-    return Assessment(name=spec.name, sheep=spec.sheep, shepherd=spec.shepherd, steps=int(spec.steps),
+    layouts = spec.layouts
+    sheep, shepherd = (spec.sheep, spec.shepherd) if len(layouts) == 1 else \
+        (tuple(flock for flock, _ in layouts), tuple(dog for _, dog in layouts))
+    return Assessment(name=spec.name, sheep=sheep, shepherd=shepherd, steps=int(spec.steps),
                       episodes=int(spec.episodes), pass_rate=float(spec.pass_rate))
 
 

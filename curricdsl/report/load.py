@@ -55,8 +55,13 @@ class Row:
         return self.summary.get("instruction", "")
 
     @property
+    def variant(self) -> str:
+        """A summative row's name in summative/seed-S.json (the key without `summative/`)."""
+        return self.key.split("/", 1)[1]
+
+    @property
     def anchor(self) -> str:
-        return self.key.replace("/", "-")
+        return self.key.replace("/", "-").replace("@", "-at-")
 
     @property
     def trained(self) -> bool:

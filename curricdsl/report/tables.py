@@ -90,7 +90,7 @@ def runs_table(row: Row, evaluation: Evaluation) -> Table:
     header = ("seed", "status", "held-out passed", "pass rate", "mean steps", "success")
     body = []
     for run in row.runs:
-        v = (evaluation.summative.get(run.seed) or {}).get("variants", {}).get(row.kind) or {}
+        v = (evaluation.summative.get(run.seed) or {}).get("variants", {}).get(row.variant) or {}
         status = run.status if run.status != "episodes" else "evaluated"
         body.append((str(run.seed), status, f"{v.get('passed', '?')}/{v.get('episodes', '?')}" if v else "-",
                      number(v.get("pass_rate"), 2), number(v.get("mean_steps"), 0),
