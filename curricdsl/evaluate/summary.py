@@ -57,7 +57,8 @@ def _row_dict(row: Row, seeds, rates: dict, successes: int, fitness: list, faile
     f = np.array(fitness, dtype=float)
     return {
         "key": row.key, "kind": row.kind, "label": row.label, "skill": row.skill, "instruction": row.instruction,
-        "assessment": row.assessment, "revises": row.revises, "runs": len(seeds), "evaluated_runs": n,
+        "assessment": row.assessment, "revises": row.revises, "after": row.after, "needs": list(row.needs),
+        "runs": len(seeds), "evaluated_runs": n,
         "successful_runs": successes, "success_rate": successes / n if n else None, "ci95": [lo, hi],
         "pass_rates": [{"seed": k, "pass_rate": rate, "success": ok} for k, (rate, ok) in sorted(rates.items())],
         "fitness": None if f.size == 0 else {"min": float(f.min()), "mean": float(f.mean()),

@@ -4,7 +4,7 @@ provenance."""
 
 from __future__ import annotations
 
-from curricdsl.report import diagnoses, verdict
+from curricdsl.report import chains, diagnoses, verdict
 from curricdsl.report import figures as F
 from curricdsl.report import maps as M
 from curricdsl.report import tables as T
@@ -56,6 +56,7 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
         log(f"row {row.key}")
         row_section(doc, evaluation, row, compiled, world, animate, replayed.findings)
     revisions(doc, evaluation, compiled)
+    doc.add(*chains.section(evaluation, image, log))
     settings(doc, evaluation)
     code(doc, evaluation, compiled)
     doc.add(Heading(2, "Versions, seeds and hashes", "provenance"), T.provenance(evaluation))
