@@ -23,7 +23,7 @@ SECTIONS = ("curriculum", "goal", "analysis", "entry", "objective", "assessment"
 STATEMENTS = ("world", "expert", "skill", "measure", "sense", "act", "network", "start", "steps", "pass",
               "when", "else", "episodes", "rate", "learner", "let", "award", "punish", "teaches", "train",
               "with", "on", "add", "replace", "remove", "as", "hierarchy", "concurrent", "baseline", "in", "at",
-              "scattered", "clustered", "box", "disc")
+              "scattered", "clustered", "box", "disc", "once", "after", "hold", "while", "hand", "over", "to", "from")
 OPERATOR_WORDS = ("and", "or", "not")
 FUNCTIONS = tuple(sorted(_BUILTINS))
 QUANTITIES = tuple(sorted(BY_NAME))

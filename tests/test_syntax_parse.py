@@ -143,7 +143,8 @@ assessment e:
     a = c.assessments[0]
     assert [(p.entity, p.how) for p in a.start] == [("sheep", "scattered"), ("shepherd", "at")]
     assert isinstance(a.start[0].region, A.Box) and a.start[1].points[0].y.value == 2
-    assert [t for t, _ in a.repeated] == ["start_stmt", "start_stmt"]
+    assert a.repeated == () and len(a.starts) == 3  # several start lines are the layouts
+    assert [p.how for p in a.starts[1].placements] == ["clustered", "inside"] and a.starts[2].hand_over is None
     assert a.order == ("start_stmt", "start_stmt", "start_stmt", "steps", "pass_when", "episodes", "pass_rate")
     assert a.steps.value == 10 and a.pass_rate.value == 0.5 and a.passes.id == "force"
 

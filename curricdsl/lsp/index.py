@@ -229,13 +229,20 @@ class _Indexer:
                 self._name(self.assessments, train.assessment, train.assessment_span)
         for rev in c.revisions:
             self._name(self.instructions, rev.base, rev.base_span)
+        for a in c.assessments:
+            for start in a.starts:
+                if start.hand_over is not None:
+                    refs.append(start.hand_over.skill)
+                    self._name(self.assessments, start.hand_over.source, start.hand_over.source_span)
         s = c.summative
         if s is not None:
-            self._name(self.assessments, s.assessment, s.assessment_span)
+            for name, span in zip(s.assessments or (s.assessment,), s.assessment_spans or (s.assessment_span,)):
+                self._name(self.assessments, name, span)
             selector = s.hierarchy
             while selector is not None:
                 refs.append(selector.skill)
                 selector = selector.else_
+            refs += [hold.skill for hold in s.holds]
             if s.concurrent is not None:
                 for name, span in zip(s.concurrent.instructions, s.concurrent.name_spans):
                     self._name(self.instructions, name, span)

@@ -68,8 +68,9 @@ _DESCRIBE = {
     "def": lambda n: (f"def {n.name}({', '.join(n.params)})", "", "Function", []),
     "instruction": lambda n: (f"instruction {n.name}", f"teaches {n.skill.text}", "Class", _items(n.body)),
     "formative": lambda n: ("formative", f"{len(n.trains)} trains", "Namespace",
-                            [Entry(f"train {t.skill.text} with {t.instruction} on {t.assessment}", "", "Event",
+                            [Entry(f"train {t.skill.text} with {t.instruction} on {t.assessment}",
+                                   t.line_name + (f" after {t.after}" if t.after else ""), "Event",
                                    t.span, t.skill.span) for t in n.trains]),
     "revision": lambda n: (f"revise {n.base} as {n.name}", n.title or "", "Class", []),
-    "summative": lambda n: (f"summative on {n.assessment}", "", "Namespace", []),
+    "summative": lambda n: (f"summative on {', '.join(n.assessments or (n.assessment,))}", "", "Namespace", []),
 }

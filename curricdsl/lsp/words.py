@@ -11,10 +11,10 @@ SECTION_STATEMENTS: dict[str, tuple[str, ...]] = {
     "entry": ("sense", "act", "network"),
     "assessment": ("start", "steps", "pass when", "episodes", "pass rate"),
     "strategy": ("learner",),
-    "instruction": ("let", "award", "punish", "when", "else"),
+    "instruction": ("let", "award", "punish", "once", "when", "else"),
     "formative": ("train",),
     "revise": ("add", "replace", "remove"),
-    "summative": ("hierarchy", "concurrent", "baseline", "expert"),
+    "summative": ("hierarchy", "hold", "concurrent", "baseline", "expert"),
 }
 # Top-level statements, in the order of the ten Dick-and-Carey steps.
 SECTIONS = ("curriculum", "goal", "analysis", "entry", "objective", "assessment", "strategy", "const", "def",

@@ -19,7 +19,10 @@ Sections
     Entry(senses: (Expr,...) (the name ``bias`` is the constant input 1), actions: (Action(name, low, high),...),
           limits: (Limit(name, value),...) e.g. hidden <= 20)
     Objective(skill: SkillRef, text)     SkillRef(path: (str,...)) written ``collecting.reach``
-    Assessment(name, start: (Placement,...), steps, passes: Expr (boolean), episodes, pass_rate)  (Expr | None each)
+    Assessment(name, starts: (Start,...), steps, passes: Expr (boolean), episodes, pass_rate)  (Expr | None each)
+        Start(placements: (Placement,...), hand_over: HandOver | None): one `start` line; several are layouts
+        HandOver(skill: SkillRef, source): `start at hand-over to SKILL from SOURCE`
+        ``assessment.start`` is the first start line's placements.
         Placement(entity "sheep"|"shepherd", how "scattered"|"clustered"|"inside"|"at", region, points)
         region: Box(x0, y0, x1, y1) | Disc(cx, cy, r) | None;  points: ((x, y) Exprs) for ``at``
     Strategy(learner: str | None, settings: (Setting(name, value: Expr),...))  keys: population, generations,
@@ -27,15 +30,18 @@ Sections
     Const(name, value)   Def(name, params: (str,...), body)
     Instruction(name, skill: SkillRef, title, body: (Let | Rule,...))
         Let(name, value)
-        Award / Punish (both Rule): amount: Expr, when: Expr | None, else_: Rule | None, label: str | None
-        An Award adds ``amount`` to the step's reward, a Punish subtracts it; ``else_`` applies when ``when``
-        is false. Labels (``heading: award ...``) name rules for revisions; rules also answer to their
+        Award / Punish (both Rule): amount: Expr, when: Expr | None, else_: Rule | None, label: str | None,
+        once: bool. An Award adds ``amount`` to the step's reward, a Punish subtracts it; ``else_`` applies when
+        ``when`` is false; a ``once`` clause pays at most once per episode (once paid, as if ``when`` failed). Labels (``heading: award ...``) name rules for revisions; rules also answer to their
         1-based position among the instruction's rules (lets excluded).
-    Formative(trains: (Train(skill, instruction, assessment, settings),...))
+    Formative(trains: (Train(skill, instruction, assessment, settings, name, after),...))
+        ``name``: `as NAME` or None (``train.line_name`` is it, else the instruction's name); ``after``: the
+        line whose final population this one starts from, or None.
     Revision(base, name, title, edits: (Add(item) | Replace(key, item) | Remove(key),...)); key is str | int
-    Summative(assessment, hierarchy: Selector | None, concurrent: Concurrent | None,
-              baseline: Baseline | None, expert: ExpertCompare | None)
+    Summative(assessment, assessments, hierarchy: Selector | None, holds: (Hold,...), concurrent: Concurrent | None,
+              baseline: Baseline | None, expert: ExpertCompare | None)   (assessment: the first of assessments)
         Selector(skill, when: Expr | None, else_: Selector | None): "skill when cond else <selector>"
+        Hold(skill, when): "hold skill while cond" (hysteresis of the hierarchy)
         Concurrent(instructions: (str,...), assessment: str | None)  Baseline(instruction, assessment)
 
 Expressions (a closed set)
@@ -45,7 +51,7 @@ Expressions (a closed set)
     Vector(x, y)
 
 ``prev(x)`` is x evaluated on the previous frame, for any sub-expression x (at t = 0 it is x);
-``change(x)`` is ``x - prev(x)``. ``heading(e)`` is the entity's heading quantity (``Quantity.heading``;
+``change(x)`` is ``x - prev(x)``; ``potential(x, gamma)`` is ``gamma * x - prev(x)`` (gamma 1 by default). ``heading(e)`` is the entity's heading quantity (``Quantity.heading``;
 ``heading(shepherd)`` reads ``shepherd_heading``, the heading commanded this step). Names resolve, innermost
 first: def parameters, earlier lets of the instruction, the vocabulary (sim.vocabulary.BY_NAME), consts, ``pi``.
 
@@ -62,7 +68,8 @@ What the checker adds (``ctx = curricdsl.check.analyse(curriculum)``; use it onl
     ctx.skills[path]     every skill by its path, e.g. ("shepherding", "collecting", "reach")
 Rule semantics: a step's reward is the sum over an instruction's rules of +amount (Award) or -amount (Punish)
 for the first rule of each else-chain whose ``when`` holds (a rule without ``when`` always holds).
-The summative hierarchy uses, for each skill, the network of the first formative ``train`` line of that skill.
+The summative hierarchy uses, for each skill, the networks of the last stage of the chain that starts at the
+first formative ``train`` line of that skill (following each line's first successor: curricdsl.check.stages).
 """
 
 from __future__ import annotations
@@ -304,17 +311,40 @@ class Placement(Node):
     multi: bool = False  # `at [p, q]` rather than `at p`
 
 
+class HandOver(Node):
+    """`start at hand-over to SKILL from ASSESSMENT`: the states where the summative hierarchy, run from the
+    source assessment's starts, first picks the skill."""
+
+    kind: ClassVar[str] = "hand_over"
+    skill: SkillRef
+    source: str
+    source_span: Span = NOWHERE
+
+
+class Start(Node):
+    """One `start` line: a layout (where the sheep and the shepherd are placed), or a hand-over start."""
+
+    kind: ClassVar[str] = "start"
+    placements: tuple[Placement, ...] = ()
+    hand_over: HandOver | None = None
+
+
 class Assessment(Node):
     kind: ClassVar[str] = "assessment"
     name: str
     name_span: Span = NOWHERE
-    start: tuple[Placement, ...] = ()
+    starts: tuple[Start, ...] = ()  # the `start` lines in order: its layouts, one drawn per episode
     steps: Expr | None = None
     passes: Expr | None = None
     episodes: Expr | None = None
     pass_rate: Expr | None = None
     order: tuple[str, ...] = ()  # the statements in source order, for the printer
     repeated: tuple[tuple[str, Span], ...] = ()  # a statement given twice: (statement, where), for the checker
+
+    @property
+    def start(self) -> tuple[Placement, ...]:
+        """The placements of the first start line (its first layout)."""
+        return self.starts[0].placements if self.starts else ()
 
 
 class Setting(Node):
@@ -369,6 +399,7 @@ class Rule(Node):
     when: Expr | None = None
     else_: Union["Award", "Punish", None] = None
     label: str | None = None
+    once: bool = False  # `award once x`: this clause pays at most once per episode
     sign: ClassVar[int] = 0
 
 
@@ -409,6 +440,15 @@ class Train(Node):
     settings: tuple[Setting, ...] = ()
     instruction_span: Span = NOWHERE
     assessment_span: Span = NOWHERE
+    name: str | None = None  # `as NAME`, as written (the line's name is the instruction's without it)
+    name_span: Span = NOWHERE
+    after: str | None = None  # `after NAME`: the line whose final population this one starts from
+    after_span: Span = NOWHERE
+
+    @property
+    def line_name(self) -> str:
+        """The line's name: `as NAME`, else its instruction's name."""
+        return self.name if self.name is not None else self.instruction
 
 
 class Formative(Node):
@@ -454,6 +494,14 @@ class Selector(Node):
     else_: "Selector | None" = None
 
 
+class Hold(Node):
+    """`hold SKILL while COND`: hysteresis; while COND holds, the hierarchy keeps SKILL if it chose it last."""
+
+    kind: ClassVar[str] = "hold"
+    skill: SkillRef
+    when: Expr
+
+
 class Concurrent(Node):
     """`concurrent a + b`: one network on the sum of the rewards; or `concurrent a when c else b`: on the reward
     of the first instruction whose condition holds at the step (conditions[k] is instruction k's; the last
@@ -482,9 +530,12 @@ class ExpertCompare(Node):
 
 class Summative(Node):
     kind: ClassVar[str] = "summative"
-    assessment: str
+    assessment: str  # the first of `assessments`
     assessment_span: Span = NOWHERE
+    assessments: tuple[str, ...] = ()  # `summative on a, b`: every variant is evaluated on each
+    assessment_spans: tuple[Span, ...] = ()
     hierarchy: Selector | None = None
+    holds: tuple[Hold, ...] = ()
     concurrent: Concurrent | None = None
     baseline: Baseline | None = None
     expert: ExpertCompare | None = None

@@ -157,14 +157,17 @@ class Printer:
     # 5
     def _assessment(self, a: A.Assessment, d: int) -> None:
         self.emit(d, f"assessment {a.name}:", a)
-        done = set()
+        done, starts = set(), iter(a.starts)
         for tag in a.order:
+            if tag == "start_stmt":  # every start line, in order: the layouts
+                start = next(starts, None)
+                if start is not None:
+                    self.emit(d + 1, f"start {start_line(start)}", start)
+                continue
             if tag in done:
                 continue
             done.add(tag)
-            if tag == "start_stmt" and a.start:
-                self.emit(d + 1, "start " + "; ".join(_placement(p) for p in a.start), a.start[0])
-            elif tag == "steps" and a.steps is not None:
+            if tag == "steps" and a.steps is not None:
                 self.emit(d + 1, f"steps {expr(a.steps)}", a.steps)
             elif tag == "pass_when" and a.passes is not None:
                 self.emit(d + 1, f"pass when {expr(a.passes)}", a.passes)
@@ -206,7 +209,7 @@ class Printer:
             self.emit(d, f"{prefix}let {item.name} = {expr(item.value)}", item)
             return
         label = f"{item.label}: " if item.label else ""
-        head = f"{prefix}{label}{item.kind} {expr(item.amount)}"
+        head = f"{prefix}{label}{_verb(item)} {expr(item.amount)}"
         if item.when is None:
             self.emit(d, head, item)
             return
@@ -223,8 +226,9 @@ class Printer:
     def _formative(self, f: A.Formative, d: int) -> None:
         self.emit(d, "formative:", f)
         for t in f.trains:
+            named = (f" as {t.name}" if t.name is not None else "") + (f" after {t.after}" if t.after else "")
             extra = "".join(" " + _setting(x) for x in t.settings)
-            self.emit(d + 1, f"train {t.skill.text} with {t.instruction} on {t.assessment}{extra}", t)
+            self.emit(d + 1, f"train {t.skill.text} with {t.instruction} on {t.assessment}{named}{extra}", t)
 
     # 9
     def _revision(self, r: A.Revision, d: int) -> None:
@@ -242,9 +246,9 @@ class Printer:
 
     # 10
     def _summative(self, s: A.Summative, d: int) -> None:
-        self.emit(d, f"summative on {s.assessment}:", s)
-        parts = {"hierarchy": [s.hierarchy], "concurrent": [s.concurrent], "baseline": [s.baseline],
-                 "expert": [s.expert]}
+        self.emit(d, f"summative on {', '.join(s.assessments or (s.assessment,))}:", s)
+        parts = {"hierarchy": [s.hierarchy], "holds": list(s.holds), "concurrent": [s.concurrent],
+                 "baseline": [s.baseline], "expert": [s.expert]}
         for extra in s.extra:  # a repeated statement (an error the checker reports) is printed, not dropped
             parts[{"selector": "hierarchy", "expert_compare": "expert"}.get(extra.kind, extra.kind)].append(extra)
         for key in s.order:
@@ -253,6 +257,8 @@ class Printer:
             node = parts[key].pop(0)
             if key == "hierarchy":
                 self.emit(d + 1, f"hierarchy: {selector(node)}", node)
+            elif key == "holds":
+                self.emit(d + 1, f"hold {node.skill.text} while {expr(node.when)}", node)
             elif key == "concurrent":
                 on = f" on {node.assessment}" if node.assessment else ""
                 self.emit(d + 1, f"concurrent {concurrent(node)}{on}", node)
@@ -267,7 +273,7 @@ def rule_inline(rule: A.Rule) -> str:
     """`award a when c else punish b ...` on one line (an else-chain of any length: no recursion)."""
     parts = []
     while rule is not None:
-        parts.append(f"{rule.kind} {expr(rule.amount)}")
+        parts.append(f"{_verb(rule)} {expr(rule.amount)}")
         if rule.when is None:
             break
         parts.append(f" when {expr(rule.when)}")
@@ -275,6 +281,18 @@ def rule_inline(rule: A.Rule) -> str:
         if rule is not None:
             parts.append(" else ")
     return "".join(parts)
+
+
+def _verb(rule: A.Rule) -> str:
+    return f"{rule.kind} once" if rule.once else rule.kind
+
+
+def start_line(start: A.Start) -> str:
+    """What follows `start`: the placements of a layout, or a hand-over."""
+    h = start.hand_over
+    if h is not None:
+        return f"at hand-over to {h.skill.text} from {h.source}"
+    return "; ".join(_placement(p) for p in start.placements)
 
 
 def concurrent(c: A.Concurrent) -> str:

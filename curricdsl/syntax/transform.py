@@ -25,9 +25,9 @@ class TooDeep(LarkError):
         self.node = node
 
 
-_ASSESS_FIELDS = {"start_stmt": "start", "steps": "steps", "pass_when": "passes", "episodes": "episodes",
+_ASSESS_FIELDS = {"start_stmt": "starts", "steps": "steps", "pass_when": "passes", "episodes": "episodes",
                   "pass_rate": "pass_rate"}
-_SUMMATIVE_FIELDS = {"selector": "hierarchy", "concurrent": "concurrent", "baseline": "baseline",
+_SUMMATIVE_FIELDS = {"selector": "hierarchy", "hold": "holds", "concurrent": "concurrent", "baseline": "baseline",
                      "expert_compare": "expert"}
 
 
@@ -346,21 +346,32 @@ class ToAst:
     # ------------------------------------------------------------ 5. assessments
     def assessment(self, children):
         _, name, *stmts = children
-        fields, order, repeated = {}, [], []
+        fields, order, repeated, starts = {}, [], [], []
         for item in stmts:
             key = _ASSESS_FIELDS[item.tag]
             order.append(item.tag)
+            if key == "starts":  # several start lines: the layouts
+                starts.append(item.value)
+                continue
             if key in fields:
                 repeated.append((item.tag, item.span))
                 continue
             fields[key] = item.value
-        return make(A.Assessment, 
-            name=str(name), start=fields.get("start", ()), steps=fields.get("steps"), passes=fields.get("passes"),
+        return make(A.Assessment,
+            name=str(name), starts=tuple(starts), steps=fields.get("steps"), passes=fields.get("passes"),
             episodes=fields.get("episodes"), pass_rate=fields.get("pass_rate"), order=tuple(order),
             repeated=tuple(repeated), name_span=self.tsp(name), span=self.sp(children))
 
     def start_stmt(self, children):
-        return Item("start_stmt", tuple(children[1:]), self.sp(children))
+        span = self.sp(children)
+        return Item("start_stmt", make(A.Start, placements=tuple(children[1:]), hand_over=None, span=span), span)
+
+    def start_hand_over(self, children):
+        _, ref, source = children
+        span = self.sp(children)
+        hand_over = make(A.HandOver, skill=ref, source=str(source), source_span=self.tsp(source),
+                         span=self.between(ref.span, self.tsp(source)))  # `to SKILL from ASSESSMENT`'s names
+        return Item("start_stmt", make(A.Start, placements=(), hand_over=hand_over, span=span), span)
 
     def _placement(self, how, children, multi=False):
         entity, *rest = children
@@ -463,12 +474,12 @@ class ToAst:
         return rule.model_copy(update={"label": str(label), "span": self.sp(children)})
 
     def rule(self, children):
-        verb, amount, *guard = children
+        verb, once, amount, *guard = children
         when = guard[0] if guard else None
         else_ = guard[1] if len(guard) > 1 else None
         cls = A.Award if verb.type == "AWARD" else A.Punish
         span = self.closing_brackets(self.sp(children))
-        return make(cls, amount=amount, when=when, else_=else_, label=None, span=span)
+        return make(cls, amount=amount, when=when, else_=else_, label=None, once=once is not None, span=span)
 
     def else_clause(self, children):
         return children[0]
@@ -478,10 +489,14 @@ class ToAst:
         return make(A.Formative, trains=tuple(children[1:]), span=self.sp(children))
 
     def train(self, children):
-        _, ref, instruction, assessment, *settings = children
+        _, ref, instruction, assessment, name, after, *settings = children
         return make(A.Train, skill=ref, instruction=str(instruction), assessment=str(assessment),
-                                       settings=tuple(settings), instruction_span=self.tsp(instruction),
-                                       assessment_span=self.tsp(assessment), span=self.sp(children))
+                    settings=tuple(settings), instruction_span=self.tsp(instruction),
+                    assessment_span=self.tsp(assessment),
+                    name=str(name) if name is not None else None,
+                    name_span=self.tsp(name) if name is not None else A.NOWHERE,
+                    after=str(after) if after is not None else None,
+                    after_span=self.tsp(after) if after is not None else A.NOWHERE, span=self.sp(children))
 
     # ------------------------------------------------------------ 9. revision
     def revision(self, children):
@@ -507,22 +522,31 @@ class ToAst:
 
     # ------------------------------------------------------------ 10. summative
     def summative(self, children):
-        _, name, *stmts = children
-        fields, order, extra = {}, [], []
+        names = [c for c in children[1:] if isinstance(c, Token)]
+        stmts = children[1 + len(names):]
+        fields, order, extra, holds = {}, [], [], []
         for node in stmts:
             key = _SUMMATIVE_FIELDS[node.kind]
             order.append(key)
+            if key == "holds":  # one per skill (the checker says so)
+                holds.append(node)
+                continue
             if key in fields:
                 extra.append(node)
                 continue
             fields[key] = node
-        return make(A.Summative, 
-            assessment=str(name), hierarchy=fields.get("hierarchy"), concurrent=fields.get("concurrent"),
-            baseline=fields.get("baseline"), expert=fields.get("expert"), order=tuple(order), extra=tuple(extra),
-            assessment_span=self.tsp(name), span=self.sp(children))
+        return make(A.Summative,
+            assessment=str(names[0]), assessments=tuple(str(n) for n in names), hierarchy=fields.get("hierarchy"),
+            holds=tuple(holds), concurrent=fields.get("concurrent"), baseline=fields.get("baseline"),
+            expert=fields.get("expert"), order=tuple(order), extra=tuple(extra), assessment_span=self.tsp(names[0]),
+            assessment_spans=tuple(self.tsp(n) for n in names), span=self.sp(children))
 
     def hierarchy(self, children):
         return children[1]
+
+    def hold(self, children):
+        _, ref, when = children
+        return make(A.Hold, skill=ref, when=when, span=self.closing_brackets(self.sp(children)))
 
     def select_when(self, children):
         ref, when, rest = children
