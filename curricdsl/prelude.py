@@ -202,7 +202,11 @@ FUNCTIONS: dict[str, Function] = {f.name: f for f in (
     Function("max", None, SCALAR, fmax, "_fmax", "the largest of two or more scalars"),
     Function("prev", (ANY,), ANY, None, None, "x on the previous step's frame"),
     Function("change", (NUMBER,), NUMBER, None, None, "x - prev(x)"),
+    # potential(x) or potential(x, gamma): the whole amount of a rule without `when` (curricdsl.check.shaping)
+    Function("potential", (SCALAR, SCALAR), SCALAR, None, None,
+             "potential-based shaping: gamma * x - prev(x), gamma in (0, 1] known before the run (default 1)"),
 )}
+POTENTIAL_GAMMA = 1.0  # the discount of `potential(x)` without one: the shaping telescopes to x(last) - x(first)
 
 # Names no const, def, def parameter or let may take: they always mean the built-in. (Consts and defs may not
 # take a name of the world's vocabulary either; see curricdsl.check.symbols.)

@@ -66,7 +66,7 @@ class TrainSettings(BaseModel):
 
 # ---------------------------------------------------------------- the strategy section
 
-NUMBERS = ("population", "generations", "parents", "hidden", "episodes", "seed")  # written as numbers
+NUMBERS = ("population", "generations", "parents", "hidden", "episodes", "seed", "until")  # written as numbers
 # written as words: setting -> word -> the TrainSettings fields it sets
 WORDS: dict[str, dict[str, dict[str, object]]] = {
     "resample": {"fixed": {"resample": False}, "fresh": {"resample": True}},

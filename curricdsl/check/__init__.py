@@ -11,10 +11,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from curricdsl.check.context import Context
+from curricdsl.check.hand_over import hand_over
 from curricdsl.check.inlining import inlining
+from curricdsl.check.memory import memory
 from curricdsl.check.method import method
 from curricdsl.check.names import names
 from curricdsl.check.reproduction import reproduction
+from curricdsl.check.shaping import shaping
+from curricdsl.check.stages import stages
 from curricdsl.check.strategy import strategy
 from curricdsl.check.symbols import symbols
 from curricdsl.check.types import types
@@ -25,8 +29,11 @@ from curricdsl.syntax import CurricSyntaxError, parse_bytes
 from curricdsl.syntax.ast import Curriculum, Span
 
 # Run order: tables first; names before types (types skip what names reported); inlining once the defs are
-# typed; values need the world, the strategy the values; the paper a curriculum reproduces last.
-PASSES = (symbols, names, types, method, inlining, values, strategy, usage, reproduction)
+# typed; values need the world, the strategy the values; shaping's discounts are values; stages need each
+# line's strategy, and hand-over starts the hierarchy the method checked; memory counts the rules as resolved;
+# the paper a curriculum reproduces last.
+PASSES = (symbols, names, types, method, inlining, values, shaping, strategy, hand_over, stages, memory, usage,
+          reproduction)
 
 
 def analyse(curriculum: Curriculum) -> Context:

@@ -22,6 +22,7 @@ class Context:
     defs: dict[str, A.Def] = field(default_factory=dict)
     instructions: dict[str, A.Instruction | A.Revision] = field(default_factory=dict)
     assessments: dict[str, A.Assessment] = field(default_factory=dict)
+    lines: dict[str, A.Train] = field(default_factory=dict)  # formative line name -> its `train` line
     bodies: dict[str, tuple] = field(default_factory=dict)  # instruction or revision name -> its rules and lets
     teaches: dict[str, tuple[str, ...] | None] = field(default_factory=dict)  # instruction -> skill path
     refs: dict[int, tuple[str, ...]] = field(default_factory=dict)  # id(SkillRef) -> resolved skill path

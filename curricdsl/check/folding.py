@@ -122,6 +122,8 @@ class Folder:
         elif func == "change":  # x - prev(x), both known: the same value
             value = None if len(args) != 1 or args[0] is None else prelude.arith("-", args[0], args[0],
                                                                                  *_types(args * 2))
+        elif func == "potential":  # gamma * x - prev(x) as the compiler lowers it (x - prev(x) for gamma 1)
+            value = potential_value(args)
         elif func in FUNCTIONS and None not in args and _takes(FUNCTIONS[func], args):
             value = prelude.call(func, args)
         else:
@@ -150,6 +152,14 @@ class Folder:
         if self.report:
             self.ctx.report(error("E062", f"{what}: a value computed before the run must be a finite number",
                                   node.span, "check for an overflow, a division by zero or the logarithm of zero"))
+
+
+def potential_value(args: list):
+    """The value of potential(x[, gamma]) when x and gamma are known numbers, else None."""
+    if len(args) not in (1, 2) or any(not isinstance(a, float) for a in args):
+        return None
+    x, gamma = args[0], (args[1] if len(args) == 2 else prelude.POTENTIAL_GAMMA)
+    return prelude.arith("-", x if gamma == 1.0 else prelude.arith("*", gamma, x), x)
 
 
 class _TooLong(Exception):

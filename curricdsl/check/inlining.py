@@ -106,12 +106,12 @@ class Inliner:
         func = node.func
         if (func, frame) in self.defs and func not in FUNCTIONS:
             return self._inline(node, frame, scope)
-        if func in ("prev", "change") and node.args:
+        if func in ("prev", "change", "potential") and node.args:
             if frame == PREV:
                 return Form(bad=(node, f"`{func}` inside `prev` would reach two steps back: frames hold one step"))
             parts = [self.form(node.args[0], PREV, scope)]
-            if func == "change":  # x - prev(x)
-                parts.append(self.form(node.args[0], CUR, scope))
+            if func != "prev":  # change: x - prev(x); potential: gamma * x - prev(x)
+                parts += [self.form(arg, CUR, scope) for arg in node.args]
             return _combine(parts)
         if func == "heading":
             arg = node.args[0] if node.args else None
@@ -216,7 +216,7 @@ def instruction_forms(inliner: Inliner, body, visit) -> None:
 
 
 def top_expressions(c: A.Curriculum):
-    """The expressions lowered one at a time: senses, pass tests, selector and switch conditions."""
+    """The expressions lowered one at a time: senses, pass tests, selector, hold and switch conditions."""
     yield from c.entry.senses if c.entry else ()
     yield from (a.passes for a in c.assessments if a.passes is not None)
     s = c.summative
@@ -225,6 +225,7 @@ def top_expressions(c: A.Curriculum):
         if selector.when is not None:
             yield selector.when
         selector = selector.else_
+    yield from (hold.when for hold in s.holds) if s is not None else ()
     yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
 
 

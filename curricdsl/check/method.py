@@ -106,14 +106,21 @@ def _assessment(ctx: Context, a: A.Assessment) -> None:
     for what, span in a.repeated:
         ctx.report(error("E050", f"assessment `{a.name}` gives `{_statement(what)}` twice", span,
                          "keep one of them"))
-    for field, words in (("start", "start"), ("steps", "steps"), ("passes", "pass when")):
+    for field, words in (("starts", "start"), ("steps", "steps"), ("passes", "pass when")):
         if not getattr(a, field):
             ctx.report(error("E050", f"assessment `{a.name}` has no `{words}` statement", a.name_span,
-                             {"start": "add `start sheep scattered in box(75, 75, 150, 150); shepherd at (0, 0)`",
+                             {"starts": "add `start sheep scattered in box(75, 75, 150, 150); shepherd at (0, 0)`",
                               "steps": "add `steps 500`", "passes": "add `pass when dist(gcm, goal) <= goal_radius`"}
                              [field]))
+    for start in a.starts:
+        if start.hand_over is None:  # a hand-over start is checked by curricdsl.check.hand_over
+            _layout(ctx, a, start.placements)
+
+
+def _layout(ctx: Context, a: A.Assessment, placements: tuple[A.Placement, ...]) -> None:
+    """One start line: the sheep placed, each entity once, the shepherd at one place."""
     placed: dict[str, A.Placement] = {}
-    for p in a.start:
+    for p in placements:
         if p.entity not in PLACEABLE:
             ctx.report(error("E051", f"cannot place `{p.entity}` at the start", _entity_span(p),
                              did_you_mean(p.entity, PLACEABLE) or "place `sheep` and `shepherd`"))
@@ -128,8 +135,8 @@ def _assessment(ctx: Context, a: A.Assessment) -> None:
         if p.entity == "shepherd" and p.how == "at" and p.multi:
             ctx.report(error("E051", "there is one shepherd: give one position", p.span,
                              "write `shepherd at (x, y)`"))
-    if a.start and "sheep" not in placed:
-        ctx.report(error("E051", f"assessment `{a.name}` does not place the sheep", a.start[0].span,
+    if placements and "sheep" not in placed:
+        ctx.report(error("E051", f"assessment `{a.name}` does not place the sheep", placements[0].span,
                          "add `sheep scattered in box(75, 75, 150, 150)`"))
 
 
@@ -190,6 +197,7 @@ def _summative(ctx: Context) -> None:
                                      "line trains", selector.skill.span,
                              f"add `train {'.'.join(path)} with INSTRUCTION on ASSESSMENT` to the formative"))
         selector = selector.else_
+    _holds(ctx, s)
     if s.concurrent is not None and len(s.concurrent.instructions) < 2:
         ctx.report(error("E054", "a concurrent combination needs two or more instructions", s.concurrent.span,
                          "write `concurrent collect + drive`"))
@@ -202,3 +210,35 @@ def _summative(ctx: Context) -> None:
         elif s.expert.name is not None and s.expert.name != expert.name:
             ctx.report(error("E027", f"the goal's expert is `{expert.name}`, not `{s.expert.name}`", s.expert.span,
                              f"write `expert` or `expert {expert.name}`"))
+
+
+def _holds(ctx: Context, s: A.Summative) -> None:
+    """Each hold keeps a skill the hierarchy chooses, one hold per skill."""
+    chosen, selector = [], s.hierarchy
+    while selector is not None:
+        chosen.append(ctx.refs.get(id(selector.skill)))
+        selector = selector.else_
+    seen: dict[tuple[str, ...], A.Hold] = {}
+    for hold in s.holds:
+        path = ctx.refs.get(id(hold.skill))
+        if s.hierarchy is None:
+            ctx.report(error("E082", "a hold keeps a skill of the hierarchy, but the summative has no `hierarchy`",
+                             hold.span, "add `hierarchy: SKILL when CONDITION else SKILL` above it"))
+            return
+        if path is None:
+            continue  # not a skill (names reported it)
+        if path not in chosen:
+            ctx.report(error("E082", f"`{hold.skill.text}` is not a skill the hierarchy chooses, so it cannot be held",
+                             hold.skill.span, "hold one of: " + ", ".join(sel.skill.text for sel in _selectors(s))))
+        elif path in seen:
+            ctx.report(error("E082", f"a second hold of `{hold.skill.text}`", hold.span,
+                             "join the conditions into one hold with `or`",
+                             related=[("the first hold", seen[path].span)]))
+        seen.setdefault(path, hold)
+
+
+def _selectors(s: A.Summative):
+    selector = s.hierarchy
+    while selector is not None:
+        yield selector
+        selector = selector.else_

@@ -113,11 +113,17 @@ def _skill_refs(ctx: Context) -> None:
     if c.formative is not None:
         for train in c.formative.trains:
             _resolve(ctx, train.skill, "formative")
+    for a in c.assessments:
+        for start in a.starts:
+            if start.hand_over is not None:
+                _resolve(ctx, start.hand_over.skill, "hand_over")
     if c.summative is not None:
         selector = c.summative.hierarchy
         while selector is not None:
             _resolve(ctx, selector.skill, "summative")
             selector = selector.else_
+        for hold in c.summative.holds:
+            _resolve(ctx, hold.skill, "hold")
 
 
 def _resolve(ctx: Context, ref: A.SkillRef, used_by: str):
@@ -141,7 +147,7 @@ def _resolve(ctx: Context, ref: A.SkillRef, used_by: str):
 
 def _owner(used_by: str) -> str:
     return {"objective": "this objective", "instruction": "this instruction", "formative": "this `train` line",
-            "summative": "the hierarchy"}[used_by]
+            "summative": "the hierarchy", "hand_over": "this hand-over start", "hold": "this hold"}[used_by]
 
 
 # ---------------------------------------------------------------- instructions and assessments
@@ -153,10 +159,22 @@ def _stage_refs(ctx: Context) -> None:
         for train in c.formative.trains:
             _instruction(ctx, train.instruction, train.instruction_span)
             _assessment(ctx, train.assessment, train.assessment_span)
+            if train.after is not None:
+                _line(ctx, train.after, train.after_span)
+    for a in c.assessments:
+        for start in a.starts:
+            if start.hand_over is not None:
+                _assessment(ctx, start.hand_over.source, start.hand_over.source_span)
     s = c.summative
     if s is None:
         return
-    _assessment(ctx, s.assessment, s.assessment_span)
+    listed: dict[str, A.Span] = {}
+    for name, span in zip(s.assessments or (s.assessment,), s.assessment_spans or (s.assessment_span,)):
+        _assessment(ctx, name, span)
+        if name in listed:
+            ctx.report(error("E024", f"the summative lists assessment `{name}` twice", span, "list it once",
+                             related=[("listed first here", listed[name])]))
+        listed.setdefault(name, span)
     if s.concurrent is not None:
         for name, span in zip(s.concurrent.instructions, s.concurrent.name_spans):
             _instruction(ctx, name, span)
@@ -173,6 +191,14 @@ def _instruction(ctx: Context, name: str, span: A.Span) -> None:
         return
     ctx.report(error("E022", f"unknown instruction `{name}`", span,
                      did_you_mean(name, ctx.instructions) or "declare it with `instruction NAME teaches SKILL:`"))
+
+
+def _line(ctx: Context, name: str, span: A.Span) -> None:
+    if name in ctx.lines:
+        return
+    ctx.report(error("E070", f"`after {name}`: no formative line is called `{name}`", span,
+                     did_you_mean(name, ctx.lines) or "a line is called by its `as NAME`, else by its instruction's "
+                     "name; lines: " + (", ".join(ctx.lines) or "(none)")))
 
 
 def _assessment(ctx: Context, name: str, span: A.Span) -> None:

@@ -7,9 +7,10 @@ from curricdsl.diagnostics import did_you_mean, error
 
 
 def rows(ctx: Context) -> list[str]:
-    """The names a paper's rate may take: the formative plan's instructions and the summative's variants."""
+    """The names a paper's rate may take: the formative plan's lines (an instruction's name, or the line's
+    `as NAME`) and the summative's variants."""
     c = ctx.curriculum
-    names = [t.instruction for t in c.formative.trains] if c.formative else []
+    names = [t.line_name for t in c.formative.trains] if c.formative else []
     s = c.summative
     if s is not None:
         names += [kind for kind, present in (("hierarchy", s.hierarchy), ("concurrent", s.concurrent),
@@ -26,7 +27,7 @@ def reproduction(ctx: Context) -> None:
         if rate.row not in known:
             ctx.report(error("E080", f"the paper's rate names `{rate.row}`, which is no row of this evaluation",
                              rate.row_span, did_you_mean(rate.row, known) or "",
-                             "name an instruction of the formative plan, or hierarchy, concurrent, baseline or "
+                             "name a line of the formative plan (its instruction, or its `as NAME`), or hierarchy, concurrent, baseline or "
                              f"expert of the summative; rows here: {', '.join(known) or '(none)'}"))
         elif rate.row in seen:
             ctx.report(error("E080", f"the paper's rate of `{rate.row}` is given twice", rate.row_span,

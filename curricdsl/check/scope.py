@@ -159,7 +159,7 @@ def _entry(ctx, entry: A.Entry):
 
 def _assessment(ctx, a: A.Assessment):
     static = Scope(f"assessment `{a.name}`", static=True)
-    for placement in a.start:
+    for placement in (p for start in a.starts for p in start.placements):
         for expr in _placement_exprs(placement):
             yield Site(expr, static, (SCALAR,), "a coordinate")
     for field_name, role in (("steps", "a step count"), ("episodes", "an episode count"),
@@ -216,6 +216,8 @@ def _summative(ctx, s: A.Summative):
         if selector.when is not None:
             yield Site(selector.when, Scope("the hierarchy's selector"), (BOOLEAN,), "a selector condition")
         selector = selector.else_
+    for hold in s.holds:
+        yield Site(hold.when, Scope(f"the hold of `{hold.skill.text}`"), (BOOLEAN,), "a hold condition")
     for cond in s.concurrent.conditions if s.concurrent is not None else ():
         yield Site(cond, Scope("the concurrent switch"), (BOOLEAN,), "a switch condition")
 

@@ -17,6 +17,12 @@ ACROSS = {"parents": "keep fewer parents than networks: parents below the popula
           "seed": "lower the seed, or run fewer runs: run k trains with seed + k - 1"}
 
 
+# the words of a `train` line that are not settings, read as settings when they follow one
+_LINE_WORDS = {word: "a `train` line reads `train SKILL with INSTRUCTION on ASSESSMENT as NAME after LINE` and then "
+                     "its settings: move `as` and `after` before the settings"
+               for word in ("as", "after")}
+
+
 def strategy(ctx: Context) -> None:
     s = ctx.curriculum.strategy
     written, spans = _written(ctx, s.settings if s is not None else ())
@@ -51,9 +57,9 @@ def _written(ctx: Context, settings, report: bool = True) -> tuple[dict, dict]:
     for s in settings:
         if s.name not in Strategy.model_fields:
             if report:
-                ctx.report(error("E052", f"unknown setting `{s.name}`", s.name_span,
-                                 did_you_mean(s.name, Strategy.model_fields) or
-                                 "settings: " + ", ".join(Strategy.model_fields)))
+                hint = _LINE_WORDS.get(s.name) or did_you_mean(s.name, Strategy.model_fields) or \
+                    "settings: " + ", ".join(Strategy.model_fields)
+                ctx.report(error("E052", f"unknown setting `{s.name}`", s.name_span, hint))
             continue
         if s.name in spans:
             if report:

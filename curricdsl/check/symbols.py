@@ -25,6 +25,8 @@ def symbols(ctx: Context) -> None:
         _declare(ctx, ctx.instructions, rev.name, rev, "instruction", rev.name_span)
     for a in c.assessments:
         _declare(ctx, ctx.assessments, a.name, a, "assessment")
+    for train in c.formative.trains if c.formative is not None else ():
+        _line(ctx, train)
     _clashes(ctx)
     _long_names(ctx)
     for ins in c.instructions:
@@ -58,6 +60,20 @@ def _declare(ctx: Context, table: dict, name: str, node, what: str, span: A.Span
                          related=[(f"the first `{name}` is here", _name_span(first))]))
         return
     table[name] = node
+
+
+def _line(ctx: Context, train: A.Train) -> None:
+    """A formative line's name is `as NAME`, else its instruction's: two lines of one name would share a run."""
+    name = train.line_name
+    first = ctx.lines.get(name)
+    if first is None:
+        ctx.lines[name] = train
+        return
+    where = train.name_span if train.name is not None else train.instruction_span
+    ctx.report(error("E024", f"two formative lines are called `{name}`", where,
+                     f"name this line with `as NAME` (a line without one is called after its instruction)",
+                     related=[(f"the first line called `{name}`", first.name_span if first.name is not None
+                               else first.instruction_span)]))
 
 
 def _params(ctx: Context, d: A.Def) -> None:
@@ -121,6 +137,9 @@ def _declared(c: A.Curriculum):
     for rev in c.revisions:
         yield from ((e.item.label, e.item.span) for e in rev.edits
                     if isinstance(getattr(e, "item", None), A.Rule) and e.item.label)
+    for train in c.formative.trains if c.formative is not None else ():
+        if train.name is not None:
+            yield train.name, train.name_span
 
 
 def _long_names(ctx: Context) -> None:

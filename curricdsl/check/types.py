@@ -132,6 +132,8 @@ def _call(ctx, node: A.Call, scope):
     fn = FUNCTIONS.get(func)
     if fn is None:
         return None  # unknown function: names reported it
+    if func == "potential":
+        return _potential(ctx, node, scope)
     if fn.variadic:
         if len(node.args) < 2:
             ctx.report(error("E031", f"`{func}` takes two or more scalars, got {len(node.args)}", node.span,
@@ -154,6 +156,18 @@ def _call(ctx, node: A.Call, scope):
             return None
         return t
     return fn.result if _arguments(ctx, node, list(fn.params), scope) else None
+
+
+def _potential(ctx, node: A.Call, scope):
+    """potential(x) or potential(x, gamma): two scalars, gamma optional."""
+    if len(node.args) not in (1, 2):
+        ctx.report(error("E031", f"`potential` takes one or two arguments, got {len(node.args)}", node.span,
+                         "potential(x), or potential(x, gamma) with gamma in (0, 1]: "
+                         "for example potential(-dist(gcm, goal))"))
+        for arg in node.args:
+            typeof(ctx, arg, scope)
+        return None
+    return SCALAR if _arguments(ctx, node, [SCALAR] * len(node.args), scope) else None
 
 
 def _count(n: int) -> str:

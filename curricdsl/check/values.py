@@ -206,7 +206,7 @@ def _assessment(ctx: Context, a: A.Assessment) -> None:
             given[name], spans[name] = value, (expr.span, expr)
     validated(ctx, AssessmentSettings, given, spans, f"`{{name}}` of assessment `{a.name}`", a.name_span,
               words={"pass_rate": "pass rate"})
-    for p in a.start:
+    for p in (p for start in a.starts for p in start.placements):
         for expr in _placement_exprs(p):
             known(ctx, expr, f"a start of assessment `{a.name}`")
         _region(ctx, p.region)
@@ -277,4 +277,5 @@ def _run_time_roots(c: A.Curriculum):
         if selector.when is not None:
             yield selector.when
         selector = selector.else_
+    yield from (hold.when for hold in s.holds) if s is not None else ()
     yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
