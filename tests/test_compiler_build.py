@@ -92,7 +92,7 @@ def frame(**values) -> np.ndarray:
 ALLOWED_NAMES = {"math", "njit", "types", "OBSERVE_SIG", "PASSES_SIG", "REWARD_SIG", "SELECT_SIG", "TWO_PI",
                  "abs", "float", "prev", "cur", "frame", "obs", "out", "k", "x", "total", "a", "b", "v", "s", "n",
                  "d", "dx", "dy", "lo", "hi", "y", "ax", "ay", "big", "small", "r", "q", "theta", "SOURCE_SHA256", "N_OBS",
-                 "select_hierarchy"}
+                 "select_hierarchy", "last", "choice"}
 
 
 def _names_are_safe(code: str) -> None:
@@ -110,7 +110,7 @@ def _names_are_safe(code: str) -> None:
             assert re.fullmatch(r"[ -~]*", node.value) and "\\" not in node.value and "'" not in node.value.replace(
                 "entry's", "").replace("instructions'", "").replace("skill's", ""), node.value
         if isinstance(node, ast.FunctionDef):
-            assert re.fullmatch(r"(_|reward_|rules_|passes_|observe|select_)\w*", node.name), node.name
+            assert re.fullmatch(r"(_|reward_|rules_|passes_|observe|select_|hands_over_)\w*", node.name), node.name
 
 
 def test_hostile_names_and_text_never_become_code(odd):

@@ -98,6 +98,6 @@ def test_the_table_is_the_one_source():
     assert scope.FUNCTIONS is prelude.FUNCTIONS
     assert set(ir.SIGNATURES) == {n for n, f in prelude.FUNCTIONS.items() if f.reference is not None}
     for f in prelude.FUNCTIONS.values():
-        assert (f.reference is None) == (f.kernel is None) == (f.name in ("heading", "prev", "change"))
+        assert (f.reference is None) == (f.kernel is None) == (f.name in ("heading", "prev", "change", "potential"))
         if f.kernel and f.kernel.startswith("_"):
             assert f.kernel in emit.HELPERS

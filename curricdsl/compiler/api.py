@@ -13,9 +13,10 @@ from curricdsl.compiler import emit, ir
 from curricdsl.compiler.build import build_root, load, module_name, write
 from curricdsl.compiler.plan import RESERVED, make_plan, source_text  # noqa: F401 (re-exported)
 from curricdsl.compiler.settings import (DEFAULT_EPISODES, DEFAULT_PASS_RATE, INT_SETTINGS,  # noqa: F401
-                                         STRATEGY_DEFAULTS, AssessmentSpec, SummativeSpec, actions, assessment_spec,
-                                         formative, formative_settings, hidden_limit, resolve_strategy, spec_data,
-                                         summative)
+                                         STRATEGY_DEFAULTS, AssessmentSpec, FormativeLine, HandOverSpec,
+                                         SummativeSpec, actions, assessment_spec, formative, formative_lines,
+                                         formative_settings, hidden_limit, hierarchy_lines, line_needs,
+                                         resolve_strategy, spec_data, summative)
 from curricdsl.diagnostics import render_all
 from curricdsl.errors import UsageError, WorkError
 from curricdsl.span import source_lines
@@ -52,6 +53,10 @@ class CompiledCurriculum:
     hidden_limit: int | None  # the entry's `network hidden <= H`, if given
     instructions: dict[str, ir.InstructionIR] = field(repr=False)
     assessments: dict[str, AssessmentSpec] = field(repr=False)
+    formative_lines: list[FormativeLine] = field(default_factory=list)
+    hierarchy_lines: dict[str, str] = field(default_factory=dict, repr=False)  # skill -> line (hierarchy_line)
+    needs: dict[str, tuple[str, ...]] = field(default_factory=dict, repr=False)  # line -> lines trained first
+    hands_over_kernels: dict[str, str] = field(default_factory=dict, repr=False)  # skill -> kernel name
 
     @property
     def observe(self):
@@ -86,6 +91,19 @@ class CompiledCurriculum:
 
     def rules(self, name: str) -> list[RuleInfo]:
         return [RuleInfo(r.index, r.label, r.line, r.text) for r in self._instruction(name).rules]
+
+    def hierarchy_line(self, skill: str) -> str:
+        """The formative line whose networks the hierarchy uses for a skill: the last stage of the chain that
+        starts at the first line training it (each line followed by its first successor in file order)."""
+        if skill not in self.hierarchy_lines:
+            raise KeyError(f"`{skill}` is not a skill of the hierarchy; have: {', '.join(self.hierarchy_lines)}")
+        return self.hierarchy_lines[skill]
+
+    def hands_over(self, skill: str):
+        """PASSES_SIG kernel: the hierarchy (its holds reading the frame's memory) picks `skill` at this frame."""
+        if skill not in self.hands_over_kernels:
+            raise KeyError(f"`{skill}` is not a skill of the hierarchy; have: {', '.join(self.hands_over_kernels)}")
+        return getattr(self.module, self.hands_over_kernels[skill])
 
     def passes(self, name: str):
         """PASSES_SIG kernel of an assessment."""
@@ -171,7 +189,13 @@ def compiled(g: Generated, path: Path, module: ModuleType, module_path: Path) ->
         summative=summative(ctx, g.plan), actions=actions(ctx), hidden_limit=hidden_limit(ctx),
         instructions={ins.name: ins for ins in g.plan.instructions},
         assessments={a.name: assessment_spec(ctx, a) for a in c.assessments},
+        formative_lines=formative_lines(ctx), hierarchy_lines=hierarchy_lines(ctx, g.plan), needs=line_needs(ctx),
+        hands_over_kernels=_hands_over_kernels(g.plan),
     )
+
+
+def _hands_over_kernels(plan) -> dict[str, str]:
+    return {plan.hierarchy_skills[k]: emit.ident(name, "hands_over_") for k, name in plan.hands_over}
 
 
 # ---------------------------------------------------------------- non-finite rewards
@@ -187,8 +211,9 @@ def explain_nonfinite(compiled: CompiledCurriculum, name: str, prev_frame, cur_f
     """
     import numpy as np
 
-    prev = np.ascontiguousarray(prev_frame, dtype=np.float64)
-    cur = np.ascontiguousarray(cur_frame, dtype=np.float64)
+    # copies: a `once` rule's kernel writes its memory slot into the current frame
+    prev = np.array(prev_frame, dtype=np.float64, copy=True)
+    cur = np.array(cur_frame, dtype=np.float64, copy=True)
     spec = compiled.summative
     if name == "concurrent" and spec is not None and spec.concurrent:  # the summative's sum: each part in turn
         parts = [explain_nonfinite(compiled, part, prev, cur) for part in spec.concurrent]
@@ -196,7 +221,7 @@ def explain_nonfinite(compiled: CompiledCurriculum, name: str, prev_frame, cur_f
         return "concurrent " + " + ".join(spec.concurrent) + ": " + ("; ".join(bad) if bad else parts[0])
     infos = compiled.rules(name)
     out = np.zeros(max(len(infos), 1))
-    compiled.reward_rules(name)(prev, cur, out)
+    compiled.reward_rules(name)(prev, cur.copy(), out)
     step = int(cur[ir.read("t", ir.CUR).slot])
     for info, value in zip(infos, out):
         if not math.isfinite(value):
@@ -216,6 +241,7 @@ def summary(g: Generated) -> dict:
     """What the module holds, as JSON-ready data: kernels, rules with lines, the observation, the settings."""
     ctx, plan = g.ctx, g.plan
     kernels = ["observe"] + (["select_hierarchy", "observe_hierarchy"] if plan.hierarchy else [])
+    kernels += [emit.ident(name, "hands_over_") for _, name in plan.hands_over]
     kernels += [f"{prefix}{ins.name}" for ins in plan.instructions for prefix in ("reward_", "rules_")]
     kernels += (["reward_concurrent"] if plan.concurrent else []) + [f"passes_{a[0]}" for a in plan.assessments]
     spec = summative(ctx, plan)
@@ -235,6 +261,8 @@ def summary(g: Generated) -> dict:
         "assessments": {a.name: spec_data(assessment_spec(ctx, a)) for a in g.curriculum.assessments},
         "strategy": resolve_strategy(ctx),
         "formative": [list(x) for x in formative(ctx)],
+        "formative_lines": [dict(line.__dict__) for line in formative_lines(ctx)],
+        "hierarchy_lines": hierarchy_lines(ctx, plan),
         "summative": None if spec is None else {k: (list(v) if isinstance(v, tuple) else v)
                                                 for k, v in spec.__dict__.items()},
         "actions": {k: list(v) for k, v in actions(ctx).items()},

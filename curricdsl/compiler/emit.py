@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from curricdsl.compiler import ir
 from curricdsl.prelude import FUNCTIONS, MAX_NAME
+from sim.vocabulary import S_MEMORY as _S_MEMORY
 from sim.vocabulary import VOCABULARY
 
 FORMAT = 1  # bump when the shape of generated modules changes
@@ -33,6 +34,11 @@ def ident(name: str, prefix: str) -> str:
     out = prefix + name
     assert out.isidentifier() and out.isascii()
     return out
+
+
+def plain(name: str) -> bool:
+    """Whether a name can follow a prefix in an identifier of the module (what `ident` takes)."""
+    return isinstance(name, str) and _IDENT.fullmatch(name) is not None
 
 
 def let_name(name: str, version: int) -> str:
@@ -252,6 +258,9 @@ class Plan:
     concurrent: tuple[str, ...]
     concurrent_switch: tuple[ir.Node, ...] = ()  # condition k picks concurrent[k]; empty: the rewards are summed
     concurrent_text: str = ""
+    holds: tuple[tuple[int, ir.Node, int, str], ...] = ()  # (skill index, condition, line, source text)
+    hands_over: tuple[tuple[int, str], ...] = ()  # (skill index, kernel name) for every hierarchy skill
+    selected: int = 0  # the slot holding the hierarchy's previous choice + 1 (read by the holds)
 
 
 def module(plan: Plan) -> str:
@@ -277,7 +286,18 @@ def module(plan: Plan) -> str:
     for e in kernels:
         slots |= e.slots
         helpers |= e.helpers
-    return "\n".join(_header(plan) + _slots(slots) + _helpers(helpers) + body).rstrip("\n") + "\n"
+    memory = _memory(plan)
+    return "\n".join(_header(plan) + _slots(slots, memory) + _helpers(helpers) + body).rstrip("\n") + "\n"
+
+
+def _memory(plan: Plan) -> list[str]:
+    """The memory slots' names the kernels use (none when no rule or hold remembers anything)."""
+    out = []
+    if any(b.once is not None for ins in plan.instructions for rule in ins.rules for b in rule.branches):
+        out.append(f"S_MEMORY = {int(_S_MEMORY)}  # the frame's memory: zero at an episode's start, carried on")
+    if plan.holds:
+        out.append(f"S_SELECTED = {int(plan.selected)}  # the hierarchy's previous choice + 1 (0: none yet)")
+    return out
 
 
 def _header(plan: Plan) -> list[str]:
@@ -310,12 +330,12 @@ def _hex(text: str) -> str:
     return text
 
 
-def _slots(used: set[str]) -> list[str]:
+def _slots(used: set[str], memory: list[str]) -> list[str]:
     lines = ["# feature-frame slots (sim.vocabulary)"]
     for q in VOCABULARY:
         if q.name in used:
             lines.append(f"{ident(q.name, 'S_')} = {int(q.slots[0])}")
-    return lines + ["", ""]
+    return lines + memory + ["", ""]
 
 
 def _helpers(used: set[str]) -> list[str]:
@@ -361,6 +381,12 @@ def _selector(plan: Plan, e: Expressions) -> list[str]:
              f"@njit(SELECT_SIG, {KERNEL_OPTIONS})", "def select_hierarchy(frame):",
              '    """The index into hierarchy_skills of the skill the hierarchy selects for this frame."""']
     body = []
+    if plan.holds:
+        body.append("    last = frame[S_SELECTED]  # the choice at the step before, + 1 (0: none yet)")
+    for index, cond, line, text in plan.holds:
+        skill = plan.hierarchy_skills[index]
+        body += [f"    # hold {comment_text(skill)}, line {int(line)}: while {comment_text(text)}",
+                 f"    if last == {number(index + 1)} and {e._wrap(cond, AND)}:", f"        return {int(index)}"]
     for index, cond, skill in plan.hierarchy:
         note = f"  # {comment_text(skill)}"
         if cond is None:
@@ -370,9 +396,18 @@ def _selector(plan: Plan, e: Expressions) -> list[str]:
     else:
         body.append(f"    return {int(plan.hierarchy[-1][0])}")
     lines += e.prologue() + body
+    remember = ["    choice = select_hierarchy(frame)",
+                "    frame[S_SELECTED] = float(choice + 1)  # the holds read it at the next step (carried on)",
+                "    obs[0] = float(choice)"] if plan.holds else ["    obs[0] = float(select_hierarchy(frame))"]
     lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe_hierarchy(frame, obs):",
               '    """obs[0]: the selected skill\'s index; obs[1:]: the observation."""',
-              "    obs[0] = float(select_hierarchy(frame))", "    _observe_into(frame, obs, 1)", "", ""]
+              *remember, "    _observe_into(frame, obs, 1)", "", ""]
+    for index, name in plan.hands_over:
+        skill = comment_text(plan.hierarchy_skills[index])
+        lines += [f"# hand-over to {skill}: the pass test of a hierarchy run that stops where it is first picked",
+                  f"@njit(PASSES_SIG, {KERNEL_OPTIONS})", f"def {ident(name, 'hands_over_')}(frame):",
+                  f'    """The hierarchy picks `{skill}` at this frame (its holds reading the choice before)."""',
+                  f"    return select_hierarchy(frame) == {int(index)}", "", ""]
     return lines
 
 
@@ -456,28 +491,43 @@ def _shared(items) -> dict[int, list[ir.Node]]:
     return out
 
 
+def _memory_slot(plan_slot: int) -> str:
+    """A memory slot as the kernels write it: S_MEMORY + k."""
+    return f"S_MEMORY + {int(plan_slot) - _S_MEMORY}"
+
+
 def _rule(rule: ir.RuleIR, e: Expressions, rules: bool) -> list[str]:
+    """A rule's branches as an if/elif chain. A `once` branch pays only while its slot of the frame before is
+    0 (the rollout carries the memory to the current frame before the reward), and sets it in the current
+    frame: read from prev, a second call on the same pair of frames (the per-rule kernel after the reward)
+    reports what the first paid."""
     k = int(rule.index) - 1
 
-    def sink(branch: ir.Branch) -> str:
+    def sink(branch: ir.Branch, pad: str) -> list[str]:
         amount = e.code(branch.amount)
         if rules:
             value = amount if branch.sign > 0 else f"-{e._wrap(branch.amount, UNARY)}"
-            return f"out[{k}] = {value}"
-        return f"total {'+' if branch.sign > 0 else '-'}= {amount}"
+            out = [f"{pad}out[{k}] = {value}"]
+        else:
+            out = [f"{pad}total {'+' if branch.sign > 0 else '-'}= {amount}"]
+        if branch.once is not None:
+            out.append(f"{pad}cur[{_memory_slot(branch.once)}] = 1.0  # paid: once per episode")
+        return out
 
-    lines = []
-    if rules and rule.branches[-1].when is not None:
+    def test(branch: ir.Branch) -> str | None:
+        parts = [f"prev[{_memory_slot(branch.once)}] == 0.0"] if branch.once is not None else []
+        if branch.when is not None:
+            parts.append(e._wrap(branch.when, AND) if parts else e.code(branch.when))
+        return " and ".join(parts) or None
+
+    lines, tests = [], [test(b) for b in rule.branches]
+    if rules and tests[-1] is not None:
         lines.append(f"    out[{k}] = 0.0")
-    for i, branch in enumerate(rule.branches):
-        if branch.when is None:
-            if i == 0:
-                lines.append(f"    {sink(branch)}")
-            else:
-                lines += ["    else:", f"        {sink(branch)}"]
+    for i, (branch, cond) in enumerate(zip(rule.branches, tests)):
+        if cond is None:
+            lines += sink(branch, "    ") if i == 0 else ["    else:", *sink(branch, "        ")]
             break
-        keyword = "if" if i == 0 else "elif"
-        lines += [f"    {keyword} {e.code(branch.when)}:", f"        {sink(branch)}"]
+        lines += [f"    {'if' if i == 0 else 'elif'} {cond}:", *sink(branch, "        ")]
     return lines
 
 

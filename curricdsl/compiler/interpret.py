@@ -48,7 +48,10 @@ def evaluate(node: ir.Node, prev, cur, local: dict | None = None):
 
 
 def rule_values(instruction: ir.InstructionIR, prev, cur) -> list[float]:
-    """Each rule's contribution to the reward of one step (the per-rule kernel's reference)."""
+    """Each rule's contribution to the reward of one step (the per-rule kernel's reference).
+
+    A `once` branch applies only while its memory slot of `prev` is 0, and when it applies it sets the slot
+    in `cur` to 1 (the rollout carries the memory from each frame to the next before the reward)."""
     if cur[ir.read("t", ir.CUR).slot] <= 0.0:
         prev = cur  # at t = 0, prev(x) is x
     local, out = {}, []
@@ -58,9 +61,13 @@ def rule_values(instruction: ir.InstructionIR, prev, cur) -> list[float]:
             continue
         value = 0.0
         for branch in item.branches:
+            if branch.once is not None and prev[branch.once] != 0.0:
+                continue  # paid earlier in the episode: as if its condition failed
             if branch.when is None or evaluate(branch.when, prev, cur, local):
                 amount = evaluate(branch.amount, prev, cur, local)
                 value = amount if branch.sign > 0 else -amount
+                if branch.once is not None:
+                    cur[branch.once] = 1.0
                 break
         out.append(value)
     return out

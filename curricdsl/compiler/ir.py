@@ -11,7 +11,9 @@ the checker computed before the run), defs are inlined (a def's arguments are su
 inside a def applies to the caller's expressions), lets
 become `Local` reads in the current frame and are re-lowered in the previous frame under `prev`, and every
 vocabulary name becomes a `Read` of the current or the previous frame. `prev(x)` lowers x with frame "prev"
-(any sub-expression: an entity's position, a let, a def call); `change(x)` is `x - prev(x)`. Frames hold one
+(any sub-expression: an entity's position, a let, a def call); `change(x)` is `x - prev(x)`; `potential(x,
+gamma)` is `gamma * x - prev(x)` (`x - prev(x)` for gamma 1, its default). A `once` clause is a Branch with
+the memory slot that remembers it paid. Frames hold one
 step of history, so `prev` inside `prev` is refused (the checker refuses it first, E016). Kernels with a
 single frame (pass tests, observation, selector) read "prev" from the current frame: at t = 0, prev(x) is x.
 
@@ -324,6 +326,7 @@ class Branch:
     sign: int  # +1 award, -1 punish
     amount: Node
     when: Node | None
+    once: int | None = None  # `once`: the frame slot that remembers it paid (a paid branch is as if `when` failed)
 
 
 @dataclass(frozen=True)
@@ -458,7 +461,7 @@ class Lowerer:
         func = node.func
         if func in self.defs and func not in FUNCTIONS:
             return self._inline(node, env, frame)
-        if func in ("prev", "change"):
+        if func in ("prev", "change", "potential"):
             if frame == PREV:
                 raise CompileError(f"`{func}` inside `prev` would reach two steps back; frames hold one step",
                                    node.span, "write the difference with one `prev`, e.g. x - prev(x)")
@@ -466,6 +469,8 @@ class Lowerer:
             if func == "prev":
                 return past
             now = self.expr(node.args[0], env, frame)
+            if func == "potential":
+                return self._potential(node, now, past, env, frame)
             return arith("-", now, past)
         if func == "heading":
             return self._heading(node, env, frame)
@@ -474,6 +479,15 @@ class Lowerer:
             return call(func, args)
         except CompileError as exc:
             raise CompileError(exc.message, node.span) from None
+
+    def _potential(self, node: A.Call, now: Node, past: Node, env, frame):
+        """gamma * x - prev(x) (Ng, Harada and Russell 1999); x - prev(x) for gamma 1, the default."""
+        gamma = self.expr(node.args[1], env, frame) if len(node.args) > 1 else Const(prelude.POTENTIAL_GAMMA)
+        if gamma.type != SCALAR:
+            raise CompileError("the discount of `potential` must be a scalar", node.span)
+        if gamma == Const(1.0):
+            return arith("-", now, past)
+        return arith("-", arith("*", gamma, now), past)
 
     def _heading(self, node: A.Call, env, frame):
         arg = node.args[0]
@@ -495,8 +509,9 @@ class Lowerer:
 
     # ------------------------------------------------------------ instructions
 
-    def instruction(self, name: str, kind: str, body, text_of) -> InstructionIR:
-        """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text."""
+    def instruction(self, name: str, kind: str, body, text_of, slots: dict[int, int] | None = None) -> InstructionIR:
+        """Lower an instruction's (or a revision's resolved) body; text_of(node) gives a rule's source text,
+        slots[id(clause)] the memory slot of each `once` clause (curricdsl.check.memory)."""
         self.budget = MAX_NODES
         table = LetTable()
         items, index, versions = [], 0, {}
@@ -518,7 +533,12 @@ class Lowerer:
                 when = self.expr(rule.when, env, CUR) if rule.when is not None else None
                 if when is not None and when.type != BOOLEAN:
                     raise CompileError("a `when` condition must be a boolean", rule.when.span)
-                branches.append(Branch(rule.sign, amount, when))
+                once = None
+                if rule.once:
+                    if slots is None or id(rule) not in slots:
+                        raise CompileError("a `once` clause has no memory slot", rule.span)
+                    once = slots[id(rule)]
+                branches.append(Branch(rule.sign, amount, when, once))
                 rule = rule.else_ if when is not None else None
             items.append(RuleIR(index, item.label, item.span.line, text_of(item), tuple(branches)))
         return InstructionIR(name, kind, tuple(items))
@@ -555,5 +575,6 @@ def show_instruction(ins: InstructionIR) -> list[str]:
         for branch in item.branches:
             sign = "award" if branch.sign > 0 else "punish"
             cond = f" when {show(branch.when)}" if branch.when is not None else ""
-            lines.append(f"    {sign} {show(branch.amount)}{cond}")
+            once = f" once(slot {branch.once})" if branch.once is not None else ""
+            lines.append(f"    {sign}{once} {show(branch.amount)}{cond}")
     return lines

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from curricdsl import __version__
+from curricdsl.check.memory import SELECTED, once_slots
 from curricdsl.compiler import emit, ir
 from curricdsl.prelude import RESERVED_INSTRUCTIONS as RESERVED
 from curricdsl.syntax import ast as A
@@ -16,17 +17,19 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
 
     senses = tuple((low.top(e, ir.Env(sense=True)), e.span.line, text_of(e))
                    for e in (c.entry.senses if c.entry else ()))
-    instructions = []
+    instructions, slots = [], once_slots(ctx)
     for name, body in _instruction_bodies(c, ctx):
         if name in RESERVED:
             raise ir.CompileError(f"the instruction name `{name}` is reserved by the compiler",
                                   hint="rename the instruction")
         emit.ident(name, "reward_")
         kind = "revision" if isinstance(ctx.instructions.get(name), A.Revision) else "instruction"
-        instructions.append(low.instruction(name, kind, body, text_of))
+        own = {clause: slot for (owner, clause), slot in slots.items() if owner == name}
+        instructions.append(low.instruction(name, kind, body, text_of, own))
     assessments = tuple((a.name, low.top(a.passes), a.passes.span.line, text_of(a.passes))
                         for a in c.assessments if a.passes is not None)
     hierarchy, skills, h_line, h_text = _hierarchy(c, ctx, low, lines)
+    holds = _holds(c, ctx, low, lines, skills)
     s = c.summative
     concurrent = tuple(s.concurrent.instructions) if s is not None and s.concurrent is not None else ()
     switch = tuple(low.top(cond) for cond in s.concurrent.conditions) if concurrent else ()
@@ -34,7 +37,8 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
                      senses=senses, instructions=tuple(instructions), assessments=assessments,
                      hierarchy=hierarchy, hierarchy_line=h_line, hierarchy_text=h_text,
                      hierarchy_skills=skills, concurrent=concurrent, concurrent_switch=switch,
-                     concurrent_text=text_of(s.concurrent) if concurrent else "")
+                     concurrent_text=text_of(s.concurrent) if concurrent else "", holds=holds,
+                     hands_over=hands_over_names(skills), selected=SELECTED)
 
 
 def _instruction_bodies(c: A.Curriculum, ctx):
@@ -62,6 +66,30 @@ def _hierarchy(c: A.Curriculum, ctx, low: ir.Lowerer, lines):
         entries.append((skills.index(skill), cond, skill))
         selector = selector.else_ if selector.when is not None else None
     return tuple(entries), tuple(skills), s.hierarchy.span.line, source_text(lines, s.hierarchy.span, s.hierarchy)
+
+
+def _holds(c: A.Curriculum, ctx, low: ir.Lowerer, lines, skills: tuple[str, ...]):
+    """(skill index, condition, line, text) of each `hold`, in the order written."""
+    s = c.summative
+    out = []
+    for hold in s.holds if s is not None else ():
+        index = skills.index(skill_name(ctx, hold.skill))
+        out.append((index, low.top(hold.when), hold.span.line, source_text(lines, hold.when.span, hold.when)))
+    return tuple(out)
+
+
+def hands_over_names(skills: tuple[str, ...]) -> tuple[tuple[int, str], ...]:
+    """(skill index, kernel name without `hands_over_`) for every hierarchy skill: its spelling with `.` as `__`,
+    or its index where that is no plain name or would name two kernels alike."""
+    names = [skill.replace(".", "__") for skill in skills]
+    chosen = [n if emit.plain(n) and names.count(n) == 1 else None for n in names]
+    for k, name in enumerate(chosen):
+        if name is None:
+            name = f"skill_{k}"
+            while name in chosen:
+                name += "_"
+            chosen[k] = name
+    return tuple(enumerate(chosen))
 
 
 def skill_name(ctx, ref: A.SkillRef) -> str:

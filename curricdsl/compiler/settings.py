@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from curricdsl.check.stages import hand_over_of, hierarchy_line, needs
 from curricdsl.check.folding import NotStatic, static_value
 from curricdsl.check.strategy import hidden_limit as _hidden_limit
 from curricdsl.check.strategy import written_settings
@@ -25,13 +26,38 @@ DEFAULT_STEPS, DEFAULT_EPISODES, DEFAULT_PASS_RATE = (AssessmentSettings.model_f
 
 
 @dataclass(frozen=True)
+class HandOverSpec:
+    """`start at hand-over to SKILL from SOURCE`: the states where the hierarchy, run from the source's starts,
+    first picks the skill (`compiled.hands_over(skill)` is the pass test that stops there)."""
+
+    skill: str  # as hierarchy_skills spells it
+    source: str  # the assessment whose starts the hierarchy runs from
+
+
+@dataclass(frozen=True)
 class AssessmentSpec:
     name: str
-    sheep: SheepStart
+    sheep: SheepStart  # the first layout's
     shepherd: ShepherdStart
     steps: int
     episodes: int
     pass_rate: float
+    layouts: tuple[tuple[SheepStart, ShepherdStart], ...] = ()  # every start line's; one drawn per episode
+    hand_over: HandOverSpec | None = None  # for a hand-over start; sheep, shepherd and layouts: the source's
+
+
+@dataclass(frozen=True)
+class FormativeLine:
+    """One `train` line: its name (`as NAME`, else the instruction's), what it trains, its own settings, and
+    the line whose final population it starts from (`after`)."""
+
+    name: str
+    skill: str
+    instruction: str
+    assessment: str
+    settings: dict
+    after: str | None
+    line: int
 
 
 @dataclass(frozen=True)
@@ -44,6 +70,7 @@ class SummativeSpec:
     baseline_assessment: str | None
     expert: bool
     concurrent_switch: str = ""  # `a when c else b` when the rewards are switched, "" when they are summed
+    assessments: tuple[str, ...] = ()  # `summative on a, b`: every variant is evaluated on each; a is `assessment`
 
 
 def _static(ctx, expr, what: str) -> float:
@@ -78,8 +105,28 @@ def formative(ctx) -> list[tuple[str, str, str]]:
 
 def formative_settings(ctx) -> list[dict]:
     f = ctx.curriculum.formative
-    return [{k: int(v) if k in INT_SETTINGS else v for k, v in written_settings(ctx, t.settings).items()}
-            for t in (f.trains if f else ())]
+    return [_line_settings(ctx, t) for t in (f.trains if f else ())]
+
+
+def _line_settings(ctx, t: A.Train) -> dict:
+    return {k: int(v) if k in INT_SETTINGS else v for k, v in written_settings(ctx, t.settings).items()}
+
+
+def formative_lines(ctx) -> list[FormativeLine]:
+    f = ctx.curriculum.formative
+    return [FormativeLine(t.line_name, skill_name(ctx, t.skill), t.instruction, t.assessment, _line_settings(ctx, t),
+                          t.after, t.span.line) for t in (f.trains if f else ())]
+
+
+def hierarchy_lines(ctx, plan: emit.Plan) -> dict[str, str]:
+    """hierarchy skill (as spelt in hierarchy_skills) -> the line whose networks the hierarchy uses for it."""
+    paths = {skill_name(ctx, t.skill): ctx.refs[id(t.skill)] for t in ctx.lines.values() if id(t.skill) in ctx.refs}
+    return {skill: hierarchy_line(ctx, paths[skill]) for skill in plan.hierarchy_skills if skill in paths}
+
+
+def line_needs(ctx) -> dict[str, tuple[str, ...]]:
+    """line -> the lines whose networks it needs before it trains (curricdsl.check.stages.needs)."""
+    return {name: tuple(needs(ctx, t)) for name, t in ctx.lines.items()}
 
 
 def summative(ctx, plan: emit.Plan) -> SummativeSpec | None:
@@ -87,7 +134,8 @@ def summative(ctx, plan: emit.Plan) -> SummativeSpec | None:
     if s is None:
         return None
     return SummativeSpec(
-        assessment=s.assessment, hierarchy_skills=plan.hierarchy_skills, concurrent=plan.concurrent,
+        assessment=s.assessment, assessments=tuple(s.assessments or (s.assessment,)),
+        hierarchy_skills=plan.hierarchy_skills, concurrent=plan.concurrent,
         concurrent_assessment=s.concurrent.assessment if s.concurrent else None,
         baseline=s.baseline.instruction if s.baseline else None,
         baseline_assessment=s.baseline.assessment if s.baseline else None,
@@ -111,17 +159,35 @@ def actions(ctx) -> dict[str, tuple[float, float]]:
 
 
 def assessment_spec(ctx, a: A.Assessment) -> AssessmentSpec:
-    world = ctx.world or WorldSettings()
-    sheep, shepherd = default_starts(world)
-    for p in a.start:
+    hand_over, layouts = _hand_over(ctx, a), _layouts(ctx, a)
+    steps = int(_static(ctx, a.steps, "`steps`")) if a.steps is not None else DEFAULT_STEPS
+    episodes = int(_static(ctx, a.episodes, "`episodes`")) if a.episodes is not None else DEFAULT_EPISODES
+    rate = _static(ctx, a.pass_rate, "the pass rate") if a.pass_rate is not None else DEFAULT_PASS_RATE
+    return AssessmentSpec(a.name, layouts[0][0], layouts[0][1], steps, episodes, rate, layouts, hand_over)
+
+
+def _hand_over(ctx, a: A.Assessment) -> HandOverSpec | None:
+    h = hand_over_of(ctx, a.name)
+    return HandOverSpec(skill_name(ctx, h.skill), h.source) if h is not None else None
+
+
+def _layouts(ctx, a: A.Assessment) -> tuple[tuple[SheepStart, ShepherdStart], ...]:
+    """Every start line's (sheep, shepherd); a hand-over start's are its source's (the checker refused cycles)."""
+    seen = set()
+    while hand_over_of(ctx, a.name) is not None and a.name not in seen:
+        seen.add(a.name)
+        a = ctx.assessments[hand_over_of(ctx, a.name).source]
+    return tuple(_layout(ctx, start.placements) for start in a.starts) or (_layout(ctx, ()),)
+
+
+def _layout(ctx, placements) -> tuple[SheepStart, ShepherdStart]:
+    sheep, shepherd = default_starts(ctx.world or WorldSettings())
+    for p in placements:
         if p.entity == "sheep":
             sheep = _sheep_start(ctx, p)
         elif p.entity == "shepherd":
             shepherd = _shepherd_start(ctx, p)
-    steps = int(_static(ctx, a.steps, "`steps`")) if a.steps is not None else DEFAULT_STEPS
-    episodes = int(_static(ctx, a.episodes, "`episodes`")) if a.episodes is not None else DEFAULT_EPISODES
-    rate = _static(ctx, a.pass_rate, "the pass rate") if a.pass_rate is not None else DEFAULT_PASS_RATE
-    return AssessmentSpec(a.name, sheep, shepherd, steps, episodes, rate)
+    return sheep, shepherd
 
 
 def _numbers(ctx, exprs) -> tuple[float, ...]:
@@ -152,5 +218,13 @@ def _shepherd_start(ctx, p: A.Placement) -> ShepherdStart:
 
 
 def spec_data(spec: AssessmentSpec) -> dict:
-    return {"sheep": spec.sheep.model_dump(), "shepherd": spec.shepherd.model_dump(), "steps": spec.steps,
+    """An assessment as plain data (run fingerprints hash it): its first layout, steps, episodes and pass rate,
+    then its other layouts and its hand-over when it has them, so that an assessment of one layout and no
+    hand-over gives the data it gave before layouts existed."""
+    data = {"sheep": spec.sheep.model_dump(), "shepherd": spec.shepherd.model_dump(), "steps": spec.steps,
             "episodes": spec.episodes, "pass_rate": spec.pass_rate}
+    if len(spec.layouts) > 1:
+        data["layouts"] = [[sheep.model_dump(), shepherd.model_dump()] for sheep, shepherd in spec.layouts]
+    if spec.hand_over is not None:
+        data["hand_over"] = {"skill": spec.hand_over.skill, "source": spec.hand_over.source}
+    return data

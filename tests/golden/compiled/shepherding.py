@@ -147,6 +147,20 @@ def observe_hierarchy(frame, obs):
     _observe_into(frame, obs, 1)
 
 
+# hand-over to collecting: the pass test of a hierarchy run that stops where it is first picked
+@njit(PASSES_SIG, cache=True, error_model="numpy")
+def hands_over_collecting(frame):
+    """The hierarchy picks `collecting` at this frame (its holds reading the choice before)."""
+    return select_hierarchy(frame) == 0
+
+
+# hand-over to driving: the pass test of a hierarchy run that stops where it is first picked
+@njit(PASSES_SIG, cache=True, error_model="numpy")
+def hands_over_driving(frame):
+    """The hierarchy picks `driving` at this frame (its holds reading the choice before)."""
+    return select_hierarchy(frame) == 1
+
+
 # instruction collect: 8 rules
 @njit(REWARD_SIG, cache=True, error_model="numpy")
 def reward_collect(prev, cur):
