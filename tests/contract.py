@@ -88,7 +88,7 @@ class Expressions:
 
 
 MISTAKES = ("world", "consts", "defs", "act", "steps", "start", "rate", "strategy", "words", "rules", "nested",
-            "edits")
+            "edits", "chain", "handover", "memory", "shaping", "hold")
 
 
 @st.composite
@@ -103,7 +103,7 @@ def curricula(draw, train_ready: bool = False) -> str:
     neighbours = pick([draw(st.integers(0, max(sheep - 1, 0)))], [sheep, sheep + 3], "world")
     out = ['curriculum generated "A drawn curriculum."', "", "goal:",
            f"    world strombom(N = {sheep}, n = {neighbours})", "    expert strombom", "",
-           "analysis:", "    skill driving measure dist(gcm, goal)", ""]
+           "analysis:", "    skill driving measure dist(gcm, goal)", "    skill collecting measure furthest_dist", ""]
 
     # consts: a chain, each from the ones before (world parameters too)
     consts = []
@@ -134,7 +134,8 @@ def curricula(draw, train_ready: bool = False) -> str:
                ["act heading in [0, 1], speed in [0, 0.1]", "act heading in [0, 2 * pi]",
                 "act heading in [0, 2 * pi], speed in [0, 1], speed in [0, 1]"], "act")
     out += ["entry:", "    sense (shepherd - gcm) / L, (gcm - goal) / L, bias"] + ([f"    {act}"] if act else [])
-    out += ["    network hidden <= 6", "", 'objective driving: "The flock reaches the goal."', ""]
+    out += ["    network hidden <= 6", "", 'objective driving: "The flock reaches the goal."',
+            'objective collecting: "The flock is gathered."', ""]
 
     steps = draw(st.integers(2, 20)) if train_ready else draw(st.sampled_from([1, 5, 400]))
     steps = pick([steps], [0, 2_000_000, 10.5], "steps")
@@ -150,9 +151,29 @@ def curricula(draw, train_ready: bool = False) -> str:
     shepherd = draw(st.sampled_from(["shepherd at (115, 115)", "shepherd in box(110, 110, 120, 120)",
                                      "shepherd in disc(100, 100, 30)"]))
     rate = pick(["0.5", "1", "0.25"], ["0", "1.5", "-1"], "rate")
-    out += ["assessment drive_env:", f"    start {sheep_start}; {shepherd}", f"    steps {steps}",
+    layouts = [f"    start {sheep_start}; {shepherd}"]  # more start lines: the layouts
+    layouts += [f"    start sheep scattered in box({10 * k}, 75, {10 * k + 50}, 150); shepherd at ({k}, 0)"
+                for k in range(draw(st.integers(0, 2)))]
+    out += ["assessment drive_env:", *layouts, f"    steps {steps}",
             "    pass when dist(gcm, goal) <= goal_radius", f"    episodes {draw(st.integers(1, 3))}",
             f"    pass rate {rate}", ""]
+    # hand-over starts: where the hierarchy, run from drive_env, first picks driving (or a mistake)
+    skill, source, beside, on, again, chosen = pick(
+        [("driving", "drive_env", False, "drive_env", False, "both")],
+        [("collecting", "drive_handover", False, "drive_env", False, "both"),  # a cycle of sources
+         ("driving", "drive_env", False, "drive_env", True, "both"),  # a hand-over from a hand-over to driving
+         ("shepherding", "drive_env", False, "drive_env", False, "both"), ("driving", "no_env", False, "drive_env",
+                                                                           False, "both"),
+         ("driving", "drive_env", True, "drive_env", False, "both"),  # beside a layout
+         ("driving", "drive_env", False, "drive_env, drive_handover", False, "both"),  # judged by the summative
+         ("collecting", "drive_env", False, "drive_env", False, "both"),  # its starts may need its own networks
+         ("collecting", "drive_env", False, "drive_env", False, "driving")], "handover")  # not a hierarchy skill
+    out += ["assessment drive_handover:", f"    start at hand-over to {skill} from {source}",
+            *([f"    start {sheep_start}; {shepherd}"] if beside else []), f"    steps {steps}",
+            "    pass when dist(gcm, goal) <= goal_radius", ""]
+    if again:
+        out += ["assessment handover_again:", "    start at hand-over to driving from drive_handover", "    steps 5",
+                "    pass when force", ""]
 
     population = pick([8, 4, 12], [2, 100_001], "strategy")
     parents = pick([3, 4, max(population - 1, 3)], [population, 2], "strategy")
@@ -182,6 +203,19 @@ def curricula(draw, train_ready: bool = False) -> str:
     if "rules" in bad:
         items.append(draw(st.sampled_from(["award 1e309", "award 1 / 0", "award log(0) + t", "award gcm",
                                            "award sqrt(-1) * t", "award unknown_name"])))
+    for k in range(draw(st.integers(0, 2))):  # rules hard to game: paid once, shaped by a potential
+        ex = Expressions(draw, consts + lets, defs, depth=1)
+        once = f"o{k}: {draw(st.sampled_from(['award', 'punish']))} once {ex.scalar()} when {ex.boolean()}"
+        gamma = draw(st.sampled_from(["", ", 0.9", ", 1"]))
+        shaped = f"p{k}: award potential({ex.scalar(in_prev=True)}{gamma})"
+        items.append(draw(st.sampled_from([once, shaped, f"{once} else award once 1"])))
+    if "memory" in bad:  # more once clauses than the frame remembers
+        items += [f"m{k}: award once 1 when t == {k}" for k in range(16)]
+    if "shaping" in bad:
+        items.append(draw(st.sampled_from(["award potential(spread) when force", "award 2 * potential(spread)",
+                                           "award once potential(spread)", "award potential(spread, 2)",
+                                           "award potential(spread, t)", "award 1 when potential(spread) > 0",
+                                           "award potential(prev(spread))"])))
     if "nested" in bad:
         inner = draw(st.sampled_from(lets + ["spread"]))
         items.append(draw(st.sampled_from([f"award prev(prev({inner}))", f"award prev(change({inner}))",
@@ -213,5 +247,24 @@ def curricula(draw, train_ready: bool = False) -> str:
                 edits.append(f"remove {draw(st.sampled_from(keys))}")
         out += [f"revise {base} as rev{k}:"] + [f"    {e}" for e in edits] + [""]
         trained.append(f"rev{k}")
-    out += ["formative:"] + [f"    train driving with {name} on drive_env" for name in trained]
+    out += ['instruction gather teaches collecting:', "    done: award once 1 when furthest_dist <= f_N",
+            "    shape: award potential(-furthest_dist)", ""]
+    # formative lines: named stages that continue earlier ones (revisions continuing the first line), and a
+    # stage on the hand-over starts; or a mistake in the chain
+    lines = ["    train collecting with gather on drive_env", "    train driving with drive on drive_env"]
+    lines += [f"    train driving with {name} on drive_env as stage{k} after {'drive' if k == 1 else f'stage{k - 1}'}"
+              + draw(st.sampled_from(["", " until 0.5", " generations 1"])) for k, name in enumerate(trained[1:], 1)]
+    lines.append(f"    train driving with drive on drive_handover as from_handover after drive")
+    lines += pick([[]], [["    train driving with drive on drive_env as looped after looped"],
+                         ["    train driving with drive on drive_env as far after nowhere"],
+                         ["    train driving with drive on drive_env as narrower after drive hidden 3"],
+                         ["    train collecting with gather on drive_env as crossed after drive"],
+                         ["    train driving with drive on drive_env"]], "chain")
+    out += ["formative:", *lines, ""]
+    holds = pick([[], ["    hold driving while furthest_dist <= 2 * f_N"]],
+                 [["    hold collecting while force", "    hold collecting while spread > 1"],
+                  ["    hold shepherding while force"]], "hold")
+    on = pick([on], ["drive_env, drive_env"], "hold")
+    selector = "collecting when furthest_dist > f_N else driving" if chosen == "both" else chosen
+    out += [f"summative on {on}:", f"    hierarchy: {selector}", *holds, "    concurrent gather + drive", "    expert"]
     return join(out)

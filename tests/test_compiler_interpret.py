@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from curricdsl.compiler import api, emit, interpret, ir
 from curricdsl.compiler.build import load, module_name, write
-from sim.vocabulary import BY_NAME, FRAME_SIZE, S_T
+from sim.vocabulary import BY_NAME, FRAME_SIZE, S_MEMORY, S_T
 
 TEMPLATE = """curriculum prop "random rules"
 
@@ -137,8 +137,14 @@ def boolean(depth: int, in_prev: bool, lets: bool):
 @functools.lru_cache(maxsize=None)
 def rule(depth: int):
     s, v, b = scalar(depth, False, True), vector(depth, False, True), boolean(depth, False, True)
+    shaped = scalar(depth, True, True)  # potential reads it on the frame before: no prev inside
     return st.one_of(
         s.map(lambda a: f"award {a}"),
+        st.tuples(s, b).map(lambda x: f"award once {x[0]} when {x[1]}"),
+        s.map(lambda a: f"punish once {a}"),
+        st.tuples(s, b, s).map(lambda x: f"award {x[0]} when {x[1]} else punish once {x[2]}"),
+        shaped.map(lambda a: f"award potential({a})"),
+        st.tuples(shaped, st.sampled_from(["0.5", "1", "0.9"])).map(lambda x: f"punish potential({x[0]}, {x[1]})"),
         st.tuples(s, b, s).map(lambda x: f"award {x[0]} when {x[1]} else punish {x[2]}"),
         st.tuples(b, s).map(lambda x: f"punish {x[1]} when {x[0]}"),
         v.map(lambda a: f"award norm({a})"),
@@ -157,6 +163,8 @@ def frames(count: int = 48, seed: int = 11):
         f[:, BY_NAME["shepherd_heading"].slots[0]] = rng.uniform(0, 2 * math.pi, count)
     curs[:, S_T] = rng.integers(0, 5, count)
     prevs[:, S_T] = np.maximum(curs[:, S_T] - 1, 0)
+    prevs[:, S_MEMORY:] = rng.integers(0, 2, (count, FRAME_SIZE - S_MEMORY))  # `once` clauses paid or not yet
+    curs[:, S_MEMORY:] = prevs[:, S_MEMORY:]  # carried, as the rollout does
     curs[0], prevs[0] = 0.0, 0.0  # everything zero (t = 0 too)
     curs[1] = prevs[1] = 3.0  # all points coincide
     curs[2], prevs[2] = -curs[2], -prevs[2]  # negatives under sqrt, log, **
@@ -200,8 +208,10 @@ def test_compiled_equals_interpreted(tmp_path, u, w, p, rules):
     prevs, curs = frames()
     out = np.zeros(len(rules) + 2)
     for prev, cur in zip(prevs, curs):
+        mirror = cur.copy()
         module.rules_e(prev, cur, out)
-        want = interpret.rule_values(instruction, prev, cur)
+        want = interpret.rule_values(instruction, prev, mirror)
+        np.testing.assert_array_equal(cur, mirror)  # the same memory written
         for k, (got, ref) in enumerate(zip(out, want)):
             shown = rules[k] if k < len(rules) else "a rule after a let is bound again"
             assert same(float(got), ref), f"rule {k + 1}: {shown}: compiled {got!r}, interpreted {ref!r}"

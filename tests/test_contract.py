@@ -19,6 +19,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from contract import curricula
 from curricdsl.check import analyse
 from curricdsl.check.inlining import MAX_NODES, instruction_sizes
+from curricdsl.check.memory import once_slots
 from curricdsl.compiler import ir
 from curricdsl.compiler.api import generate
 from curricdsl.span import source_lines
@@ -56,10 +57,11 @@ def _positioned(errors, text: str):
 
 def _sizes_agree(ctx, g) -> None:
     """The lowerer's own count of the nodes it builds is the checker's (curricdsl.check.inlining)."""
-    sizes = instruction_sizes(ctx)
+    sizes, slots = instruction_sizes(ctx), once_slots(ctx)
     low = ir.Lowerer({name: ctx.static[name] for name in ctx.consts}, ctx.defs)
     for name, body in ctx.bodies.items():
-        low.instruction(name, "instruction", body, lambda node: "")
+        low.instruction(name, "instruction", body, lambda node: "",
+                        {clause: slot for (owner, clause), slot in slots.items() if owner == name})
         assert MAX_NODES - low.budget == sizes[name], name
 
 

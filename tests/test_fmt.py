@@ -106,7 +106,7 @@ EXPR = st.recursive(st.one_of(NAMES, NUMBERS), _compound, max_leaves=8)
 
 @st.composite
 def rule(draw, depth=0, inline=False):
-    verb = draw(st.sampled_from(["award", "punish"]))
+    verb = draw(st.sampled_from(["award", "punish", "award once", "punish once"]))
     amount = draw(EXPR)
     if not draw(st.booleans()):
         return f"{verb} {amount}", []
@@ -159,9 +159,12 @@ def curriculum_text(draw):
     if draw(st.booleans()):
         sections.append([f'objective a.b: "text {draw(st.integers(0, 9))} \\"quoted\\""'])
     if draw(st.booleans()):
-        sections.append(["assessment e:", f"    start sheep scattered in box(0, 0, {draw(EXPR)}, 1); shepherd at (0, 0)",
-                         f"    steps {draw(NUMBERS)}", f"    pass when {draw(EXPR)}", "    episodes 3",
-                         "    pass rate 0.5"])
+        layouts = [f"    start sheep scattered in box(0, 0, {draw(EXPR)}, 1); shepherd at (0, 0)"]
+        layouts += ["    start sheep clustered in disc(1, 2, 3); shepherd in box(0, 0, 1, 1)"] * draw(st.integers(0, 2))
+        sections.append(["assessment e:", *draw(st.permutations(layouts)), f"    steps {draw(NUMBERS)}",
+                         f"    pass when {draw(EXPR)}", "    episodes 3", "    pass rate 0.5"])
+    if draw(st.booleans()):
+        sections.append(["assessment h:", "    start at hand-over to a.b from e", "    steps 5", "    pass when force"])
     if draw(st.booleans()):
         sections.append(["strategy:", f"    learner spann_r population {draw(NUMBERS)} runs 2",
                          f"    hidden {draw(NUMBERS)} resample fixed"])
@@ -171,14 +174,21 @@ def curriculum_text(draw):
     for k in range(draw(st.integers(0, 2))):
         sections.append(draw(instruction(k)))
     if draw(st.booleans()):
-        sections.append(["formative:", "    train s0 with i0 on e", "    train a.b with i1 on e episodes 2"])
+        named = draw(st.sampled_from(["", " as first", " as rate"]))
+        after = draw(st.sampled_from(["", f" after {named.split()[-1] if named else 'i0'}", " after start"]))
+        sections.append(["formative:", f"    train s0 with i0 on e{named}", f"    train a.b with i1 on e{after} episodes 2",
+                         f"    train a.b with i1 on h as later after i1 until {draw(NUMBERS)}"])
     if draw(st.booleans()):
         head, cont = draw(rule())
         sections.append(["revise i0 as i9 \"v2\":", f"    add {head}"] + [f"        {c}" for c in cont]
                         + [f"    replace r0 with {draw(rule(inline=True))[0]}", "    remove 2"])
     if draw(st.booleans()):
-        sections.append(["summative on e:", f"    hierarchy: s0 when {draw(EXPR)} else a.b",
-                         "    concurrent i0 + i1", "    baseline i0 on e", "    expert"])
+        holds = [f"    hold {skill} while {draw(EXPR)}" for skill in draw(st.lists(st.sampled_from(["s0", "a.b"]),
+                                                                                max_size=2))]
+        on = draw(st.sampled_from(["e", "e, f", "e,f, g"]))
+        statements = [f"    hierarchy: s0 when {draw(EXPR)} else a.b", *holds, "    concurrent i0 + i1",
+                      "    baseline i0 on e", "    expert"]
+        sections.append([f"summative on {on}:", *draw(st.permutations(statements))])
     order = draw(st.permutations(sections))
     out = ["curriculum generated \"A generated curriculum.\""]
     for sec in order:
@@ -231,3 +241,35 @@ def test_a_rule_text_falls_back_to_the_printer_for_every_node():
     unbalanced = node.span.model_copy(update={"end_column": node.span.column + 30})
     assert source_text(text.split("\n"), unbalanced, node) == "collect when furthest_dist > f_N else drive"
     assert isinstance(node, A.Concurrent)
+
+
+def test_the_new_statements_print_canonically():
+    """Named and chained lines, layouts, hand-over starts, once clauses, holds, a summative on two assessments."""
+    messy = """curriculum x
+assessment h:
+    start   at hand - over to  driving   from   e
+    start sheep scattered in box(0,0,1,1);shepherd at (0,0)
+instruction i teaches s:
+    done:award   once 1 when force else   punish once  2
+    shape : award potential( - dist(gcm,goal) , 0.99 )
+formative:
+    train driving with i on h   as  later   after   first until .9
+summative on e ,f:
+    hold   driving while furthest_dist<=2*f_N
+    hierarchy: collecting when furthest_dist > f_N else driving
+"""
+    out = format_source(messy)
+    assert out == """curriculum x
+assessment h:
+    start at hand-over to driving from e
+    start sheep scattered in box(0, 0, 1, 1); shepherd at (0, 0)
+instruction i teaches s:
+    done: award once 1 when force else punish once 2
+    shape: award potential(-dist(gcm, goal), 0.99)
+formative:
+    train driving with i on h as later after first until 0.9
+summative on e, f:
+    hold driving while furthest_dist <= 2 * f_N
+    hierarchy: collecting when furthest_dist > f_N else driving
+"""
+    assert format_source(out) == out and to_data(parse(out)) == to_data(parse(messy))
