@@ -27,6 +27,7 @@ class Context:
     teaches: dict[str, tuple[str, ...] | None] = field(default_factory=dict)  # instruction -> skill path
     refs: dict[int, tuple[str, ...]] = field(default_factory=dict)  # id(SkillRef) -> resolved skill path
     types: dict[int, str] = field(default_factory=dict)  # id(expression) -> "scalar" | "vector" | "boolean"
+    potentials: dict[int, A.Call] = field(default_factory=dict)  # every `potential(...)` call the types pass met
     used: set[str] = field(default_factory=set)  # const and def names referenced anywhere
     static: dict[str, float] = field(default_factory=dict)  # values known before a run: consts, world params
     world: object | None = None  # the validated sim WorldSettings, when the goal's world is valid

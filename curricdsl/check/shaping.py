@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from curricdsl.check.context import Context
 from curricdsl.check.folding import Folder, shown
-from curricdsl.check.scope import CONSTANTS, STATIC_WORLD, section_sites, walk_expr
+from curricdsl.check.scope import CONSTANTS, STATIC_WORLD, walk_expr
 from curricdsl.diagnostics import error
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -17,18 +17,24 @@ EXAMPLE = "shape: award potential(-dist(gcm, goal))"
 
 
 def shaping(ctx: Context) -> None:
+    if not ctx.potentials:  # the types pass keeps every call it met: most curricula have none
+        return
+    allowed = set()
     for items in _written_bodies(ctx.curriculum):
         lets = {item.name for item in items if isinstance(item, A.Let)}
         for item in items:
             whole = _whole_amount(item)
             if whole is not None:
+                allowed.add(id(whole))
                 _gamma(ctx, whole, lets)
-            for expr in _expressions(item):
-                _misplaced(ctx, expr, whole)
-    for d in ctx.curriculum.defs:
-        _misplaced(ctx, d.body, None)
-    for site in section_sites(ctx):
-        _misplaced(ctx, site.expr, None)
+    inner = {id(n) for call in ctx.potentials.values() for arg in call.args for n in walk_expr(arg)
+             if isinstance(n, A.Call) and n.func == "potential" and id(call) not in allowed}
+    for call in sorted(ctx.potentials.values(), key=lambda c: (c.span.line, c.span.column)):
+        if id(call) not in allowed and id(call) not in inner:  # a nested one is told once, at the outermost
+            ctx.report(error("E079", "`potential` must be the whole amount of a rule without `when` or `once`",
+                             call.func_span, "shaping paid only on some steps, once, scaled, or read inside "
+                                             "another expression is not potential-based and can be farmed: write "
+                                             f"a rule of its own, `{EXAMPLE}` (scale inside: potential(2 * x))"))
 
 
 def _written_bodies(c: A.Curriculum):
@@ -45,30 +51,6 @@ def _whole_amount(item) -> A.Call | None:
             and item.amount.func == "potential":
         return item.amount
     return None
-
-
-def _expressions(item):
-    if isinstance(item, A.Let):
-        yield item.value
-        return
-    clause = item
-    while clause is not None:
-        yield clause.amount
-        if clause.when is None:
-            return
-        yield clause.when
-        clause = clause.else_
-
-
-def _misplaced(ctx: Context, expr, allowed: A.Call | None) -> None:
-    for node in walk_expr(expr):
-        if isinstance(node, A.Call) and node.func == "potential" and node is not allowed:
-            ctx.report(error("E079", "`potential` must be the whole amount of a rule without `when` or `once`",
-                             node.func_span, "shaping paid only on some steps, once, scaled, or read inside "
-                                             "another expression is not potential-based and can be farmed: write "
-                                             f"a rule of its own, `{EXAMPLE}` (scale inside: potential(2 * x))"))
-            if node is not expr:  # report a nested one once, at the outermost misplaced call
-                return
 
 
 def _gamma(ctx: Context, call: A.Call, lets: set[str]) -> None:

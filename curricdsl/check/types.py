@@ -159,7 +159,9 @@ def _call(ctx, node: A.Call, scope):
 
 
 def _potential(ctx, node: A.Call, scope):
-    """potential(x) or potential(x, gamma): two scalars, gamma optional."""
+    """potential(x) or potential(x, gamma): two scalars, gamma optional. Every call is kept for the shaping
+    pass, which checks where it stands (so it need not walk every expression again)."""
+    ctx.potentials[id(node)] = node
     if len(node.args) not in (1, 2):
         ctx.report(error("E031", f"`potential` takes one or two arguments, got {len(node.args)}", node.span,
                          "potential(x), or potential(x, gamma) with gamma in (0, 1]: "
@@ -235,7 +237,8 @@ def def_type(ctx, d: A.Def) -> str | None:
     ctx._typing_defs.add(d.name)
     try:
         scope = Scope(f"the def `{d.name}`", params=d.params, def_name=d.name)
-        sink = Context(ctx.curriculum, consts=ctx.consts, defs=ctx.defs, types=ctx.types)  # errors: reported once
+        sink = Context(ctx.curriculum, consts=ctx.consts, defs=ctx.defs, types=ctx.types,  # errors: reported once
+                       potentials=ctx.potentials)
         sink._typing_defs = ctx._typing_defs
         return typeof(sink, d.body, scope)
     finally:
