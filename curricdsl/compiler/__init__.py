@@ -14,18 +14,25 @@ writes it to the build directory keyed by content hash and imports it. ``Compile
   ones divide by the field size L); ``n_obs``: how many inputs.
 - ``observe_hierarchy``: OBSERVE_SIG kernel, obs[0] = the summative hierarchy's choice as a float index into
   ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 1 inputs); ``select_hierarchy``:
-  int64(frame) kernel of the index itself. None / () without a hierarchy.
+  int64(frame) kernel of the index itself. None / () without a hierarchy. With holds, select_hierarchy reads
+  the choice of the step before from the frame's memory and observe_hierarchy writes it there.
 - ``reward(name)``: REWARD_SIG kernel of an instruction or a revision; ``concurrent_reward``: the summative's
   ``concurrent a + b`` (the sum of their rewards), or ``concurrent a when c else b`` (the first whose condition
   holds), or None; ``reward_rules(name)``: kernel void(prev, cur, out)
   with out[k] = rule k + 1's contribution; ``rules(name)``: [RuleInfo(index, label, line, text)].
 - ``passes(name)``: PASSES_SIG kernel of an assessment; ``assessment(name)``: AssessmentSpec(name, sheep,
-  shepherd, steps, episodes, pass_rate) with sim.starts models (defaults: 20 episodes, pass rate 0.5).
+  shepherd, steps, episodes, pass_rate, layouts, hand_over) with sim.starts models (defaults: 20 episodes, pass
+  rate 0.5); ``layouts``: (sheep, shepherd) per start line (sheep, shepherd: the first); ``hand_over``:
+  HandOverSpec(skill, source) for a hand-over start (its layouts: the source's), else None.
+- ``hands_over(skill)``: PASSES_SIG kernel, the hierarchy (its holds reading the frame's memory) picks the skill.
 - ``strategy``: resolved settings over api.STRATEGY_DEFAULTS (population 50, generations 250, parents 8,
   runs 10, hidden 20 or the entry's limit, episodes 8, resample fixed, nonfinite error, ...).
 - ``formative``: [(skill, instruction, assessment)] (skills as full dotted paths), ``formative_settings``:
-  per-line overrides; ``summative``: SummativeSpec(assessment, hierarchy_skills, concurrent,
-  concurrent_assessment, baseline, baseline_assessment, expert) or None.
+  per-line overrides; ``formative_lines``: [FormativeLine(name, skill, instruction, assessment, settings, after,
+  line)] in the same order; ``hierarchy_line(skill)``: the line whose networks the hierarchy uses for a skill;
+  ``needs[line]``: the lines to train before it; ``summative``: SummativeSpec(assessment, hierarchy_skills,
+  concurrent, concurrent_assessment, baseline, baseline_assessment, expert, concurrent_switch, assessments)
+  or None.
 - ``actions``: {"heading": (lo, hi), "speed": (lo, hi)}.
 
 ``explain_nonfinite(compiled, name, prev, cur) -> str`` names the instruction, the rule and its line that made

@@ -28,6 +28,8 @@ def _signature(name: str) -> str:
     if fn.variadic:
         return f"{name}(scalar, scalar, ...) -> scalar"
     result = "the argument's type" if fn.result in ("any", "number") else fn.result
+    if name == "potential":  # its discount may be left out
+        return f"{name}(scalar[, gamma]) -> {result}"
     return f"{name}({', '.join(fn.params)}) -> {result}"
 
 
