@@ -41,17 +41,23 @@ def successors(ctx: Context) -> dict[str, str]:
     return out
 
 
-def hierarchy_line(ctx: Context, path: tuple[str, ...]) -> str | None:
-    """The line whose networks the hierarchy uses for a skill: the last stage of the chain that starts at the
-    first line training it, following each line's first successor."""
-    first = next((name for name, t in ctx.lines.items() if ctx.refs.get(id(t.skill)) == path), None)
-    if first is None:
-        return None
-    following, seen = successors(ctx), {first}
-    while first in following and following[first] not in seen:
-        first = following[first]
-        seen.add(first)
-    return first
+def hierarchy_lines(ctx: Context) -> dict[tuple[str, ...], str]:
+    """skill path -> the line whose networks the hierarchy uses for it, for every skill a line trains: the last
+    stage of the chain that starts at the first line training the skill, following each line's first
+    successor (one pass over the lines)."""
+    first: dict[tuple[str, ...], str] = {}
+    for name, t in ctx.lines.items():
+        path = ctx.refs.get(id(t.skill))
+        if path is not None:
+            first.setdefault(path, name)
+    following, out = successors(ctx), {}
+    for path, line in first.items():
+        seen = {line}
+        while line in following and following[line] not in seen:
+            line = following[line]
+            seen.add(line)
+        out[path] = line
+    return out
 
 
 def hierarchy_paths(ctx: Context) -> list[tuple[str, ...]]:
@@ -89,12 +95,16 @@ def hand_over_skills(ctx: Context, assessment: str) -> list[tuple[str, ...]]:
     return out
 
 
-def needs(ctx: Context, train: A.Train) -> list[str]:
+def needs(ctx: Context, train: A.Train, lines: dict | None = None) -> list[str]:
     """The lines whose networks a line needs before it trains: the line it continues, and for a hand-over
-    start the hierarchy lines of the skills that run before the hand-over."""
+    start the hierarchy lines of the skills that run before the hand-over. `lines`: hierarchy_lines(ctx), when
+    the caller asks for many."""
     out = [train.after] if train.after in ctx.lines else []
-    for path in hand_over_skills(ctx, train.assessment):
-        line = hierarchy_line(ctx, path)
+    skills = hand_over_skills(ctx, train.assessment)
+    if skills:
+        lines = hierarchy_lines(ctx) if lines is None else lines
+    for path in skills:
+        line = lines.get(path)
         if line is not None and line not in out:
             out.append(line)
     return out
@@ -155,12 +165,14 @@ def _continues(ctx: Context, train: A.Train, before: A.Train) -> None:
 def _needs_cycles(ctx: Context, chained: set[str]) -> None:
     """A line whose hand-over starts need its own networks (a stage of the hierarchy line of a skill that runs
     before the hand-over) cannot be trained."""
-    graph = {name: [n for n in needs(ctx, t) if n not in chained] for name, t in ctx.lines.items() if name not in chained}
+    lines = hierarchy_lines(ctx)
+    graph = {name: [n for n in needs(ctx, t, lines) if n not in chained] for name, t in ctx.lines.items()
+             if name not in chained}
     _, cycles = dependency_order(graph)
     for path in cycles:
         name = next((n for n in path if hand_over_of(ctx, ctx.lines[n].assessment) is not None), path[0])
         train = ctx.lines[name]
-        users = {hierarchy_line(ctx, p): ".".join(p) for p in hand_over_skills(ctx, train.assessment)}
+        users = {lines.get(p): ".".join(p) for p in hand_over_skills(ctx, train.assessment)}
         line = next((n for n in path if n in users), name)
         skill = users.get(line, "?")
         whose = f"its own networks: it is the hierarchy's line for `{skill}`" if line == name else \
