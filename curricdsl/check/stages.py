@@ -41,7 +41,7 @@ def successors(ctx: Context) -> dict[str, str]:
     return out
 
 
-def hierarchy_lines(ctx: Context) -> dict[tuple[str, ...], str]:
+def lines_by_skill(ctx: Context) -> dict[tuple[str, ...], str]:
     """skill path -> the line whose networks the hierarchy uses for it, for every skill a line trains: the last
     stage of the chain that starts at the first line training the skill, following each line's first
     successor (one pass over the lines)."""
@@ -97,12 +97,12 @@ def hand_over_skills(ctx: Context, assessment: str) -> list[tuple[str, ...]]:
 
 def needs(ctx: Context, train: A.Train, lines: dict | None = None) -> list[str]:
     """The lines whose networks a line needs before it trains: the line it continues, and for a hand-over
-    start the hierarchy lines of the skills that run before the hand-over. `lines`: hierarchy_lines(ctx), when
+    start the hierarchy lines of the skills that run before the hand-over. `lines`: lines_by_skill(ctx), when
     the caller asks for many."""
     out = [train.after] if train.after in ctx.lines else []
     skills = hand_over_skills(ctx, train.assessment)
     if skills:
-        lines = hierarchy_lines(ctx) if lines is None else lines
+        lines = lines_by_skill(ctx) if lines is None else lines
     for path in skills:
         line = lines.get(path)
         if line is not None and line not in out:
@@ -165,7 +165,7 @@ def _continues(ctx: Context, train: A.Train, before: A.Train) -> None:
 def _needs_cycles(ctx: Context, chained: set[str]) -> None:
     """A line whose hand-over starts need its own networks (a stage of the hierarchy line of a skill that runs
     before the hand-over) cannot be trained."""
-    lines = hierarchy_lines(ctx)
+    lines = lines_by_skill(ctx)
     graph = {name: [n for n in needs(ctx, t, lines) if n not in chained] for name, t in ctx.lines.items()
              if name not in chained}
     _, cycles = dependency_order(graph)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from curricdsl.check.stages import hand_over_of, hierarchy_lines, needs
+from curricdsl.check.stages import hand_over_of, lines_by_skill, needs
 from curricdsl.check.folding import NotStatic, static_value
 from curricdsl.check.strategy import hidden_limit as _hidden_limit
 from curricdsl.check.strategy import written_settings
@@ -121,13 +121,13 @@ def formative_lines(ctx) -> list[FormativeLine]:
 def hierarchy_lines(ctx, plan: emit.Plan) -> dict[str, str]:
     """hierarchy skill (as spelt in hierarchy_skills) -> the line whose networks the hierarchy uses for it."""
     paths = {skill_name(ctx, t.skill): ctx.refs[id(t.skill)] for t in ctx.lines.values() if id(t.skill) in ctx.refs}
-    lines = hierarchy_lines(ctx)
+    lines = lines_by_skill(ctx)
     return {skill: lines[paths[skill]] for skill in plan.hierarchy_skills if skill in paths}
 
 
 def line_needs(ctx) -> dict[str, tuple[str, ...]]:
     """line -> the lines whose networks it needs before it trains (curricdsl.check.stages.needs)."""
-    lines = hierarchy_lines(ctx)
+    lines = lines_by_skill(ctx)
     return {name: tuple(needs(ctx, t, lines)) for name, t in ctx.lines.items()}
 
 
