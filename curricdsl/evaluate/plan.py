@@ -79,22 +79,16 @@ def rows(compiled, formative: bool = True, summative: bool = True) -> list[Row]:
 
 
 def _formative_rows(compiled, bases: dict[str, str]) -> list[Row]:
-    """One row per formative line, keyed by its name (the instruction's unless the line names itself)."""
-    lines = compiled.formative_lines
-    hand_over = {}
-    for line in lines:
-        spec = compiled.assessment(line.assessment).hand_over
-        if spec is not None:  # the other skills of the hierarchy act until the hand-over
-            hand_over[line.name] = tuple(f"formative/{compiled.hierarchy_line(s)}"
-                                         for s in compiled.summative.hierarchy_skills if s != spec.skill)
+    """One row per formative line, keyed by its name (the instruction's unless the line names itself); it needs
+    the rows of the lines the compiler says must be trained first (the stage before, the skills that hand over)."""
     out = []
-    for line in lines:
+    for line in compiled.formative_lines:
         base = bases.get(line.instruction, "")
         named = f"{line.name}: " if line.name != line.instruction else ""
         label = f"{line.skill.split('.')[-1]} ({named}{line.instruction}{', revises ' + base if base else ''}" + \
             (f", after {line.after}" if line.after else "") + ")"
         after = f"formative/{line.after}" if line.after else ""
-        needs = tuple(dict.fromkeys(((after,) if after else ()) + hand_over.get(line.name, ())))
+        needs = tuple(f"formative/{n}" for n in compiled.needs.get(line.name, ()))
         out.append(Row(f"formative/{line.name}", "formative", label, line.skill, line.instruction, line.assessment,
                        True, base, after, needs))
     return out
