@@ -19,8 +19,10 @@ def add_parser(sub) -> None:
         "(docs/runs.md) under --out and can be resumed after an interruption.",
     )
     p.add_argument("file", metavar=FILE, help="the .curric file")
-    p.add_argument("--skill", required=True, help="the skill to train (as named in the formative plan)")
+    p.add_argument("--skill", help="the skill to train (as named in the formative plan)")
     p.add_argument("--instruction", help="the instruction (or revision) to train it with (default: the plan's first)")
+    p.add_argument("--line", help="the formative line to train, by its name (`as NAME`, else its instruction's; "
+                   "default: the plan's first line of the skill)")
     p.add_argument("--runs", type=int, help="independent runs, seeds seed, seed+1, ... (default: the strategy's)")
     p.add_argument("--seed", type=int, help="seed of the first run (default: the strategy's, else 0)")
     p.add_argument("--generations", type=int, help="generations per run")
@@ -37,20 +39,22 @@ def run(args) -> int:
     source = curriculum_file(args.file)
     output_directory(args.out)
     from curricdsl.compiler import build
-    from curricdsl.learn.curriculum import formative_line, line_settings, problem, strategy_settings
+    from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
     from curricdsl.learn.loop import held_out, train
     from curricdsl.learn.runstore import RunStore
 
     compiled = build(source)
-    skill, instruction, assessment = formative_line(compiled, args.skill, args.instruction)
-    base = _settings(strategy_settings, compiled, args, line_settings(compiled, skill, instruction, assessment))
+    line = _line(compiled, args, formative_line)
+    skill, instruction, assessment = line.skill, line.instruction, line.assessment
+    base = _settings(strategy_settings, compiled, args, dict(line.settings))
     runs = args.runs if args.runs is not None else int(compiled.strategy.get("runs", 1))
     if runs < 1:
         raise UsageError(f"--runs must be >= 1, got {runs}")
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     for r in range(runs):
-        settings = base.model_copy(update={"seed": base.seed + r})
+        # validated, not copied: seed + r must stay within the learner's seed range
+        settings = type(base).model_validate(base.model_dump() | {"seed": base.seed + r})
         run_dir = out / f"seed-{settings.seed}"
         store = RunStore(run_dir)
         changed = store.differences(prob.source_hash, settings.model_dump())
@@ -76,6 +80,32 @@ def run(args) -> int:
         print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
               f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
     return 0
+
+
+def _line(compiled, args, formative_line):
+    """The formative line to train: named by --line, else the first line of --skill (with --instruction). A
+    stage of a chain or a line on hand-over starts needs other lines' runs first, which `curricc evaluate`
+    trains in order; this command trains lines that start from random networks."""
+    if args.line is None and args.skill is None:
+        raise UsageError("say what to train: --skill SKILL (its first line) or --line NAME")
+    lines = compiled.formative_lines
+    if args.line is not None:
+        found = [x for x in lines if x.name == args.line]
+        if not found:
+            raise UsageError(f"the formative plan has no line named {args.line!r}",
+                             hint=f"its lines: {', '.join(x.name for x in lines) or '(none)'}")
+        line = found[0]
+    else:
+        wanted = formative_line(compiled, args.skill, args.instruction)
+        line = next(x for x in lines if (x.skill, x.instruction, x.assessment) == tuple(wanted))
+    needs = compiled.needs.get(line.name, ())
+    if needs:
+        why = f"continues line {line.after!r}" if line.after else \
+            f"starts where the hierarchy hands over (assessment {line.assessment!r})"
+        raise UsageError(f"line {line.name!r} {why}, so it needs the runs of {', '.join(needs)} first",
+                         hint=f"train the chain with `curricc evaluate {args.file}` (add --formative to "
+                              "skip the summative), which trains each line after those it needs")
+    return line
 
 
 def _settings(strategy_settings, compiled, args, line):

@@ -269,8 +269,7 @@ def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, lay
         "instruction": problem.instruction,
         "strategy": settings.model_dump(),
         "world": problem.world.model_dump(),
-        "assessment": {"name": a.name, "sheep": a.sheep.model_dump(), "shepherd": a.shepherd.model_dump(),
-                       "steps": a.steps, "episodes": a.episodes, "pass_rate": a.pass_rate},
+        "assessment": _assessment_record(a),
         "network": {"n_in": layout.n_in, "hidden": layout.hidden, "params": layout.size},
         "source_hash": problem.source_hash,
         "source_path": problem.source_path,
@@ -279,6 +278,18 @@ def _start_store(store: RunStore, problem: Problem, settings: TrainSettings, lay
     store.write_history([])
     store.write_json("run.json", {"status": "running", "generations_done": 0, "skill": problem.skill,
                                   "instruction": problem.instruction, "seed": settings.seed})
+
+
+def _assessment_record(a) -> dict:
+    """The assessment as settings.json records it: its one layout's starts, or each layout's (sim.starts makes
+    several layouts tuples); a hand-over assessment's starts are made by the evaluation (run.json counts them)."""
+    record = {"name": a.name}
+    if isinstance(a.sheep, tuple):
+        record["layouts"] = [[flock.model_dump(), dog.model_dump()] for flock, dog in zip(a.sheep, a.shepherd)]
+    else:
+        record |= {"sheep": a.sheep.model_dump(), "shepherd": a.shepherd.model_dump()}
+    record |= {"steps": a.steps, "episodes": a.episodes, "pass_rate": a.pass_rate}
+    return record | ({"hand_over": True} if a.starts is not None else {})
 
 
 def _checkpoint(store: RunStore, state, rng_state: dict, kept) -> None:
