@@ -25,7 +25,7 @@ TRIES = 20  # source episodes tried per start asked for, at most
 class HandOverStarts:
     """Assessment.starts of a hand-over assessment for run `seed`: seeds -> the episodes starting at hand-overs.
 
-    `found` records the last call: {"asked", "found", "tried"}.
+    `calls` records each call: {"asked", "found", "tried", "first_seed", "last_seed"} (the seeds tried).
     """
 
     def __init__(self, compiled, out: Path, seed: int, target: str, source: str, steps: int):
@@ -43,25 +43,31 @@ class HandOverStarts:
         stand_in = next(iter(nets.values()))  # the target never acts: its episode stops when it is chosen
         self.params = pack_hierarchy([nets.get(r.skill, stand_in) for r in acting])
         self.assessment = assessment_of(compiled, source)
-        self.found: dict = {}
+        self.calls: list[dict] = []
 
     def __call__(self, seeds: np.ndarray) -> EpisodeBatch:
         seeds = np.asarray(seeds, dtype=np.int64)
-        sheep, shepherd, kept, tried = [], [], [], 0
+        sheep, shepherd, kept, tried, last = [], [], [], 0, int(seeds[-1])
         block = seeds
         while len(kept) < len(seeds) and tried < TRIES * len(seeds):
             for e, (flock, dog) in self._hand_overs(block).items():
                 if len(kept) < len(seeds):
                     sheep.append(flock), shepherd.append(dog), kept.append(int(block[e]))
-            tried += len(block)
+            tried, last = tried + len(block), int(block[-1])
             block = np.arange(block[-1] + 1, block[-1] + 1 + len(seeds), dtype=np.int64)
-        self.found = {"asked": int(len(seeds)), "found": len(kept), "tried": tried}
+        self.calls.append({"asked": int(len(seeds)), "found": len(kept), "tried": tried,
+                           "first_seed": int(seeds[0]), "last_seed": last})
         if not kept:
             raise WorkError(f"{', '.join(self._others())} never handed over to {self.target} in run {self.seed}: "
                             f"0 of {tried} episodes from {self.source}'s starts reached the hand-over",
                             hint=f"train the skills before {self.target} further, or give {self.target}'s "
                             "assessment starts of its own")
         return episodes_from_states(np.array(sheep), np.array(shepherd), np.array(kept), self.steps)
+
+    def record(self) -> dict:
+        """What run.json keeps: the hand-overs found for training (the first call) and for the held-out
+        evaluation (the last), each with the range of source seeds tried."""
+        return {"training": self.calls[0], "held_out": self.calls[-1]} if self.calls else {}
 
     def _hand_overs(self, seeds: np.ndarray) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """Episode index -> (sheep, shepherd) at the first step the selector picks the target."""

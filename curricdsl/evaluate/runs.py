@@ -105,7 +105,7 @@ def _train(job: Job) -> dict:
         store.write_npz("generations.npz", replay.generations(prob, store.read_npz("best_networks.npz"), job.seed))
         if row.kind != "concurrent":
             store.write_npz("attribution.npz", replay.attribution(compiled, row.instruction, episodes))
-    extra = {"hand_over": prob.assessment.starts.found} if prob.assessment.starts is not None else {}
+    extra = {"hand_over": prob.assessment.starts.record()} if prob.assessment.starts is not None else {}
     store.write_json("run.json", store.read_json("run.json") | {"held_out": held.report,
                                                                 "fingerprint": fingerprint} | extra)
     return {"job": job.name, "status": "finished", "pass_rate": held.report["pass_rate"]}

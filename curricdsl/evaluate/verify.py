@@ -151,6 +151,8 @@ def _summary(replay: R.Replay, summary: dict, done: Verified, log) -> None:
     for old, new in zip((e for e in summary["rows"] if e["key"] in replay.rows), again["rows"]):
         done.compared += 1
         old = old | {"pass_rates": pass_rates(old)}
+        # rows written before chains existed have no `after` / `needs`: a row without them has none
+        old = {"after": "", "needs": []} | old if not new.get("after") and not new.get("needs") else old
         if any(r["success"] is None for r in old["pass_rates"]):  # schema 1 kept no per-run success
             new = new | {"pass_rates": [r | {"success": None} for r in new["pass_rates"]]}
         for d in records(f"summary.json row {old['key']}", old, new, made="from the run stores"):
@@ -191,6 +193,7 @@ def _retrain(replay: R.Replay, summary: dict, count: int, sample_seed: int, done
                                preset.held_out)
         for key, seed in chosen:
             job = next(j for j in jobs if j.row.key == key and j.seed == seed)
+            _upstream(replay, job, jobs, Path(scratch), log)
             log(f"retraining {key} seed {seed}")
             outcome = run_job(job)
             label = f"{key}/seed-{seed}"
@@ -199,6 +202,29 @@ def _retrain(replay: R.Replay, summary: dict, count: int, sample_seed: int, done
                 continue
             done.retrained.append(label)
             _same_run(replay.store(key, seed), RunStore(Path(scratch) / key / f"seed-{seed}"), label, done)
+
+
+def _upstream(replay: R.Replay, job, jobs, scratch: Path, log) -> None:
+    """Put the runs a stage starts from into the scratch directory: the stored ones where they hold what the
+    stage reads (the final population of the stage before, the final networks of the skills that hand over),
+    else retrained there first, in turn from theirs (training is deterministic, so either gives the same run)."""
+    import shutil
+
+    from curricdsl.evaluate.runs import run_job
+
+    for key in job.row.needs:
+        target = scratch / key / f"seed-{job.seed}"
+        if target.exists():
+            continue
+        stored = replay.store(key, job.seed)
+        needed = "population.npz" if key == job.row.after else "best_networks.npz"
+        if stored.file(needed).exists() and stored.file("run.json").exists():
+            shutil.copytree(stored.path, target)
+            continue
+        before = next(j for j in jobs if j.row.key == key and j.seed == job.seed)
+        _upstream(replay, before, jobs, scratch, log)
+        log(f"retraining {key} seed {job.seed} first ({stored.path.name} has no {needed})")
+        run_job(before)
 
 
 def _same_run(old: RunStore, new: RunStore, label: str, done: Verified) -> None:
