@@ -32,8 +32,8 @@ def test_leaf_skills_must_be_measurable_composites_need_not():
 
 
 def test_the_hierarchy_composes_trained_skills_only():
-    text = SHEPHERDING.replace("    train driving with drive on drive_env\n", "").replace(
-        "    train driving with drive_quiet on drive_env\n", "")
+    text = "".join(line for line in SHEPHERDING.splitlines(keepends=True)
+                   if not line.startswith("    train driving with"))
     found = [d for d in check(parse(text)) if d.code == "E043"]
     assert len(found) == 1 and "`shepherding.driving`" in found[0].message
 

@@ -220,7 +220,9 @@ def test_spec_data_of_a_single_layout_is_what_it_was(name):
     before layouts existed."""
     text = (ROOT / "curricula" / f"{name}.curric").read_bytes()
     g = generate(text, f"{name}.curric")
-    for a in g.curriculum.assessments:
+    plain = [a for a in g.curriculum.assessments if len(a.starts) == 1 and a.starts[0].hand_over is None]
+    assert plain
+    for a in plain:
         spec = assessment_spec(g.ctx, a)
         assert spec_data(spec) == {"sheep": spec.sheep.model_dump(), "shepherd": spec.shepherd.model_dump(),
                                    "steps": spec.steps, "episodes": spec.episodes, "pass_rate": spec.pass_rate}

@@ -76,6 +76,6 @@ SHEPHERDING = (Path(__file__).resolve().parents[1] / "curricula" / "shepherding.
     ("collect when furthest_dist > f_N else drivee", ["E022"]),
 ])
 def test_a_switched_concurrent_condition_is_checked_like_a_selector(switch, codes):
-    text = SHEPHERDING.replace("    concurrent collect + drive\n", f"    concurrent {switch}\n")
+    text = SHEPHERDING.replace("    concurrent collect_once + drive_once\n", f"    concurrent {switch}\n")
     assert switch in text
     assert [d.code for d in check(parse(text)) if d.is_error] == codes

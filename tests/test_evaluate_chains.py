@@ -87,6 +87,7 @@ def test_hand_over_episodes_use_training_seeds_only_in_training(chain_evaluation
         assert record["training"]["first_seed"] == seed * SEED_STRIDE
         assert record["held_out"]["first_seed"] == seed * SEED_STRIDE + HELD_OUT_OFFSET
         assert 0 < record["training"]["found"] <= record["training"]["asked"] <= record["training"]["tried"]
+        assert record["held_out"]["asked"] == run["held_out"]["episodes"]  # the held-out starts, not a replay's
 
 
 def test_an_unchanged_chain_is_reused_and_a_changed_stage_retrains_the_later_ones(chain_evaluation, tmp_path):

@@ -99,13 +99,14 @@ def _train(job: Job) -> dict:
         if row.after else None
     result = train(prob, settings, out=store.path, resume=True, start=start)
     held = replay.held_out(prob, result.best, job.seed, job.held_out)
+    # now, before the recorded generations replay episode 0 again: the last call made the held-out starts
+    extra = {"hand_over": prob.assessment.starts.record()} if prob.assessment.starts is not None else {}
     episodes = replay.episodes_npz(held)
     store.write_npz("episodes.npz", episodes)
     if job.record:
         store.write_npz("generations.npz", replay.generations(prob, store.read_npz("best_networks.npz"), job.seed))
         if row.kind != "concurrent":
             store.write_npz("attribution.npz", replay.attribution(compiled, row.instruction, episodes))
-    extra = {"hand_over": prob.assessment.starts.record()} if prob.assessment.starts is not None else {}
     store.write_json("run.json", store.read_json("run.json") | {"held_out": held.report,
                                                                 "fingerprint": fingerprint} | extra)
     return {"job": job.name, "status": "finished", "pass_rate": held.report["pass_rate"]}

@@ -125,7 +125,15 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
     doc.add(Para("; ".join(facts) + "."), T.results([s], "This row in the results' layout."),
             T.runs_table(row, evaluation), diagnoses.row_table(row, findings))
     label = s["label"]
-    if row.kind not in ("hierarchy", "expert"):
+    # a trained variant on a later summative assessment judges the networks its first row trained
+    judged_only = row.kind in ("concurrent", "baseline") and "@" in s.get("key", "")
+    trained = row.kind not in ("hierarchy", "expert") and not judged_only
+    if judged_only:
+        first = s["key"].split("@")[0]
+        doc.add(Para(f"The networks of the row `{first}`, trained on its own assessment, judged here on "
+                     f"`{s.get('assessment', '?')}`: their training (fitness, fronts, generations, attribution) is "
+                     "in that row's section."))
+    if trained:
         doc.add(image(F.fitness_curves(label, [r.history for r in row.runs]), f"{row.anchor}-fitness.png",
                       "Population fitness per generation: min, mean and max.",
                       "fitness curves: no history.jsonl in any run of this row",
@@ -147,7 +155,7 @@ def row_section(doc: Document, evaluation: Evaluation, row: Row, compiled: Compi
                       "footprint: no episodes.npz in any run of this row",
                       f"Heat map of the field showing where the shepherd of {label} was over the held-out "
                       f"episodes, with the {who}'s positions as contours and the goal circled."))
-    if row.kind not in ("hierarchy", "expert"):
+    if trained:
         generations(doc, row, world, animate)
         attribution(doc, row)
         if row.instruction and row.kind != "concurrent":
