@@ -229,7 +229,7 @@ def test_interface_of_the_shipped_curriculum(shepherding):
     assert (c.world.N, c.world.n) == (20, 12) and c.n_obs == 9
     assert c.hierarchy_skills == ("collecting", "driving")
     assert c.formative[:2] == [("collecting", "collect", "collect_env"), ("driving", "drive", "drive_env")]
-    assert c.summative.assessment == "shepherd_env" and c.summative.concurrent == ("collect", "drive")
+    assert c.summative.assessment == "shepherd_env" and c.summative.concurrent == ("collect_once", "drive_once")
     assert c.summative.baseline == "eq1" and c.summative.expert
     assert c.actions == {"heading": (0.0, 2 * math.pi), "speed": (0.0, 1.0)}
     s = c.strategy
@@ -384,8 +384,8 @@ def test_explain_the_concurrent_sum(shepherding):
     cur = frame(t=4, shepherd=(math.nan, 10.0))
     assert math.isnan(shepherding.concurrent_reward(prev, cur))
     text = explain_nonfinite(shepherding, "concurrent", prev, cur)
-    assert text.startswith("concurrent collect + drive: instruction `collect`, rule 3 `approach`")
-    assert "instruction `drive`" in text
+    assert text.startswith("concurrent collect_once + drive_once: instruction `collect_once`, rule 3 `approach`")
+    assert "instruction `drive_once`" in text
 
 
 def test_one_module_however_the_path_is_spelt(shepherding, monkeypatch):

@@ -190,24 +190,30 @@ def test_per_rule_kernel_sums_to_the_reward(compiled, pairs):
         assert math.isclose(out.sum(), algorithm1(p, c), rel_tol=1e-12, abs_tol=1e-12)
 
 
-def test_concurrent_reward_is_the_sum(compiled, pairs):
+def _with_concurrent(line: str, tmp_path, monkeypatch):
+    """The shipped curriculum with another concurrent line (it ships the revision on bonuses paid once)."""
+    from curricdsl.compiler import build
+
+    monkeypatch.setenv("CURRICC_BUILD_DIR", str(tmp_path / "build"))
+    text = SHEPHERDING.read_text().replace("    concurrent collect_once + drive_once\n", f"    concurrent {line}\n")
+    assert f"concurrent {line}\n" in text
+    path = tmp_path / "variant.curric"
+    path.write_text(text)
+    return build(path)
+
+
+def test_concurrent_reward_is_the_sum(pairs, tmp_path, monkeypatch):
+    """The paper's reading, `concurrent collect + drive`, against the hand-written Algorithms 1 and 2."""
+    summed = _with_concurrent("collect + drive", tmp_path, monkeypatch)
     prevs, curs = pairs
-    got = _values(compiled.concurrent_reward, prevs[:2000], curs[:2000])
+    got = _values(summed.concurrent_reward, prevs[:2000], curs[:2000])
     want = _values(algorithm1, prevs[:2000], curs[:2000]) + _values(algorithm2, prevs[:2000], curs[:2000])
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 
 
 def test_switched_concurrent_reward_is_the_first_whose_condition_holds(pairs, tmp_path, monkeypatch):
     """`concurrent collect when furthest_dist > f_N else drive` against the hand-written Algorithms 1 and 2."""
-    from curricdsl.compiler import build
-
-    monkeypatch.setenv("CURRICC_BUILD_DIR", str(tmp_path / "build"))
-    text = SHEPHERDING.read_text().replace("    concurrent collect + drive\n",
-                                           "    concurrent collect when furthest_dist > f_N else drive\n")
-    assert "when furthest_dist > f_N else drive" in text
-    path = tmp_path / "switched.curric"
-    path.write_text(text)
-    switched = build(path)
+    switched = _with_concurrent("collect when furthest_dist > f_N else drive", tmp_path, monkeypatch)
     assert switched.summative.concurrent_switch == "collect when furthest_dist > f_N else drive"
     prevs, curs = pairs[0][:2000], pairs[1][:2000]
     scattered = curs[:, S_FURTHEST_DIST] > curs[:, S_FN]

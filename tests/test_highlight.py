@@ -120,3 +120,16 @@ def test_text_the_parser_accepts_has_no_error_token(text):
 def test_html_for_the_report():
     html = highlight_html("award 1 when force  # a comment\n", cssclass="curric")
     assert '<div class="curric">' in html and "a comment" in html
+
+
+def test_the_report_page_shows_the_curriculum_highlighted():
+    from curricdsl.report.document import Code, Document
+    from curricdsl.report.html import render
+
+    doc = Document("t")
+    doc.add(Code("instruction go teaches x \"a\":\n    award 1 when force  # why\n", "the curriculum", "curric"),
+            Code("x = 1 < 2\n", "python code", "python"))
+    page = render(doc)
+    assert '<div class="curric"' in page and 'style="' in page  # colours inline: the page stays one file
+    assert "<span" in page.split("python code")[0] and "why" in page
+    assert "x = 1 &lt; 2" in page  # other code stays escaped text

@@ -79,11 +79,19 @@ def block(b) -> str:
     if isinstance(b, Animation):  # the still shows the same generations: the page carries the GIF alone
         return figure(b.data, "image/gif", b.caption + " (animation)", b.alt or b.caption)
     if isinstance(b, Code):
-        pre = f"<pre><code>{html.escape(b.text)}</code></pre>"
+        pre = _curric(b.text) if b.language == "curric" else f"<pre><code>{html.escape(b.text)}</code></pre>"
         return f"<details><summary>{inline(b.summary)}</summary>{pre}</details>" if b.summary else pre
     if isinstance(b, Missing):
         return f"<p class=\"missing\">missing: {inline(b.what)}</p>"
     raise TypeError(f"no HTML for a {type(b).__name__} block")
+
+
+def _curric(text: str) -> str:
+    """A curriculum highlighted as the editors show it (curricdsl.highlight, Pygments), its colours inline so
+    that the page stays one self-contained file."""
+    from curricdsl.highlight import highlight_html
+
+    return highlight_html(text, noclasses=True, cssclass="curric")
 
 
 def render(doc: Document) -> str:

@@ -269,4 +269,4 @@ def code(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None:
                      "the curriculum line above each rule."),
                 Code(compiled.code, f"generated module ({len(compiled.code.splitlines())} lines)", "python"))
     if evaluation.source is not None:
-        doc.add(Code(evaluation.source, "the curriculum as evaluated (curriculum.curric)", "text"))
+        doc.add(Code(evaluation.source, "the curriculum as evaluated (curriculum.curric)", "curric"))
