@@ -373,3 +373,19 @@ def test_hand_over_coverage_is_the_share_inside_the_starts_range(states, starts)
     found = BY_NAME["hand_over"].check(evidence)
     assert found.value == pytest.approx(sum(inside) / len(inside))
     assert found.fault == (sum(inside) / len(inside) < COVERAGE)
+
+
+def _trained_to(train_pass_rate: float, generations: int = 5):
+    return [{"generation": g, "best_train_pass_rate": train_pass_rate} for g in range(generations)]
+
+
+def test_memorised_fires_when_the_training_starts_pass_and_the_held_out_ones_do_not():
+    # the shape of a stage that `until 0.85` ended: 8 of 8 training starts passed, 2 of 10 held out
+    stopped = run(passed=np.array([True] * 2 + [False] * 8), history=_trained_to(1.0, 11))
+    found = finding("memorised", row(stopped))
+    assert_fires(found)
+    assert found.value == pytest.approx(0.8) and "after 11 generations" in found.finding
+    general = run(passed=np.array([True] * 9 + [False]), history=_trained_to(1.0))
+    assert not finding("memorised", row(general)).fault
+    # a run whose history has no training pass rate is not judged
+    assert BY_NAME["memorised"].check(row(run(history=[{"generation": 0}]))) is None

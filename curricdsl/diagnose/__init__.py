@@ -13,12 +13,13 @@ from curricdsl.diagnose.farming import FARMING
 from curricdsl.diagnose.finding import Diagnosis, Finding
 from curricdsl.diagnose.hand_over import HAND_OVER
 from curricdsl.diagnose.hovering import HOVERING
+from curricdsl.diagnose.memorised import MEMORISED
 from curricdsl.diagnose.over_fitting import OVER_FITTING
 from curricdsl.diagnose.standing_still import STANDING_STILL
 
 # The order the report shows them in: what the learner does first, then how it was taught.
 DIAGNOSES: tuple[Diagnosis, ...] = (FARMING, STANDING_STILL, HOVERING, DOMINANT_RULE, HAND_OVER, DIVERSITY,
-                                    OVER_FITTING)
+                                    OVER_FITTING, MEMORISED)
 BY_NAME = {d.name: d for d in DIAGNOSES}
 
 

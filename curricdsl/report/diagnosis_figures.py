@@ -213,9 +213,35 @@ def over_fitting(findings, labels):
     return fig
 
 
+def memorised(findings, labels):
+    """Each run's final best network: its training pass rate against its held-out one; above the diagonal by the
+    threshold, it learnt its training starts."""
+    found = [f for f in findings if len(f.data.get("train", ()))]
+    if not found:
+        return None
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 4.6), constrained_layout=True)
+    colours = plt.get_cmap("tab10")
+    ax.fill_between([0, 1], [f.threshold for f in found[:1]] * 2, [1 + found[0].threshold] * 2, color="0.92",
+                    label=f"training exceeds held out by {found[0].threshold:g} or more")
+    ax.fill_between([0, 1], [0, 1], [found[0].threshold, 1 + found[0].threshold], color="white")
+    for k, f in enumerate(found):
+        ax.scatter(f.data["held_out"], f.data["train"], s=22, color=colours(k % 10), label=labels[f.row],
+                   alpha=0.8, edgecolor="none")
+    ax.plot([0, 1], [0, 1], color="0.5", lw=0.8, ls="--")
+    ax.set_xlim(-0.03, 1.03)
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_xlabel("held-out pass rate of the final best network")
+    ax.set_ylabel("its pass rate on the training episodes")
+    ax.set_title("Training against held-out pass rate, one dot per run", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
+
+
 FIGURES = {"farming": farming, "standing_still": standing_still, "hovering": hovering,
            "dominant_rule": dominant_rule, "hand_over": hand_over, "diversity": diversity,
-           "over_fitting": over_fitting}
+           "over_fitting": over_fitting, "memorised": memorised}
 
 ALT = {
     "farming": "Dot plot, one row per instruction, of how many times a completion reward was paid in each held-out "
@@ -232,6 +258,9 @@ ALT = {
                  "mutation rate, with dashed thresholds.",
     "over_fitting": "Line chart per instruction of the held-out pass rate of each recorded generation's best "
                     "network, the median over runs bold and each run faint, and the training pass rate dotted.",
+    "memorised": "Scatter, one dot per run and a colour per row, of the final best network's training pass rate "
+                 "against its held-out pass rate, with the diagonal dashed and the region where training exceeds "
+                 "held out by the threshold shaded.",
 }
 
 
