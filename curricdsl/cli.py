@@ -62,7 +62,18 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
+    """Run one command; its exit status. As the process's own entry point (no argv), a Ctrl-C that lands once
+    the command has finished, while Python shuts down, is ignored: the work is done and written, and the
+    status says so (Python would otherwise die of the SIGINT, with no message)."""
+    status = _command(sys.argv[1:] if argv is None else list(argv))
+    if argv is None:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return status
+
+
+def _command(argv: list[str]) -> int:
     word = command_word(argv)
     problem = _misplaced(argv, word)
     if problem:

@@ -51,7 +51,7 @@ instruction i teaches s:
 
 def test_a_switched_concurrent_prints_as_written():
     text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8").replace(
-        "    concurrent collect + drive\n", "    concurrent collect when (furthest_dist > f_N) else  drive\n")
+        "    concurrent collect_once + drive_once\n", "    concurrent collect when (furthest_dist > f_N) else  drive\n")
     out = format_source(text, "x.curric")
     assert "    concurrent collect when furthest_dist > f_N else drive\n" in out
     assert to_data(parse(out)) == to_data(parse(text)) and format_source(out, "x.curric") == out
@@ -236,7 +236,7 @@ def test_a_rule_text_falls_back_to_the_printer_for_every_node():
     from curricdsl.syntax import ast as A
 
     text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8").replace(
-        "    concurrent collect + drive\n", "    concurrent collect when (furthest_dist > f_N) else drive\n")
+        "    concurrent collect_once + drive_once\n", "    concurrent collect when (furthest_dist > f_N) else drive\n")
     node = parse(text).summative.concurrent
     unbalanced = node.span.model_copy(update={"end_column": node.span.column + 30})
     assert source_text(text.split("\n"), unbalanced, node) == "collect when furthest_dist > f_N else drive"

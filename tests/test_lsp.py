@@ -218,7 +218,7 @@ def test_the_outline_is_the_ten_steps(client):
     names = [s["name"] for s in symbols]
     assert names[:5] == ["curriculum shepherding", "1. goal", "2. analysis", "3. entry",
                          "4. objective collecting.detect"]
-    assert "7. instruction collect" in names and "8. formative" in names and names[-1] == "10. summative on shepherd_env, shepherd_far_env"
+    assert "7. instruction collect" in names and "8. formative" in names and names[-1] == "10. summative on shepherd_env, shepherd_far_env, shepherd_side_env"
     assert "9. revise collect as collect_literal" in names
     analysis = symbols[2]
     assert analysis["children"][0]["name"] == "skill shepherding"

@@ -110,8 +110,11 @@ def test_the_comparisons_carry_fisher_exact_p_values(document, evaluation_dir):
     by_label = {r.label: r.summary for r in evaluation.rows}
     table = next(b for b in blocks_between(document, "verdict") if isinstance(b, Table) and b.header[0] == "comparison")
     compared = [cells[0].split(" against ") for cells in table.rows]
-    assert ["hierarchy (collecting, driving)", "concurrent (collect + drive)"] in compared
+    assert ["hierarchy (collecting, driving)", "concurrent (collect_once + drive_once)"] in compared
     assert ["hierarchy (collecting, driving)", "expert (Strömbom)"] in compared
+    # each summative assessment compares its own variants
+    assert ["hierarchy (collecting, driving) on shepherd_far_env", "concurrent (collect_once + drive_once) on "
+            "shepherd_far_env"] in compared
     for (a, b), cells in zip(compared, table.rows):
         x, y = by_label[a], by_label[b]
         p = fisher_exact(x["successful_runs"], x["evaluated_runs"], y["successful_runs"], y["evaluated_runs"])

@@ -36,9 +36,12 @@ def farming(findings, labels):
         return None
     fig, ax = _rows_axes(len(found))
     y = _label_rows(ax, [labels[f.row] for f in found])
+    most = 2.0
     for yi, f in zip(y, found):
         counts = np.concatenate(f.data["repeats"])
+        most = max(most, float(counts.max()))
         ax.scatter(counts, yi + _jitter(len(counts)), s=12, color=FAILED if f.fault else "0.3", alpha=0.6)
+    ax.axvspan(1.5, most + 0.5, color=FAILED, alpha=0.08, lw=0)  # the farmed region, as the other figures shade theirs
     ax.axvline(1.5, color="k", ls="--", lw=1, label="paid twice or more: farmed")
     ax.set_xlabel("times the most-paid completion reward was paid in a held-out episode")
     ax.set_title("Farming: completion rewards paid per episode\n(one dot per held-out episode)", fontsize=10)

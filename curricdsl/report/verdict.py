@@ -51,8 +51,11 @@ def rows_table(evaluation: Evaluation, paper: Paper | None) -> Table:
 
 def pairs(evaluation: Evaluation) -> list[tuple[Row, Row]]:
     """The comparisons asked for: summative variant against variant (PAIRS), each revision against its original."""
-    by_kind = {r.kind: r for r in evaluation.rows if r.kind != "formative"}
-    out = [(by_kind[a], by_kind[b]) for a, b in PAIRS if a in by_kind and b in by_kind]
+    on = {}  # each summative assessment's variants: the keys of those after the first end in @<assessment>
+    for r in evaluation.rows:
+        if r.kind != "formative":
+            on.setdefault(r.summary.get("key", "").partition("@")[2], {})[r.kind] = r
+    out = [(kinds[a], kinds[b]) for kinds in on.values() for a, b in PAIRS if a in kinds and b in kinds]
     return out + [(revision, original) for original, revision in evaluation.revision_pairs()]
 
 
