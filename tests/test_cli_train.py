@@ -94,3 +94,14 @@ def test_a_finished_run_of_an_edited_curriculum_is_not_reused(cli, tmp_path):
     edited.write_text(edited.read_text().replace("const bonus = 50", "const bonus = 10"))
     more = cli(*args[:-4], "--generations", "3", "--population", "8", "--out", str(tmp_path / "runs"))
     assert more.returncode == 2 and "generations (2 -> 3)" in more.stderr
+
+
+def test_bench_train_times_a_row_of_the_shipped_curriculum(cli):
+    """The benchmark runs each row in a worker of this checkout's own code: a renamed helper breaks it."""
+    import json
+
+    done = cli("bench", "train", "--json", "--generations", "1", "--rows", "collect")
+    assert done.returncode == 0, done.stderr
+    figures = json.loads(done.stdout)
+    row = figures["sides"]["this checkout"]["rows"][0]
+    assert row["row"] == "collect" and row["seconds_per_generation"] > 0

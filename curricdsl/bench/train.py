@@ -38,7 +38,11 @@ kinds = {"collect": "formative", "drive": "formative", "concurrent": "concurrent
 row = next(r for r in plan.rows(compiled) if r.kind == kinds[name] and (r.kind != "formative" or r.instruction == name))
 line = line_settings(compiled, row.skill, row.instruction, row.assessment) if row.kind == "formative" else {}
 settings = strategy_settings(compiled, line, generations=generations, seed=seed)
-prob = runs._problem(compiled, row)
+try:
+    from curricdsl.evaluate.replay import problem as make_problem
+except ImportError:  # older checkouts
+    make_problem = runs._problem
+prob = make_problem(compiled, row)
 with tempfile.TemporaryDirectory() as tmp:
     t0 = time.perf_counter()
     history = train(prob, settings, out=Path(tmp) / "run").history
@@ -56,7 +60,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--curriculum", metavar="FILE", help="curriculum (default: the shipped "
                         "curricula/shepherding.curric of this checkout)")
     parser.add_argument("--against", metavar="DIR", help="also time the checkout in DIR (its .venv/bin/python) "
-                        "and print the ratios")
+                        "and print the ratios; it trains its own curricula/shepherding.curric unless --curriculum "
+                        "is given")
 
 
 def _shipped() -> Path:
@@ -106,7 +111,10 @@ def run(args) -> dict:
     results: dict[str, list[dict]] = {label: [] for label, _, _ in sides}
     for name in args.rows:
         for label, python, root in sides:  # alternately, so both meet the same load on a shared machine
-            results[label].append(_time_row(python, root, curriculum.resolve(), name, args.generations, args.seed))
+            # without --curriculum each side trains its own shipped curriculum (an older one may not parse
+            # the newer file's statements)
+            mine = curriculum if args.curriculum or root == here else root / "curricula" / "shepherding.curric"
+            results[label].append(_time_row(python, root, mine.resolve(), name, args.generations, args.seed))
     cores = os.cpu_count() or 1
     figures = {"generations": args.generations, "cores": cores, "runs": args.runs,
                "sides": {label: {"rows": rows, "paper_experiment_minutes": _projection(rows, args.runs, cores)}
