@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from curricdsl.check.context import Context
 from curricdsl.check.revisions import each_body
-from curricdsl.check.scope import Lets, def_calls, dependency_order, item_expressions
+from curricdsl.check.scope import Lets, decision_expressions, def_calls, dependency_order, item_expressions
 from curricdsl.diagnostics import error
 from curricdsl.prelude import FUNCTIONS
 from curricdsl.syntax import MAX_DEPTH
@@ -218,15 +218,7 @@ def instruction_forms(inliner: Inliner, body, visit) -> None:
 def top_expressions(c: A.Curriculum):
     """The expressions lowered one at a time: senses, pass tests, selector, hold and switch conditions."""
     yield from c.entry.senses if c.entry else ()
-    yield from (a.passes for a in c.assessments if a.passes is not None)
-    s = c.summative
-    selector = s.hierarchy if s is not None else None
-    while selector is not None:
-        if selector.when is not None:
-            yield selector.when
-        selector = selector.else_
-    yield from (hold.when for hold in s.holds) if s is not None else ()
-    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
+    yield from decision_expressions(c)
 
 
 def _nested_prev(ctx: Context, form: Form) -> None:

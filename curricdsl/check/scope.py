@@ -343,6 +343,20 @@ def def_calls(defs: dict[str, A.Def]) -> dict[str, list[str]]:
                                      and n.func in defs and n.func not in FUNCTIONS)) for name, d in defs.items()}
 
 
+def decision_expressions(c: A.Curriculum):
+    """The run-time conditions outside the instructions: the assessments' pass tests, the selector's
+    conditions, the holds and the switched concurrent reward's conditions, in that order."""
+    yield from (a.passes for a in c.assessments if a.passes is not None)
+    s = c.summative
+    selector = s.hierarchy if s is not None else None
+    while selector is not None:
+        if selector.when is not None:
+            yield selector.when
+        selector = selector.else_
+    yield from (hold.when for hold in s.holds) if s is not None else ()
+    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
+
+
 def item_expressions(item):
     """The expressions of one instruction item: a let's value; a rule's amounts and conditions, down its
     else-chain (the order lowering takes them in)."""

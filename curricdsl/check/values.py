@@ -16,7 +16,8 @@ from pydantic import BaseModel, ValidationError
 from curricdsl.check.context import Context
 from curricdsl.check.folding import Folder, shown
 from curricdsl.check.revisions import each_body
-from curricdsl.check.scope import STATIC_WORLD, cycle_text, dependency_order, item_expressions, walk_expr
+from curricdsl.check.scope import (STATIC_WORLD, cycle_text, decision_expressions, dependency_order, item_expressions,
+                                   walk_expr)
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.schema import ACTIONS, AssessmentSettings, TrainSettings
 from curricdsl.syntax import ast as A
@@ -270,12 +271,4 @@ def _run_time_roots(c: A.Curriculum):
         if skill.measure is not None:
             yield skill.measure
         stack.extend(skill.subskills)
-    yield from (a.passes for a in c.assessments if a.passes is not None)
-    s = c.summative
-    selector = s.hierarchy if s is not None else None
-    while selector is not None:
-        if selector.when is not None:
-            yield selector.when
-        selector = selector.else_
-    yield from (hold.when for hold in s.holds) if s is not None else ()
-    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
+    yield from decision_expressions(c)
