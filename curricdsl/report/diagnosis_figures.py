@@ -225,9 +225,9 @@ def memorised(findings, labels):
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.6, 4.6), constrained_layout=True)
     colours = plt.get_cmap("tab10")
-    ax.fill_between([0, 1], [f.threshold for f in found[:1]] * 2, [1 + found[0].threshold] * 2, color="0.92",
-                    label=f"training exceeds held out by {found[0].threshold:g} or more")
-    ax.fill_between([0, 1], [0, 1], [found[0].threshold, 1 + found[0].threshold], color="white")
+    gap = found[0].threshold  # above the line training = held out + gap
+    ax.fill_between([0, 1], [gap, 1 + gap], 1 + gap, color=FAILED, alpha=0.08, lw=0,
+                    label=f"training exceeds held out by {gap:g} or more")
     for k, f in enumerate(found):
         ax.scatter(f.data["held_out"], f.data["train"], s=22, color=colours(k % 10), label=labels[f.row],
                    alpha=0.8, edgecolor="none")
