@@ -20,7 +20,7 @@ from sim.vocabulary import BY_NAME
 # The ten steps' section keywords, and the words statements are made of (grammars/curric.lark).
 SECTIONS = ("curriculum", "goal", "analysis", "entry", "objective", "assessment", "strategy", "const", "def",
             "instruction", "formative", "revise", "summative")
-STATEMENTS = ("world", "expert", "skill", "measure", "sense", "act", "network", "start", "steps", "pass",
+STATEMENTS = ("world", "expert", "skill", "measure", "sense", "frame", "act", "network", "start", "steps", "pass",
               "when", "else", "episodes", "rate", "learner", "let", "award", "punish", "teaches", "train",
               "with", "on", "add", "replace", "remove", "as", "hierarchy", "concurrent", "baseline", "in", "at",
               "scattered", "clustered", "box", "disc", "once", "after", "hold", "while", "hand", "over", "to", "from")

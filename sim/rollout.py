@@ -29,13 +29,15 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
     """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or -1).
 
     sheep0: (N, 2); shepherd0: (2,); sheep_eps: (T, N, 3); shepherd_eps: (T, 2) (EpisodeBatch); rec_*: (T+1,
-    ...) views written only when `record`. Allocates the episode's state, then runs its steps (_steps).
+    ...) views written only when `record`. Allocates the episode's state, then runs its steps (_steps). The
+    observation has a slot past its n_obs inputs, zero unless the observe kernel writes the learner's frame
+    there (a framed entry: the policy turns its heading by it).
     """
     N = sheep0.shape[0]
     return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
                   rec_sheep, rec_shepherd, rec_frames, record, sheep0.copy(), np.zeros((N, 2)), np.empty((N, 2)),
                   np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
-                  np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(max(n_obs, 1)), np.zeros(2))
+                  np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(n_obs + 1), np.zeros(2))
 
 
 @njit(cache=True, _nrt=False)

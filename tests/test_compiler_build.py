@@ -92,7 +92,7 @@ def frame(**values) -> np.ndarray:
 ALLOWED_NAMES = {"math", "njit", "types", "OBSERVE_SIG", "PASSES_SIG", "REWARD_SIG", "SELECT_SIG", "TWO_PI",
                  "abs", "float", "prev", "cur", "frame", "obs", "out", "k", "x", "total", "a", "b", "v", "s", "n",
                  "d", "dx", "dy", "lo", "hi", "y", "ax", "ay", "big", "small", "r", "q", "theta", "SOURCE_SHA256", "N_OBS",
-                 "select_hierarchy", "last", "choice"}
+                 "select_hierarchy", "last", "choice", "learner_turn", "learner_cos", "learner_sin"}
 
 
 def _names_are_safe(code: str) -> None:
@@ -254,10 +254,14 @@ def test_observe_and_hierarchy(shepherding):
     c = shepherding
     f = frame(shepherd=(30.0, 60.0), gcm=(90.0, 30.0), furthest=(100.0, 20.0), goal=(0.0, 0.0),
               furthest_dist=40.0)
-    obs = np.zeros(c.n_obs)
+    obs = np.zeros(c.n_obs + 1)  # the inputs and the slot past them: the learner's frame
     c.observe(f, obs)
-    np.testing.assert_allclose(obs, [-0.4, 0.2, -70 / 150, 40 / 150, 0.2, 0.4, 0.6, 0.2, 1.0], rtol=1e-12)
-    h = np.zeros(c.n_obs + 1)
+    # the entry senses in the frame of bearing(goal, gcm): the world's vectors turned by minus that angle
+    theta = math.atan2(30.0, 90.0)
+    turn = np.array([[math.cos(theta), math.sin(theta)], [-math.sin(theta), math.cos(theta)]])
+    world = np.array([[-0.4, 0.2], [-70 / 150, 40 / 150], [0.2, 0.4], [0.6, 0.2]])
+    np.testing.assert_allclose(obs, [*(world @ turn.T).ravel(), 1.0, theta], rtol=1e-12, atol=1e-15)
+    h = np.zeros(c.n_obs + 2)
     c.observe_hierarchy(f, h)
     assert h[0] == 0.0 and np.array_equal(h[1:], obs)  # scattered: collecting
     f[S_FURTHEST_DIST] = 1.0

@@ -217,7 +217,7 @@ def test_the_selector_holds_driving_and_remembers_its_choice(compiled):
     held_back = 0
     for seed in range(6):
         frames, last = episode_frames(seed), -1
-        obs = np.zeros(compiled.n_obs + 1)
+        obs = np.zeros(compiled.n_obs + 2)  # the choice, the inputs, the learner's frame
         for t in range(len(frames)):
             if t:
                 frames[t, S_MEMORY:] = frames[t - 1, S_MEMORY:]

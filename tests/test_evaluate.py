@@ -16,10 +16,10 @@ def test_every_row_of_the_shipped_curriculum_is_evaluated(smoke_evaluation):
     summative = {f"summative/{v}{at}" for v in ("hierarchy", "concurrent", "baseline", "expert")
                  for at in ("", "@shepherd_far_env", "@shepherd_side_env")}
     assert set(rows) == {"formative/collect", "formative/drive", "formative/collect_literal",
-                         "formative/drive_quiet", "formative/collect_anywhere", "formative/drive_bearings",
-                         "formative/drive_around", "formative/drive_handover"} | summative
+                         "formative/drive_quiet", "formative/collect_anywhere", "formative/drive_around",
+                         "formative/drive_handover"} | summative
     # the chains: each stage names the row it starts from, the hand-over line the hierarchy's collector too
-    assert rows["formative/drive_around"]["after"] == "formative/drive_bearings"
+    assert rows["formative/drive_around"]["after"] == "formative/drive"
     assert rows["formative/drive_handover"]["needs"] == ["formative/drive_around", "formative/collect_anywhere"]
     for row in rows.values():
         assert row["evaluated_runs"] == row["runs"] == 1, row

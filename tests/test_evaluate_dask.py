@@ -22,7 +22,7 @@ def test_a_local_dask_cluster_makes_the_local_pools_runs(smoke_evaluation, tmp_p
     for mine, theirs in zip(summary["rows"], local["rows"]):
         assert mine["pass_rates"] == theirs["pass_rates"], mine["key"]
     trained = [d.relative_to(old) for d in sorted(old.glob("*/*/seed-1")) if (d / "best_networks.npz").exists()]
-    assert len(trained) == 10  # every trained row of the shipped curriculum: 8 formative lines, concurrent, baseline
+    assert len(trained) == 9  # every trained row of the shipped curriculum: 7 formative lines, concurrent, baseline
     for run in trained:
         np.testing.assert_array_equal(RunStore(out / run).read_npz("best_networks.npz")["final"],
                                       RunStore(old / run).read_npz("best_networks.npz")["final"])

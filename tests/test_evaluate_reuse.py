@@ -52,8 +52,8 @@ def test_a_changed_rule_changes_exactly_the_rows_that_use_it(tmp_path, shipped):
     differ = {k for k in shipped if changed[k] != shipped[k]}
     # drive_quiet and drive_once revise drive (the concurrent network sums collect_once and drive_once); the
     # driver's later stages train with drive too
-    assert differ == {"formative/drive", "formative/drive_quiet", "formative/drive_bearings", "formative/drive_around",
-                      "formative/drive_handover", "summative/concurrent"}
+    assert differ == {"formative/drive", "formative/drive_quiet", "formative/drive_around", "formative/drive_handover",
+                      "summative/concurrent"}
 
 
 def test_seed_start_and_settings_are_in_the_fingerprint(tmp_path, shipped):
@@ -61,9 +61,8 @@ def test_seed_start_and_settings_are_in_the_fingerprint(tmp_path, shipped):
     assert all(a != b for a, b in zip(fingerprints(tmp_path, SHIPPED, seed=2).values(), shipped.values()))
     moved_start = fingerprints(tmp_path, SHIPPED.replace("shepherd in box(115, 115, 130, 130)",
                                                          "shepherd in box(115, 115, 131, 130)"))
-    # drive_env's start, which drive_bearings_env's first layout repeats
-    assert {k for k in shipped if moved_start[k] != shipped[k]} == {"formative/drive", "formative/drive_quiet",
-                                                                   "formative/drive_bearings"}
+    # drive_env's start: the rows trained on drive_env (drive_around_env's discs do not repeat it)
+    assert {k for k in shipped if moved_start[k] != shipped[k]} == {"formative/drive", "formative/drive_quiet"}
     bigger = fingerprints(tmp_path, SHIPPED.replace("population 50", "population 52"))
     assert all(bigger[k] != shipped[k] for k in shipped)
 
@@ -77,8 +76,7 @@ def test_a_revised_curriculum_reuses_the_unchanged_rows(smoke_evaluation, tmp_pa
     status = {o["job"]: o["status"] for o in summary["outcomes"] if not o["job"].startswith("summative seed")}
     assert status == {"formative/collect seed 1": "reused", "formative/drive seed 1": "finished",
                       "formative/collect_literal seed 1": "reused", "formative/drive_quiet seed 1": "finished",
-                      "formative/collect_anywhere seed 1": "reused", "formative/drive_bearings seed 1": "finished",
-                      "formative/drive_around seed 1": "finished", "formative/drive_handover seed 1": "finished",
+                      "formative/collect_anywhere seed 1": "reused", "formative/drive_around seed 1": "finished", "formative/drive_handover seed 1": "finished",
                       "summative/concurrent seed 1": "finished", "summative/baseline seed 1": "reused"}
     for key in ("formative/collect", "formative/collect_literal", "summative/baseline"):
         a, b = RunStore(old / key / "seed-1"), RunStore(out / key / "seed-1")

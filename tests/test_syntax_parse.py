@@ -59,17 +59,17 @@ def test_shepherding_has_all_ten_steps():
     root = c.analysis.skills[0]
     assert root.name == "shepherding" and [s.name for s in root.subskills] == ["collecting", "driving"]
     assert all(leaf.measure is not None for s in root.subskills for leaf in s.subskills)
-    assert len(c.entry.senses) == 5 and [a.name for a in c.entry.actions] == ["heading", "speed"]
+    assert len(c.entry.senses) == 5 and len(c.entry.frames) == 1 and [a.name for a in c.entry.actions] == ["heading", "speed"]
     assert [(x.name, x.value.value) for x in c.entry.limits] == [("hidden", 20.0)]
     assert len(c.objectives) == 6
-    assert [a.name for a in c.assessments] == ["collect_env", "drive_env", "collect_layouts", "drive_bearings_env",
-                                                  "drive_around_env", "drive_handover_env", "shepherd_env",
-                                                  "shepherd_far_env", "shepherd_side_env"]
+    assert [a.name for a in c.assessments] == ["collect_env", "drive_env", "collect_layouts", "drive_around_env",
+                                                  "drive_handover_env", "shepherd_env", "shepherd_far_env",
+                                                  "shepherd_side_env"]
     s = {x.name: x.value for x in c.strategy.settings}
     assert c.strategy.learner == "spann_r"
     assert [s[k].value for k in ("population", "generations", "parents", "runs")] == [50, 250, 8, 10]
     assert {i.name for i in c.instructions} == {"collect", "drive", "eq1"}
-    assert len(c.formative.trains) == 8 and len(c.revisions) == 4
+    assert len(c.formative.trains) == 7 and len(c.revisions) == 4
     assert c.summative.assessment == "shepherd_env" and c.summative.concurrent.instructions == ("collect_once", "drive_once")
     assert c.summative.baseline.instruction == "eq1" and c.summative.expert.name == "strombom"
     assert [n.kind for n in c.body][:3] == ["goal", "analysis", "entry"]

@@ -9,11 +9,18 @@ from conftest import ROOT
 
 
 @pytest.fixture(scope="module")
-def driving():
+def driving(tmp_path_factory):
+    """The shipped driving skill as the paper's learner senses it, in the world's frame: in the learner's frame
+    (the shipped entry's `frame` line) a network of the first generation already drives these few starts, so
+    there is nothing left to see learnt in 15 generations."""
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, problem
 
-    compiled = build(ROOT / "curricula" / "shepherding.curric")
+    text = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8")
+    assert "    frame bearing(goal, gcm)\n" in text
+    path = tmp_path_factory.mktemp("world") / "shepherding.curric"
+    path.write_text(text.replace("    frame bearing(goal, gcm)\n", ""), encoding="utf-8")
+    compiled = build(path)
     return compiled, problem(compiled, *formative_line(compiled, "driving"))
 
 

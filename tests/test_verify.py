@@ -47,7 +47,7 @@ def test_verify_replays_a_run_store_without_its_recomputable_files(evaluation_di
     shutil.copytree(evaluation_dir, bare, ignore=shutil.ignore_patterns(*BULK))
     code, out = verify(bare, capsys, "--retrain", "0")
     assert code == 0, out
-    assert "11 runs and summative seeds replayed" in out
+    assert "10 runs and summative seeds replayed" in out
 
 
 def _edit_json(path, change):

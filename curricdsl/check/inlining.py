@@ -216,8 +216,9 @@ def instruction_forms(inliner: Inliner, body, visit) -> None:
 
 
 def top_expressions(c: A.Curriculum):
-    """The expressions lowered one at a time: senses, pass tests, selector, hold and switch conditions."""
+    """The expressions lowered one at a time: senses, the frame, pass tests, selector, hold and switch conditions."""
     yield from c.entry.senses if c.entry else ()
+    yield from c.entry.frames if c.entry else ()
     yield from decision_expressions(c)
 
 

@@ -82,6 +82,10 @@ def _entry(ctx: Context) -> None:
         if ctx.types.get(id(expr)) == BOOLEAN:
             ctx.report(error("E047", "a sensed quantity must be a scalar or a vector (the network's inputs are "
                                      "numbers)", expr.span, "sense a distance or a relative position instead"))
+    for extra in entry.frames[1:]:
+        ctx.report(error("E050", "the entry has a second `frame` line", extra.span,
+                         "the learner has one frame of reference: keep one angle",
+                         related=[("the first one", entry.frames[0].span)]))
     seen = {}
     for action in entry.actions:
         if action.name not in ACTIONS:

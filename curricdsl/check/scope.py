@@ -150,6 +150,8 @@ def _analysis(ctx, analysis: A.Analysis):
 def _entry(ctx, entry: A.Entry):
     for expr in entry.senses:
         yield Site(expr, Scope("a sensed quantity", sense=True), None, "a sensed quantity")  # method: E047
+    for expr in entry.frames:
+        yield Site(expr, Scope("the learner's frame"), (SCALAR,), "the frame's angle")
     for action in entry.actions:
         for bound in (action.low, action.high):
             yield Site(bound, Scope(f"the range of `{action.name}`", static=True), (SCALAR,), "a range bound")

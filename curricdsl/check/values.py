@@ -265,6 +265,7 @@ def _body(folder: Folder, body) -> None:
 def _run_time_roots(c: A.Curriculum):
     if c.entry is not None:
         yield from c.entry.senses
+        yield from c.entry.frames
     stack = list(c.analysis.skills) if c.analysis else []
     while stack:
         skill = stack.pop()

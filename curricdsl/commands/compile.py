@@ -62,6 +62,8 @@ def _ir(g) -> str:
     plan = g.plan
     lines = [f"; typed IR of {plan.name} (sha256 {plan.source_hash})", "observe"]
     lines += [f"  sense {ir.show(node)}    ; line {line}" for node, line, _ in plan.senses]
+    if plan.frame is not None:
+        lines.append(f"  frame {ir.show(plan.frame[0])}    ; line {plan.frame[1]}")
     for index, cond, skill in plan.hierarchy:
         lines.append(f"select {skill} = {index}" + (f" when {ir.show(cond)}" if cond is not None else ""))
     for ins in plan.instructions:

@@ -11,9 +11,11 @@ writes it to the build directory keyed by content hash and imports it. ``Compile
   ``curriculum`` (the AST); ``world`` (sim.settings.WorldSettings from ``world strombom(...)``).
 - ``observe``: OBSERVE_SIG kernel writing the entry's sensed quantities in order, exactly as written (a vector
   takes two inputs; ``bias`` is 1.0; scaling such as ``(shepherd - gcm) / L`` is the curriculum's, the shipped
-  ones divide by the field size L); ``n_obs``: how many inputs.
+  ones divide by the field size L); ``n_obs``: how many inputs. With a ``frame`` line in the entry, vectors are
+  turned by minus its angle and the angle is written in obs[n_obs], past the inputs, where spann_policy reads it
+  to turn its heading back: give it n_obs + 1 numbers (sim.rollout does; it is 0 without a frame).
 - ``observe_hierarchy``: OBSERVE_SIG kernel, obs[0] = the summative hierarchy's choice as a float index into
-  ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 1 inputs); ``select_hierarchy``:
+  ``hierarchy_skills``, obs[1:] = the observation (so it needs n_obs + 2 numbers); ``select_hierarchy``:
   int64(frame) kernel of the index itself. None / () without a hierarchy. With holds, select_hierarchy reads
   the choice of the step before from the frame's memory and observe_hierarchy writes it there.
 - ``reward(name)``: REWARD_SIG kernel of an instruction or a revision; ``concurrent_reward``: the summative's

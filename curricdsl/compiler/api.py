@@ -254,6 +254,7 @@ def summary(g: Generated) -> dict:
         "n_obs": sum(2 if node.type == ir.VECTOR else 1 for node, _, _ in plan.senses),
         "observation": [{"line": line, "text": text, "width": 2 if node.type == ir.VECTOR else 1}
                         for node, line, text in plan.senses],
+        "frame": {"line": plan.frame[1], "text": plan.frame[2]} if plan.frame is not None else None,
         "hierarchy_skills": list(plan.hierarchy_skills),
         "instructions": {ins.name: {"kind": ins.kind, "rules": [
             {"index": r.index, "label": r.label, "line": r.line, "text": r.text} for r in ins.rules]}

@@ -261,6 +261,7 @@ class Plan:
     holds: tuple[tuple[int, ir.Node, int, str], ...] = ()  # (skill index, condition, line, source text)
     hands_over: tuple[tuple[int, str], ...] = ()  # (skill index, kernel name) for every hierarchy skill
     selected: int = 0  # the slot holding the hierarchy's previous choice + 1 (read by the holds)
+    frame: tuple[ir.Node, int, str] | None = None  # the learner's frame: (angle, line, source text) or None
 
 
 def module(plan: Plan) -> str:
@@ -360,13 +361,22 @@ def _observe(plan: Plan, expressions) -> list[str]:
     lines = [f"@njit({HELPER_OPTIONS})", "def _observe_into(frame, obs, k):",
              '    """The sensed quantities, in the entry\'s order, from obs[k] on (a vector takes two)."""']
     at, body = 0, []
+    if plan.frame is not None:  # vectors are sensed in the learner's frame: turned by minus its angle
+        node, line, text = plan.frame
+        body += [f"    # the learner's frame, line {int(line)}: {comment_text(text)}", f"    learner_turn = {e.code(node)}",
+                 "    learner_cos = math.cos(learner_turn)", "    learner_sin = math.sin(learner_turn)"]
     for node, width, comment in _sense_layout(plan):
         body.append(f"    # {comment}")
-        if width == 2:
+        if width == 2 and plan.frame is not None:
+            body += [f"    x = {e.code(node)}", f"    obs[k + {at}] = learner_cos * x[0] + learner_sin * x[1]",
+                     f"    obs[k + {at + 1}] = learner_cos * x[1] - learner_sin * x[0]"]
+        elif width == 2:
             body += [f"    x = {e.code(node)}", f"    obs[k + {at}] = x[0]", f"    obs[k + {at + 1}] = x[1]"]
         else:
             body.append(f"    obs[k + {at}] = {e.code(node)}")
         at += width
+    if plan.frame is not None:  # the slot past the inputs: the policy turns its heading back by it (learn.network)
+        body.append(f"    obs[k + {at}] = learner_turn")
     lines += e.prologue() + body
     lines += ["", "", f"@njit(OBSERVE_SIG, {KERNEL_OPTIONS})", "def observe(frame, obs):",
               '    """The network inputs for the current frame: N_OBS numbers."""', "    _observe_into(frame, obs, 0)",

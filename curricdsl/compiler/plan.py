@@ -17,6 +17,8 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
 
     senses = tuple((low.top(e, ir.Env(sense=True)), e.span.line, text_of(e))
                    for e in (c.entry.senses if c.entry else ()))
+    frame = c.entry.frames[0] if c.entry and c.entry.frames else None
+    frame = (low.top(frame, ir.Env(sense=True)), frame.span.line, text_of(frame)) if frame is not None else None
     instructions, slots = [], once_slots(ctx)
     for name, body in _instruction_bodies(c, ctx):
         if name in RESERVED:
@@ -34,7 +36,7 @@ def make_plan(c: A.Curriculum, ctx, lines: list[str], path: str, source_hash: st
     concurrent = tuple(s.concurrent.instructions) if s is not None and s.concurrent is not None else ()
     switch = tuple(low.top(cond) for cond in s.concurrent.conditions) if concurrent else ()
     return emit.Plan(name=c.name, title=c.title, path=path, source_hash=source_hash, version=__version__,
-                     senses=senses, instructions=tuple(instructions), assessments=assessments,
+                     senses=senses, frame=frame, instructions=tuple(instructions), assessments=assessments,
                      hierarchy=hierarchy, hierarchy_line=h_line, hierarchy_text=h_text,
                      hierarchy_skills=skills, concurrent=concurrent, concurrent_switch=switch,
                      concurrent_text=text_of(s.concurrent) if concurrent else "", holds=holds,

@@ -34,7 +34,9 @@ class Episodes:
         self.sheep_eps = np.zeros((E, T, N, 3))
         self.shepherd_eps = np.zeros((E, T, 2))
         self.seeds = np.zeros(E, dtype=np.int64)
-        self.obs = np.zeros((E, max(task.n_obs, 1)))
+        # the inputs and one slot past them: a framed entry's angle, which the step turns the heading by
+        self._obs = np.zeros((E, task.n_obs + 1))
+        self.obs = self._obs[:, :task.n_obs]  # what the agent sees (a view)
         self.rewards = np.zeros(E)
         self.passed = np.zeros(E, dtype=np.bool_)
         self.rules = np.zeros((E, max(len(task.rule_names), 1)))
@@ -55,14 +57,14 @@ class Episodes:
         self.seeds[index] = seeds
         self.rules[index] = 0.0
         kernels.begin(observe, passes, self.w, task.steps, sheep0, shepherd0, self.sheep, self.headings,
-                      self.shepherd, self.frames, self.parity, self.t, self.nth, which, self.obs, self.passed)
+                      self.shepherd, self.frames, self.parity, self.t, self.nth, which, self._obs, self.passed)
 
     def step(self, actions: np.ndarray, active: np.ndarray) -> None:
         """Every episode marked in `active` takes one step with its row of actions (E, 2)."""
         observe, reward, rules, passes = self._kernels
         self._step(observe, reward, rules, passes, self.w, self.task.steps, self.sheep, self.headings, self.shepherd,
                    self.frames, self.parity, self.t, self.D2, self.R, self.buf, self.nth, self.sheep_eps,
-                   self.shepherd_eps, actions, active, self.rule_rewards, self.obs, self.rewards, self.passed,
+                   self.shepherd_eps, actions, active, self.rule_rewards, self._obs, self.rewards, self.passed,
                    self.rules)
 
     def frame(self, e: int) -> np.ndarray:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange, types
 
+from curricdsl.learn.network import turned
 from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG, ObserveFn, PassesFn, RewardFn
 from sim.world import SheepScratch, carry_memory, sheep_step, shepherd_step, write_frame
 
@@ -66,13 +67,19 @@ _STEP_SIG = types.void(
 def _step_body(observe, reward, rules, passes, w, steps, sheep, headings, shepherd, frames, parity, t, D2, R, buf,
                nth, sheep_eps, shepherd_eps, actions, active, with_rules, obs_out, rewards_out, passed_out,
                rules_out):
-    """Every active episode takes one step: actions (E, 2) of [heading, speed]; obs_out (E, n_obs),
-    rewards_out (E,), passed_out (E,), rules_out (E, K) are written for the active ones only."""
+    """Every active episode takes one step: actions (E, 2) of [heading, speed]; obs_out (E, n_obs + 1) holds the
+    observation the actions were chosen on and is overwritten by the next one (its last column: the learner's
+    frame, by which the heading is turned, as the rollout's policy does); rewards_out (E,), passed_out (E,),
+    rules_out (E, K) are written for the active ones only."""
+    n_obs = obs_out.shape[1] - 1
     for ee in prange(sheep.shape[0]):
         e = np.int64(ee)  # the parfor index may be unsigned; keep index arithmetic in int64
         if active[e]:
+            heading = actions[e, 0]
+            if obs_out[e, n_obs] != 0.0:
+                heading = turned(heading, obs_out[e, n_obs])
             r, ok = _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, shepherd, frames, parity,
-                             t, D2, R, buf, nth, sheep_eps, shepherd_eps, actions[e, 0], actions[e, 1],
+                             t, D2, R, buf, nth, sheep_eps, shepherd_eps, heading, actions[e, 1],
                              with_rules, obs_out, rules_out)
             rewards_out[e] = r
             passed_out[e] = ok

@@ -163,6 +163,13 @@ def heading_from_xy(x, y):
 
 
 @njit(cache=True)
+def turned(heading, turn):
+    """(heading + turn) in [0, 2*pi): a heading in a frame turned by `turn` as a heading in the world."""
+    h = (heading + turn) % (2.0 * math.pi)
+    return 0.0 if h >= 2.0 * math.pi else h
+
+
+@njit(cache=True)
 def sigmoid(x):
     """1 / (1 + exp(-x)), written to stay finite for large |x|."""
     if x >= 0.0:
@@ -200,7 +207,12 @@ def spann_policy(obs, params, action_out):
         ox += params[w_out + h] * z
         oy += params[w_out + hidden + h] * z
         os_ += params[w_out + 2 * hidden + h] * z
-    action_out[0] = heading_from_xy(ox, oy)
+    heading = heading_from_xy(ox, oy)
+    # a framed entry's observe writes its angle in the slot past the inputs (the rollout keeps one): the
+    # heading was given in the learner's frame and is turned back into the world's; 0 leaves it as it is
+    if obs.shape[0] > n_in and obs[n_in] != 0.0:
+        heading = turned(heading, obs[n_in])
+    action_out[0] = heading
     action_out[1] = sigmoid(os_)
 
 

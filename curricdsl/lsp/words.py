@@ -8,7 +8,7 @@ from curricdsl.prelude import BIAS, CONSTANTS, FUNCTIONS
 SECTION_STATEMENTS: dict[str, tuple[str, ...]] = {
     "goal": ("world", "expert"),
     "analysis": ("skill", "measure"),
-    "entry": ("sense", "act", "network"),
+    "entry": ("sense", "frame", "act", "network"),
     "assessment": ("start", "steps", "pass when", "episodes", "pass rate"),
     "strategy": ("learner",),
     "instruction": ("let", "award", "punish", "once", "when", "else"),

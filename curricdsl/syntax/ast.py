@@ -16,7 +16,8 @@ Sections
     Goal(world: World | None, expert: Expert | None, reproduces: Reproduces | None)
         World(name, params: (Param(name, value),...))   Reproduces(paper, rates: (PaperRate(row, rate),...))
     Analysis(skills: (Skill,...))   Skill(name, measure: Expr | None, subskills: (Skill,...))  a leaf has none
-    Entry(senses: (Expr,...) (the name ``bias`` is the constant input 1), actions: (Action(name, low, high),...),
+    Entry(senses: (Expr,...) (the name ``bias`` is the constant input 1), frames: (Expr,...) the angle of the
+          learner's frame (at most one), actions: (Action(name, low, high),...),
           limits: (Limit(name, value),...) e.g. hidden <= 20)
     Objective(skill: SkillRef, text)     SkillRef(path: (str,...)) written ``collecting.reach``
     Assessment(name, starts: (Start,...), steps, passes: Expr (boolean), episodes, pass_rate)  (Expr | None each)
@@ -271,6 +272,7 @@ class Limit(Node):
 class Entry(Node):
     kind: ClassVar[str] = "entry"
     senses: tuple[Expr, ...] = ()
+    frames: tuple[Expr, ...] = ()  # the learner's frame of reference: one angle (more is E050)
     actions: tuple[Action, ...] = ()
     limits: tuple[Limit, ...] = ()
 

@@ -144,6 +144,8 @@ class Printer:
         self.emit(d, "entry:", e)
         if e.senses:
             self.emit(d + 1, "sense " + ", ".join(expr(x) for x in e.senses), e.senses[0])
+        for f in e.frames:
+            self.emit(d + 1, "frame " + expr(f), f)
         if e.actions:
             acts = ", ".join(f"{a.name} in [{expr(a.low)}, {expr(a.high)}]" for a in e.actions)
             self.emit(d + 1, "act " + acts, e.actions[0])

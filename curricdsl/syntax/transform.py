@@ -311,14 +311,17 @@ class ToAst:
 
     # ------------------------------------------------------------ 3. entry
     def entry(self, children):
-        senses, actions, limits = [], [], []
+        senses, frames, actions, limits = [], [], [], []
         for item in children[1:]:
-            {"sense": senses, "act": actions, "network": limits}[item.tag].extend(item.value)
-        return make(A.Entry, senses=tuple(senses), actions=tuple(actions), limits=tuple(limits),
-                                       span=self.sp(children))
+            {"sense": senses, "frame": frames, "act": actions, "network": limits}[item.tag].extend(item.value)
+        return make(A.Entry, senses=tuple(senses), frames=tuple(frames), actions=tuple(actions),
+                    limits=tuple(limits), span=self.sp(children))
 
     def sense(self, children):
         return Item("sense", children[1:], self.sp(children))
+
+    def frame(self, children):
+        return Item("frame", children[1:], self.sp(children))
 
     def act(self, children):
         return Item("act", children[1:], self.sp(children))
