@@ -26,11 +26,11 @@ class Preset(BaseModel):
 PRESETS = {
     # seconds: checks that a curriculum runs end to end (used by the tests)
     "smoke": Preset(name="smoke", runs=1, generations=3, population=8, parents=3, episodes=2, held_out=3),
-    # about four and a half minutes on a 2-core machine (4 min 21 s with the report, the shipped curriculum's 20
-    # rows): the curriculum's own population and episodes for a quarter of the paper's generations, 2 runs;
-    # enough to see the skills learnt (collecting and driving each pass in both runs of the shipped curriculum)
-    # and every table and figure, not to judge the instruction
-    "quick": Preset(name="quick", runs=2, generations=60, held_out=10),
+    # about three and a half minutes on a 2-core machine (3 min 35 s with the report, the shipped curriculum's
+    # 19 rows, numba's cache warm): the curriculum's own population and episodes for 40 of the paper's 250
+    # generations, 2 runs; enough to see the skills learnt (collecting, driving and the hierarchy pass in both
+    # runs of the shipped curriculum) and every table and figure, not to judge the instruction
+    "quick": Preset(name="quick", runs=2, generations=40, held_out=10),
     # the paper's strategy as the curriculum states it (population 50, 250 generations, 8 parents, 10 runs)
     "paper": Preset(name="paper"),
 }
