@@ -200,7 +200,7 @@ def compile_rules(text: str, root):
 
 @settings(max_examples=5, print_blob=False, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                                                  HealthCheck.function_scoped_fixture])
-@given(u=scalar(2, True, False), w=vector(2, True, False), p=boolean(2, False, False),
+@given(u=scalar(2, True, False), w=vector(2, True, False), p=boolean(2, True, False),  # p: a pass test holds no prev (E083)
        rules=st.lists(rule(3), min_size=10, max_size=14))
 def test_compiled_equals_interpreted(tmp_path, u, w, p, rules):
     text = TEMPLATE.format(u=u, w=w, p=p, rules="\n".join("    " + r for r in rules))
@@ -217,7 +217,7 @@ def test_compiled_equals_interpreted(tmp_path, u, w, p, rules):
             assert same(float(got), ref), f"rule {k + 1}: {shown}: compiled {got!r}, interpreted {ref!r}"
         total = interpret.reward(instruction, prev, cur)
         assert same(float(module.reward_e(prev, cur)), total)
-        assert bool(module.passes_a(cur)) == interpret.evaluate(test, cur, cur), p  # one frame: prev is cur
+        assert bool(module.passes_a(cur)) == interpret.evaluate(test, cur, cur), p  # one frame
 
 
 def test_interpreter_ieee_rules():

@@ -16,6 +16,7 @@ from curricdsl.check.inlining import inlining
 from curricdsl.check.memory import memory
 from curricdsl.check.method import method
 from curricdsl.check.names import names
+from curricdsl.check.one_frame import one_frame
 from curricdsl.check.reproduction import reproduction
 from curricdsl.check.shaping import shaping
 from curricdsl.check.stages import stages
@@ -30,10 +31,10 @@ from curricdsl.syntax.ast import Curriculum, Span
 
 # Run order: tables first; names before types (types skip what names reported); inlining once the defs are
 # typed; values need the world, the strategy the values; shaping's discounts are values; stages need each
-# line's strategy, and hand-over starts the hierarchy the method checked; memory counts the rules as resolved;
+# line's strategy, and hand-over starts the hierarchy the method checked; one_frame reads the defs as typed; memory counts the rules as resolved;
 # the paper a curriculum reproduces last.
-PASSES = (symbols, names, types, method, inlining, values, shaping, strategy, hand_over, stages, memory, usage,
-          reproduction)
+PASSES = (symbols, names, types, method, inlining, one_frame, values, shaping, strategy, hand_over, stages, memory,
+          usage, reproduction)
 
 
 def analyse(curriculum: Curriculum) -> Context:
