@@ -31,8 +31,8 @@ from curricdsl.syntax.ast import Curriculum, Span
 
 # Run order: tables first; names before types (types skip what names reported); inlining once the defs are
 # typed; values need the world, the strategy the values; shaping's discounts are values; stages need each
-# line's strategy, and hand-over starts the hierarchy the method checked; one_frame reads the defs as typed; memory counts the rules as resolved;
-# the paper a curriculum reproduces last.
+# line's strategy, and hand-over starts the hierarchy the method checked; one_frame reads the defs as typed;
+# memory counts the rules as resolved; the paper a curriculum reproduces last.
 PASSES = (symbols, names, types, method, inlining, one_frame, values, shaping, strategy, hand_over, stages, memory,
           usage, reproduction)
 

@@ -8,7 +8,7 @@ concurrent reward's conditions see two frames and may use them.
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.scope import walk_expr
+from curricdsl.check.scope import state_conditions, walk_expr
 from curricdsl.diagnostics import error
 from curricdsl.syntax import ast as A
 
@@ -37,16 +37,7 @@ def _one_frame_expressions(c: A.Curriculum):
     if c.entry is not None:
         yield from ((e, "a sensed quantity") for e in c.entry.senses)
         yield from ((e, "the learner's frame") for e in c.entry.frames)
-    for a in c.assessments:
-        if a.passes is not None:
-            yield a.passes, f"the pass test of `{a.name}`"
-    s = c.summative
-    selector = s.hierarchy if s is not None else None
-    while selector is not None:
-        if selector.when is not None:
-            yield selector.when, "a condition of the hierarchy"
-        selector = selector.else_
-    yield from ((hold.when, "a hold's condition") for hold in (s.holds if s is not None else ()))
+    yield from state_conditions(c)
 
 
 def _defs_reading_the_step_before(defs: dict[str, A.Def]) -> dict[str, str]:

@@ -348,15 +348,22 @@ def def_calls(defs: dict[str, A.Def]) -> dict[str, list[str]]:
 def decision_expressions(c: A.Curriculum):
     """The run-time conditions outside the instructions: the assessments' pass tests, the selector's
     conditions, the holds and the switched concurrent reward's conditions, in that order."""
-    yield from (a.passes for a in c.assessments if a.passes is not None)
+    yield from (expr for expr, _ in state_conditions(c))
+    s = c.summative
+    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
+
+
+def state_conditions(c: A.Curriculum):
+    """(condition, words for messages) of the decisions judged on the current frame alone: the pass tests, the
+    selector's conditions and its holds (the switched concurrent reward's conditions see two frames)."""
+    yield from ((a.passes, f"the pass test of `{a.name}`") for a in c.assessments if a.passes is not None)
     s = c.summative
     selector = s.hierarchy if s is not None else None
     while selector is not None:
         if selector.when is not None:
-            yield selector.when
+            yield selector.when, "a condition of the hierarchy"
         selector = selector.else_
-    yield from (hold.when for hold in s.holds) if s is not None else ()
-    yield from (s.concurrent.conditions if s is not None and s.concurrent is not None else ())
+    yield from ((hold.when, "a hold's condition") for hold in (s.holds if s is not None else ()))
 
 
 def item_expressions(item):
