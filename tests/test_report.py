@@ -5,8 +5,11 @@ from __future__ import annotations
 import base64
 import io
 import json
+import os
 import re
 import shutil
+import subprocess
+import sys
 from html.parser import HTMLParser
 
 import numpy as np
@@ -191,10 +194,22 @@ def test_missing_and_failed_runs_are_shown_not_fatal(built, tmp_path, cli):
 
 
 def test_the_same_evaluation_gives_the_same_report_bytes(built, tmp_path):
+    # built here with the rows spread over forked workers; again in another process, on one worker and with
+    # another string hashing (a set's order must not reach the page)
     out, written, _, _ = built
-    again = report(out, tmp_path / "again.html")
-    assert again.html == tmp_path / "again.html"
-    assert again.html.read_bytes() == written.html.read_bytes()
+    again = tmp_path / "again.html"
+    code = (f"from pathlib import Path; from curricdsl.report.build import report; "
+            f"report(Path({str(out)!r}), Path({str(again)!r}), workers=1)")
+    done = subprocess.run([sys.executable, "-c", code], env=os.environ | {"PYTHONHASHSEED": "0"},
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert again.read_bytes() == written.html.read_bytes()
+
+
+def test_workers_below_one_is_a_usage_error(tmp_path, cli):
+    result = cli("report", str(tmp_path), "--workers", "0")
+    assert result.returncode == 2
+    assert "--workers must be >= 1, got 0" in result.stderr
 
 
 def test_not_an_evaluation_directory_exits_2_with_one_line(tmp_path, cli):

@@ -25,6 +25,9 @@ def add_parser(sub) -> None:
                     "evaluate`, without re-running anything. Missing runs are shown as missing.")
     p.add_argument("dir", metavar=DIR, help="the evaluation directory (holds summary.json)")
     add_report_flags(p)
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes that build the rows' sections, side by side (default: one per core, at most "
+                        "4; 1 builds them in this process); the report is the same whatever N")
     p.set_defaults(run=run)
 
 
@@ -37,8 +40,14 @@ def write_report(args, directory: Path):
         if not args.quiet:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
+    from curricdsl.errors import UsageError
+
+    workers = getattr(args, "workers", None)  # `run` shares its training's --workers
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {workers}")
     html = output_file(args.output) if args.output else None
-    return report(directory, html, log=log, animate=not args.no_animation)  # OSError: a usage error (cli)
+    # OSError: a usage error (cli)
+    return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
 
 
 def run(args) -> int:

@@ -19,13 +19,15 @@ class Written:
     missing: int  # pieces shown as missing
 
 
-def report(directory: Path, html_path: Path | None = None, log=lambda message: None, animate: bool = True) -> Written:
+def report(directory: Path, html_path: Path | None = None, log=lambda message: None, animate: bool = True,
+           workers: int | None = None) -> Written:
     """Build the report of the evaluation in `directory`; UsageError when it is not one. Without `animate`,
-    the recorded generations are a still figure only (faster)."""
+    the recorded generations are a still figure only (faster). The rows' sections are built by `workers`
+    processes (one per core by default, sections.build); the report is the same whatever their number."""
     from curricdsl.report.document import Missing
 
     evaluation = load(Path(directory))
-    doc = sections.build(evaluation, log, animate)
+    doc = sections.build(evaluation, log, animate, workers)
     out_dir = Path(directory) / "report"
     html_path = Path(html_path) if html_path is not None else out_dir / "report.html"
     written = []

@@ -4,7 +4,7 @@ provenance."""
 
 from __future__ import annotations
 
-from curricdsl.report import chains, diagnoses, verdict
+from curricdsl.report import chains, diagnoses, parallel, verdict
 from curricdsl.report import figures as F
 from curricdsl.report import maps as M
 from curricdsl.report import tables as T
@@ -41,7 +41,9 @@ def blue_entity(row: Row) -> str:
     return "furthest" if row.kind == "formative" and "collect" in skill else "gcm"
 
 
-def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True) -> Document:
+def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True, workers: int | None = None) -> Document:
+    """The report's document; the rows' sections are built by `workers` processes (parallel.row_blocks: one per
+    core by default)."""
     cur = evaluation.summary.get("curriculum") or {}
     doc = Document(f"Evaluation of {cur.get('name', 'a curriculum')}")
     compiled = regenerate(evaluation.source, str(cur.get("path") or "curriculum.curric"))
@@ -52,9 +54,13 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
     doc.add(Heading(2, "Verdict", "verdict"), *verdict.blocks(evaluation, replayed.findings, paper, replayed.error))
     results(doc, evaluation, paper)
     doc.add(*diagnoses.section(evaluation, replayed.findings, replayed.error))
-    for row in evaluation.rows:
-        log(f"row {row.key}")
-        row_section(doc, evaluation, row, compiled, world, animate, replayed.findings)
+    def one_row(row: Row) -> list:
+        section = Document(row.key)
+        row_section(section, evaluation, row, compiled, world, animate, replayed.findings)
+        return section.blocks
+
+    for blocks in parallel.row_blocks(one_row, evaluation.rows, workers, log):
+        doc.add(*blocks)
     revisions(doc, evaluation, compiled)
     doc.add(*chains.section(evaluation, image, log))
     settings(doc, evaluation)

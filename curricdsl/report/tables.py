@@ -104,8 +104,14 @@ def summative_variants(evaluation: Evaluation) -> Table | None:
     if not evaluation.summative:
         return None
     order = ("hierarchy", "concurrent", "baseline", "expert")
-    kinds = sorted({k for data in evaluation.summative.values() for k in data.get("variants", {})},
-                   key=lambda k: order.index(k) if k in order else len(order))
+
+    def place(key: str) -> tuple:
+        # the summative assessment's variants first, then each later assessment's (kind@assessment), by name:
+        # a set's order would change with the process's string hashing, and the report with it
+        kind, _, assessment = key.partition("@")
+        return (assessment, order.index(kind) if kind in order else len(order), kind)
+
+    kinds = sorted({k for data in evaluation.summative.values() for k in data.get("variants", {})}, key=place)
     body = []
     for seed in evaluation.seeds:
         variants = (evaluation.summative.get(seed) or {}).get("variants", {})
