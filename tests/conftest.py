@@ -56,3 +56,10 @@ def smoke_evaluation(tmp_path_factory):
     out = tmp_path_factory.mktemp("smoke") / "shepherding"
     summary = evaluate(ROOT / "curricula" / "shepherding.curric", out, preset="smoke", log=lambda *a, **k: None)
     return out, summary
+
+
+def pytest_collection_modifyitems(config, items):
+    """The files marked slow first, the rest in their order: the tests run one file per process (pyproject's
+    `--dist loadfile`), and the longest files started last would leave one process working alone at the end."""
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)  # a stable sort keeps each file's own order

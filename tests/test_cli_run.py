@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from conftest import ROOT
+
+
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
 
 
 def test_run_makes_summary_and_report(cli, tmp_path):
@@ -16,6 +21,11 @@ def test_run_makes_summary_and_report(cli, tmp_path):
     assert (out / "report" / "report.html").stat().st_size > 10_000
     assert (out / "report" / "report.md").exists()
     assert "compiled" in res.stdout and "report.html" in res.stdout
+    bench = cli("bench", "report", str(out), "--workers", "2", "--no-animation", "--json")
+    assert bench.returncode == 0, bench.stderr
+    figures = json.loads(bench.stdout)
+    assert figures["same_page"] and figures["seconds_one_process"] > 0 and figures["workers"] == 2
+    assert not (out / "workers-1").exists()  # it built copies elsewhere: the evaluation is left as it was
 
 
 def test_run_stops_before_training_on_a_broken_curriculum(cli, tmp_path):

@@ -9,11 +9,15 @@ import sys
 import time
 
 import numpy as np
+import pytest
 
 from conftest import ROOT
 
 TUTORIAL = str(ROOT / "curricula" / "tutorial.curric")
 ARGS = ["--skill", "driving", "--runs", "1", "--generations", "12", "--population", "12", "--episodes", "2"]
+
+
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
 
 
 def _curricc(*args):

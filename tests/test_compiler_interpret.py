@@ -20,6 +20,8 @@ from curricdsl.compiler import api, emit, interpret, ir
 from curricdsl.compiler.build import load, module_name, write
 from sim.vocabulary import BY_NAME, FRAME_SIZE, S_MEMORY, S_T
 
+pytestmark = pytest.mark.slow  # the longest property test: started first (conftest)
+
 TEMPLATE = """curriculum prop "random rules"
 
 goal:

@@ -10,6 +10,9 @@ from conftest import ROOT
 from curricdsl.evaluate.summary import wilson
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 def test_every_row_of_the_shipped_curriculum_is_evaluated(smoke_evaluation):
     out, summary = smoke_evaluation
     rows = {r["key"]: r for r in summary["rows"]}

@@ -16,6 +16,9 @@ RUNS = 2  # seeds 0 and 1 (chain.curric's strategy has no seed)
 QUIET = dict(log=lambda *a, **k: None)
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 @pytest.fixture(scope="module")
 def chain_evaluation(tmp_path_factory):
     """chain.curric at the smoke preset with two runs, recording what each training run started from and every

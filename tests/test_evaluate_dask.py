@@ -5,12 +5,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from curricdsl.evaluate.evaluation import evaluate
 from curricdsl.learn.runstore import RunStore
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "curricula" / "shepherding.curric"
+
+
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
 
 
 def test_a_local_dask_cluster_makes_the_local_pools_runs(smoke_evaluation, tmp_path):

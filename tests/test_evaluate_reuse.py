@@ -23,6 +23,9 @@ DELIVER = "    deliver: award 2 * deliver when deliver > 0 else punish away_floc
 SHIFT = "# a note\n# another note\n# a third\n"
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 def fingerprints(tmp_path, text: str, name: str = "c", seed: int = 1) -> dict[str, str]:
     path = tmp_path / f"{name}.curric"
     path.write_text(text, encoding="utf-8")

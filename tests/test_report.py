@@ -24,6 +24,9 @@ from curricdsl.report.load import load
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 class Page(HTMLParser):
     """Table rows (as lists of cell texts), image sources and links of an HTML page."""
 
@@ -62,7 +65,7 @@ def built(smoke_evaluation, tmp_path_factory):
     source, _ = smoke_evaluation
     out = tmp_path_factory.mktemp("report") / "evaluation"
     shutil.copytree(source, out)
-    written = report(out)
+    written = report(out, workers=2)  # the rows side by side, whatever the machine's cores
     page = Page()
     page.feed(written.html.read_text(encoding="utf-8"))
     return out, written, page, json.loads((out / "summary.json").read_text())

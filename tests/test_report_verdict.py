@@ -20,6 +20,9 @@ from curricdsl.report.load import load
 BULK = ("episodes.npz", "summative_episodes.npz", "generations.npz", "checkpoint.npz", "attribution.npz")
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 @pytest.fixture(scope="module")
 def evaluation_dir(smoke_evaluation, tmp_path_factory):
     source, _ = smoke_evaluation

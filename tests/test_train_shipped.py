@@ -8,6 +8,9 @@ import pytest
 from conftest import ROOT
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 @pytest.fixture(scope="module")
 def driving(tmp_path_factory):
     """The shipped driving skill as the paper's learner senses it, in the world's frame: in the learner's frame

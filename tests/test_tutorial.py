@@ -21,6 +21,9 @@ HERD = ROOT / "docs" / "tutorial" / "herd.curric"
 TYPO = ("gcm", "gmc")  # section 7 misspells gcm in the sense line
 
 
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+
 @dataclass
 class Block:
     lang: str
