@@ -4,7 +4,8 @@ Drawing figures (PNGs and the generations' GIFs) is most of a report's time, and
 a row's section is a function of the evaluation alone. So the rows are spread over processes forked from this
 one, which inherit the loaded evaluation instead of receiving it; each sends back its section's blocks (text,
 tables, PNG and GIF bytes), which are added in row order: the same document, byte for byte, as one process
-builds. Without fork (Windows), or with one worker, the rows are built here.
+builds. Without fork (Windows), or with one worker, the rows are built here; so are the rows left when a
+worker dies or no process can be forked.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 # What a forked worker reads: set before the pool starts, inherited by the fork, never pickled.
 _INHERITED: tuple | None = None
@@ -32,13 +34,20 @@ def row_blocks(build_row, rows: list, workers: int | None = None, log=lambda mes
             yield build_row(row)
         return
     _INHERITED = (build_row, rows)
+    done = 0
     try:
         with ProcessPoolExecutor(min(workers, len(rows)), mp_context=multiprocessing.get_context("fork")) as pool:
-            for row, blocks in zip(rows, pool.map(_forked, range(len(rows)))):
-                log(f"row {row.key}")
+            for blocks in pool.map(_forked, range(len(rows))):
+                log(f"row {rows[done].key}")
+                done += 1
                 yield blocks
+    except (BrokenProcessPool, OSError) as exc:  # no fork here, or a worker died: the rest in this process
+        log(f"the report's workers stopped ({type(exc).__name__}: {exc}); building the other rows here")
     finally:
         _INHERITED = None
+    for row in rows[done:]:
+        log(f"row {row.key}")
+        yield build_row(row)
 
 
 def _forked(index: int) -> list:
