@@ -41,7 +41,8 @@ def blue_entity(row: Row) -> str:
     return "furthest" if row.kind == "formative" and "collect" in skill else "gcm"
 
 
-def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True, workers: int | None = None) -> Document:
+def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True,
+          workers: int | None = None) -> Document:
     """The report's document; the rows' sections are built by `workers` processes (parallel.row_blocks: one per
     core by default)."""
     cur = evaluation.summary.get("curriculum") or {}
@@ -54,6 +55,7 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
     doc.add(Heading(2, "Verdict", "verdict"), *verdict.blocks(evaluation, replayed.findings, paper, replayed.error))
     results(doc, evaluation, paper)
     doc.add(*diagnoses.section(evaluation, replayed.findings, replayed.error))
+
     def one_row(row: Row) -> list:
         section = Document(row.key)
         row_section(section, evaluation, row, compiled, world, animate, replayed.findings)
