@@ -254,7 +254,7 @@ def curricula(draw, train_ready: bool = False) -> str:
     lines = ["    train collecting with gather on drive_env", "    train driving with drive on drive_env"]
     lines += [f"    train driving with {name} on drive_env as stage{k} after {'drive' if k == 1 else f'stage{k - 1}'}"
               + draw(st.sampled_from(["", " until 0.5", " generations 1"])) for k, name in enumerate(trained[1:], 1)]
-    lines.append(f"    train driving with drive on drive_handover as from_handover after drive")
+    lines.append("    train driving with drive on drive_handover as from_handover after drive")
     lines += pick([[]], [["    train driving with drive on drive_env as looped after looped"],
                          ["    train driving with drive on drive_env as far after nowhere"],
                          ["    train driving with drive on drive_env as narrower after drive hidden 3"],

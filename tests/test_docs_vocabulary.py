@@ -1,6 +1,5 @@
 """docs/vocabulary.md is the vocabulary and settings as the code defines them."""
 
-from pathlib import Path
 
 from conftest import REGEN, ROOT
 from sim.docs import vocabulary_markdown

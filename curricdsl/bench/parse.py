@@ -5,7 +5,6 @@ linear, near 16 quadratic)."""
 from __future__ import annotations
 
 import time
-from importlib import resources
 from pathlib import Path
 
 DESCRIPTION = "parse and check time: the shipped shepherding curriculum and a generated 5,000-line one"

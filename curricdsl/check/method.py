@@ -68,7 +68,7 @@ def _goal(ctx: Context) -> None:
         ctx.report(error("E049", "the goal names no world", goal.span, "add `world strombom(N = 20, n = 10)`"))
     for extra in goal.extra:
         ctx.report(error("E050", f"the goal has a second `{extra.kind}` line", extra.span,
-                         f"a goal has one world, one expert and one reproduces line"))
+                         "a goal has one world, one expert and one reproduces line"))
 
 
 def _entry(ctx: Context) -> None:

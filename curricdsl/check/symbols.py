@@ -56,7 +56,7 @@ def _declare(ctx: Context, table: dict, name: str, node, what: str, span: A.Span
     if name in table:
         first = table[name]
         ctx.report(error("E024", f"{what} `{name}` is defined twice", span or _name_span(node),
-                         f"rename one of them or delete the duplicate",
+                         "rename one of them or delete the duplicate",
                          related=[(f"the first `{name}` is here", _name_span(first))]))
         return
     table[name] = node
@@ -71,7 +71,7 @@ def _line(ctx: Context, train: A.Train) -> None:
         return
     where = train.name_span if train.name is not None else train.instruction_span
     ctx.report(error("E024", f"two formative lines are called `{name}`", where,
-                     f"name this line with `as NAME` (a line without one is called after its instruction)",
+                     "name this line with `as NAME` (a line without one is called after its instruction)",
                      related=[(f"the first line called `{name}`", first.name_span if first.name is not None
                                else first.instruction_span)]))
 

@@ -10,7 +10,6 @@ from sim.vocabulary import BY_NAME
 
 
 def usage(ctx: Context) -> None:
-    c = ctx.curriculum
     for name, const in ctx.consts.items():
         if name not in ctx.used and name not in BY_NAME:  # a clash with the vocabulary is E024 already
             ctx.report(warning("W001", f"const `{name}` is never used", const.name_span, "use it or delete it"))

@@ -135,8 +135,8 @@ def section(evaluation: Evaluation, image, log=lambda message: None) -> list:
                          _mean(last.get(row.key, []))))
         blocks.append(Table(("stage", "line", "assessment", "held-out pass rate (mean)", "runs passed",
                              f"on {chain[-1].summary.get('assessment', 'the last')} (mean)"), tuple(body),
-                            f"Each stage's final best network on its own assessment's held-out episodes, and on "
-                            f"those of the chain's last assessment.", numeric=(0, 3, 5)))
+                            "Each stage's final best network on its own assessment's held-out episodes, and on "
+                            "those of the chain's last assessment.", numeric=(0, 3, 5)))
     return blocks
 
 

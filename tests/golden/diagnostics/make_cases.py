@@ -1,5 +1,5 @@
 """Writes tests/golden/diagnostics/*.curric: the tutorial with one mistake each (run it, then CURRICDSL_REGEN=1 pytest)."""
-import pathlib, sys
+import pathlib
 root = pathlib.Path(__file__).resolve().parents[3]  # the repository
 base = (root / "curricula/tutorial.curric").read_text()
 out = root / "tests/golden/diagnostics"
