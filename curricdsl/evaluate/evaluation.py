@@ -7,6 +7,7 @@ from pathlib import Path
 
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import plan
+from curricdsl.evaluate.eta import Remaining
 from curricdsl.evaluate.executor import run_all
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
@@ -45,11 +46,11 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
         f"{len(summative_jobs)} summative comparisons -> {out}")
-    outcomes = []
+    outcomes, remaining = [], Remaining.of(compiled, train_jobs)
     for wave in sorted({j.wave for j in train_jobs}):  # a stage after the runs it starts from
         jobs = [j for j in train_jobs if j.wave == wave]
         outcomes += run_all(jobs, workers, "training" if wave == 0 else f"training, wave {wave + 1}", log,
-                            executor, scheduler)
+                            executor, scheduler, remaining)
     outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
     summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes}, _diagnoses(out, compiled, rows, seeds, log))
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")

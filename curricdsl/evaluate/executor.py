@@ -15,8 +15,9 @@ def default_workers() -> int:
 
 
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
-            scheduler: str | None = None) -> list[dict]:
+            scheduler: str | None = None, remaining=None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
+    `remaining` (eta.Remaining, of the whole evaluation) adds the training time left to the progress lines.
 
     Local: one worker runs them in this process with numba's threads over the cores; several workers split
     the cores between them (numba threads per worker = cores // workers). Dask: on the cluster at `scheduler`,
@@ -25,7 +26,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
     if not jobs:
         return []
     outcomes: dict[int, dict] = {}
-    with _progress(label, len(jobs)) as tick:
+    with _progress(label, len(jobs), remaining) as tick:
         if executor == "dask":
             from curricdsl.evaluate.dask_executor import run_dask
 
@@ -57,8 +58,9 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
 class _progress:
     """A rich progress bar on a terminal; one line per finished job otherwise."""
 
-    def __init__(self, label: str, total: int):
+    def __init__(self, label: str, total: int, remaining=None):
         self.label, self.total, self.done, self.bar = label, total, 0, None
+        self.remaining = remaining
 
     def __enter__(self):
         if sys.stderr.isatty():
@@ -78,6 +80,10 @@ class _progress:
             text += f", held-out pass rate {outcome['pass_rate']:.2f}"
         if outcome["status"] == "failed":
             text += f" ({outcome['error']})"
+        if self.remaining is not None:
+            self.remaining.finished(outcome)
+            left = self.remaining.text()
+            text += f"; {left}" if left else ""
         if self.bar is not None:
             self.bar.update(self.task, advance=1)
             self.bar.console.print(text)

@@ -1,0 +1,62 @@
+"""The training time left that an evaluation's progress lines show: its work per job, and the pace so far."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from conftest import ROOT
+from curricdsl.evaluate import plan
+from curricdsl.evaluate.eta import Remaining, job_units
+from curricdsl.evaluate.presets import PRESETS
+from curricdsl.evaluate.runs import compiled_for
+
+
+class Clock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_the_time_left_is_the_pace_so_far_times_the_work_left():
+    clock = Clock()
+    left = Remaining({"a": 1.0, "b": 1.0, "c": 2.0, "d": 4.0}, clock)
+    assert left.text() == ""  # no pace before a run is trained
+    clock.now = 300.0
+    left.finished({"job": "a", "status": "finished"})  # 1 unit in 5 min: 7 left
+    assert left.text() == "about 35 min of training left"
+    left.finished({"job": "d", "status": "reused"})  # took no time: 3 left at the same pace
+    assert left.text() == "about 15 min of training left"
+    clock.now = 600.0
+    left.finished({"job": "b", "status": "failed"})  # 2 units in 10 min: 2 left
+    assert left.text() == "about 10 min of training left"
+    clock.now = 601.0
+    left.finished({"job": "c", "status": "finished"})
+    assert left.text() == ""  # nothing left
+
+
+def test_short_and_long_times_read_as_such():
+    clock = Clock()
+    left = Remaining({"a": 1.0, "b": 1.0, "c": 1000.0}, clock)
+    clock.now = 10.0
+    left.finished({"job": "a", "status": "finished"})
+    assert left.text() == "about 2.8 h of training left"  # 1001 units at 10 s
+    left = Remaining({"a": 1.0, "b": 2.0}, clock := Clock())
+    clock.now = 10.0
+    left.finished({"job": "a", "status": "finished"})
+    assert left.text() == "under a minute of training left"
+
+
+def test_a_jobs_work_is_its_generations_population_episodes_and_steps():
+    path = ROOT / "curricula" / "shepherding.curric"
+    compiled = compiled_for(str(path))
+    p = PRESETS["quick"]
+    _, train, summative = plan.jobs(compiled, path, Path("/tmp/unused"), [1], p.train_overrides(), p.held_out,
+                                    True, True, ())
+    units = {j.row.key: job_units(compiled, j) for j in train}
+    # the strategy's population 50 and episodes 8 (16 for the collector's chain stage), 40 generations
+    assert units["formative/collect"] == 40 * 50 * 8 * 500
+    assert units["summative/concurrent"] == 40 * 50 * 8 * 1000
+    assert units["formative/collect_anywhere"] == 40 * 50 * 16 * 500
+    assert all(job_units(compiled, j) == 0 for j in summative)
