@@ -60,3 +60,18 @@ def test_a_jobs_work_is_its_generations_population_episodes_and_steps():
     assert units["summative/concurrent"] == 40 * 50 * 8 * 1000
     assert units["formative/collect_anywhere"] == 40 * 50 * 16 * 500
     assert all(job_units(compiled, j) == 0 for j in summative)
+
+
+def test_the_pool_starts_the_longest_runs_first():
+    from dataclasses import dataclass
+
+    from curricdsl.evaluate.executor import _longest_first
+
+    @dataclass(frozen=True)
+    class Job:
+        name: str
+
+    jobs = [Job("a"), Job("b"), Job("c"), Job("d")]
+    left = Remaining({"a": 1.0, "b": 3.0, "c": 2.0, "d": 3.0})
+    assert _longest_first(jobs, left) == [1, 3, 2, 0]  # ties (b, d) in job order
+    assert _longest_first(jobs, None) == [0, 1, 2, 3]

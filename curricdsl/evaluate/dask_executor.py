@@ -42,16 +42,18 @@ def _client(workers: int, scheduler: str | None, threads: int):
     return client, cluster
 
 
-def run_dask(jobs, workers: int, scheduler: str | None, threads: int, tick, log) -> dict[int, dict]:
-    """Outcomes by job index; `tick(outcome, log)` after each job finishes, in the order they finish."""
+def run_dask(jobs, workers: int, scheduler: str | None, threads: int, tick, log, order=None) -> dict[int, dict]:
+    """Outcomes by job index; `tick(outcome, log)` after each job finishes, in the order they finish. `order`:
+    the job indices from the first to start to the last (a higher Dask priority for the earlier)."""
     from distributed import as_completed
 
     client, cluster = _client(workers, scheduler, threads)
     futures = []
     try:
         # pure=False: a job's result depends on files, not only on its arguments, so never share a cached one
-        futures = [client.submit(run_job, _absolute(job), pure=False, key=f"curricc-{k}-{job.name}")
-                   for k, job in enumerate(jobs)]
+        rank = {k: r for r, k in enumerate(order if order is not None else range(len(jobs)))}
+        futures = [client.submit(run_job, _absolute(job), pure=False, key=f"curricc-{k}-{job.name}",
+                                 priority=len(jobs) - rank[k]) for k, job in enumerate(jobs)]
         index = {f.key: k for k, f in enumerate(futures)}
         outcomes = {}
         for future in as_completed(futures):

@@ -17,7 +17,9 @@ def default_workers() -> int:
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
             scheduler: str | None = None, remaining=None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
-    `remaining` (eta.Remaining, of the whole evaluation) adds the training time left to the progress lines.
+    `remaining` (eta.Remaining, of the whole evaluation) adds the training time left to the progress lines, and
+    its work per job orders the pool's queue: the longest runs first, so that no long one starts last and
+    keeps one process busy while the others wait.
 
     Local: one worker runs them in this process with numba's threads over the cores; several workers split
     the cores between them (numba threads per worker = cores // workers). Dask: on the cluster at `scheduler`,
@@ -30,7 +32,8 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
         if executor == "dask":
             from curricdsl.evaluate.dask_executor import run_dask
 
-            outcomes = run_dask(jobs, workers, scheduler, max(1, default_workers() // workers), tick, log)
+            outcomes = run_dask(jobs, workers, scheduler, max(1, default_workers() // workers), tick, log,
+                                _longest_first(jobs, remaining))
         elif workers <= 1:
             for k, job in enumerate(jobs):
                 outcomes[k] = run_job(job)
@@ -41,7 +44,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
             pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=set_numba_threads,
                                        initargs=(threads,))
             try:
-                futures = {pool.submit(run_job, job): k for k, job in enumerate(jobs)}
+                futures = {pool.submit(run_job, jobs[k]): k for k in _longest_first(jobs, remaining)}
                 for future in as_completed(futures):
                     outcomes[futures[future]] = future.result()
                     tick(outcomes[futures[future]], log)
@@ -53,6 +56,12 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
                 raise
             pool.shutdown(wait=True)
     return [outcomes[k] for k in range(len(jobs))]
+
+
+def _longest_first(jobs, remaining) -> list[int]:
+    """Job indices by their work, longest first (ties and unknown work in job order)."""
+    work = remaining.left if remaining is not None else {}
+    return sorted(range(len(jobs)), key=lambda k: -work.get(jobs[k].name, 0.0))
 
 
 class _progress:
