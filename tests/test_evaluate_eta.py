@@ -75,3 +75,18 @@ def test_the_pool_starts_the_longest_runs_first():
     left = Remaining({"a": 1.0, "b": 3.0, "c": 2.0, "d": 3.0})
     assert _longest_first(jobs, left) == [1, 3, 2, 0]  # ties (b, d) in job order
     assert _longest_first(jobs, None) == [0, 1, 2, 3]
+
+
+def test_long_runs_get_a_process_per_core_and_short_ones_one():
+    from curricdsl.evaluate.executor import LONG_RUN, default_workers, workers_for
+
+    assert workers_for([]) == 1
+    assert workers_for([LONG_RUN / 2] * 5 + [LONG_RUN * 10]) == 1  # the median run decides
+    assert workers_for([LONG_RUN] * 3) == default_workers()
+    path = ROOT / "curricula" / "shepherding.curric"
+    compiled = compiled_for(str(path))
+    for preset, want in (("smoke", 1), ("quick", 1), ("paper", default_workers())):
+        p = PRESETS[preset]
+        _, train, _ = plan.jobs(compiled, path, Path("/tmp/unused"), [1, 2], p.train_overrides(), p.held_out,
+                                True, True, ())
+        assert workers_for([job_units(compiled, j) for j in train]) == want, preset

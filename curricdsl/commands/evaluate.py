@@ -27,7 +27,8 @@ def add_common(p) -> None:
                    help="with --executor dask: the scheduler, e.g. tcp://10.0.0.5:8786; its workers must see "
                    "the curriculum and --out at the same absolute paths (a shared filesystem)")
     p.add_argument("--workers", type=int, default=None,
-                   help="processes of the local pool (default: 1, numba threads over all cores)")
+                   help="processes of the local pool (default: one per core when the runs are long, as the "
+                   "paper preset's; else 1, with numba threads over all cores)")
     p.add_argument("--reuse", action="append", default=[], metavar=DIR,
                    help="another evaluation directory whose finished runs stand in for runs with the same "
                    "fingerprint (same kernels, settings, seed and code), copied instead of retrained; "
@@ -71,7 +72,7 @@ def evaluation(args, path: Path, out: Path) -> dict:
     both = not (args.formative or args.summative)
     log = (lambda *a, **k: None) if args.quiet else print
     return evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
-                    summative=both or args.summative, workers=args.workers or 1, log=log,
+                    summative=both or args.summative, workers=args.workers, log=log,
                     reuse=tuple(Path(d) for d in args.reuse), executor=args.executor, scheduler=args.scheduler)
 
 

@@ -7,18 +7,19 @@ from pathlib import Path
 
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import plan
-from curricdsl.evaluate.eta import Remaining
-from curricdsl.evaluate.executor import run_all
+from curricdsl.evaluate.eta import Remaining, job_units
+from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
 from curricdsl.files import write_atomic
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
-             summative: bool = True, workers: int = 1, log=print, reuse: tuple[Path, ...] = (),
+             summative: bool = True, workers: int | None = None, log=print, reuse: tuple[Path, ...] = (),
              executor: str = "local", scheduler: str | None = None) -> dict:
     """Plan and run the evaluation of the curriculum at `path` into `out`, resuming what is there; runs of the
-    evaluation directories in `reuse` stand in for jobs with the same fingerprint (evaluate/reuse.py)."""
+    evaluation directories in `reuse` stand in for jobs with the same fingerprint (evaluate/reuse.py). Without
+    `workers`, a local pool takes executor.workers_for its runs' work (a Dask cluster: 1 local worker)."""
     from curricdsl import __version__
     from curricdsl.evaluate.runs import compiled_for
 
@@ -37,6 +38,8 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+    if workers is None:
+        workers = workers_for([job_units(compiled, j) for j in train_jobs]) if executor == "local" else 1
     meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
             "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
             "reuse": [str(d) for d in reuse],

@@ -14,6 +14,22 @@ def default_workers() -> int:
     return cores()
 
 
+# A run's work (eta.job_units: generations x population x episodes x steps) from which one process per core
+# beats one process with numba's threads over the cores. Measured on 2 cores: the quick preset (a median run
+# of 1.6e7, four waves, each starting a pool whose processes load the kernels) took 2 min 18 s on one process
+# and 2 min 32 s on two; two paper-strategy driving runs of 120 generations (2.4e7 each) took 44.2 s on one
+# process's two threads and 39.5 s on two processes (threads wait for each other at every generation).
+LONG_RUN = 2e7
+
+
+def workers_for(units: list[float]) -> int:
+    """The local pool's default size for runs of this work: one process per core when the median run is long,
+    else one (whose numba threads take the cores)."""
+    if not units:
+        return 1
+    return default_workers() if sorted(units)[len(units) // 2] >= LONG_RUN else 1
+
+
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
             scheduler: str | None = None, remaining=None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
