@@ -7,7 +7,7 @@ from pathlib import Path
 
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import plan
-from curricdsl.evaluate.eta import Remaining, job_units
+from curricdsl.evaluate.eta import Remaining
 from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
@@ -38,8 +38,9 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+    remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     if workers is None:
-        workers = workers_for([job_units(compiled, j) for j in train_jobs]) if executor == "local" else 1
+        workers = workers_for(list(remaining.left.values())) if executor == "local" else 1
     meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
             "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
             "reuse": [str(d) for d in reuse],
@@ -49,7 +50,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
         f"{len(summative_jobs)} summative comparisons -> {out}")
-    outcomes, remaining = [], Remaining.of(compiled, train_jobs)
+    outcomes = []
     for wave in sorted({j.wave for j in train_jobs}):  # a stage after the runs it starts from
         jobs = [j for j in train_jobs if j.wave == wave]
         outcomes += run_all(jobs, workers, "training" if wave == 0 else f"training, wave {wave + 1}", log,

@@ -15,10 +15,10 @@ def default_workers() -> int:
 
 
 # A run's work (eta.job_units: generations x population x episodes x steps) from which one process per core
-# beats one process with numba's threads over the cores. Measured on 2 cores: the quick preset (a median run
-# of 1.6e7, four waves, each starting a pool whose processes load the kernels) took 2 min 18 s on one process
-# and 2 min 32 s on two; two paper-strategy driving runs of 120 generations (2.4e7 each) took 44.2 s on one
-# process's two threads and 39.5 s on two processes (threads wait for each other at every generation).
+# beats one process with numba's threads over the cores. Measured on 2 cores, alternately: the quick preset
+# (a median run of 1.6e7, four waves, each starting a pool whose processes load the kernels) took 148-152 s on
+# one process and 149-157 s on two; two paper-strategy driving runs of 120 generations (2.4e7 each) took 44.2 s
+# on one process's two threads and 39.5 s on two processes (threads wait for each other at every generation).
 LONG_RUN = 2e7
 
 

@@ -11,7 +11,6 @@ worker dies or no process can be forked.
 from __future__ import annotations
 
 import multiprocessing
-import os
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -21,7 +20,9 @@ _INHERITED: tuple | None = None
 
 def default_workers() -> int:
     """One per core, at most four (a report has a few tens of figures)."""
-    return max(1, min(4, os.cpu_count() or 1))
+    from curricdsl.evaluate.threads import cores
+
+    return min(4, cores())
 
 
 def row_blocks(build_row, rows: list, workers: int | None = None, log=lambda message: None):
