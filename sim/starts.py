@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from sim.settings import WorldSettings
-from sim.world import noise_terms
+from sim.world import grazing_flock, noise_terms
 
 Box = tuple[float, float, float, float]
 
@@ -156,6 +156,22 @@ class EpisodeBatch:
         noise_terms(np.ascontiguousarray(self.sheep_noise), np.ascontiguousarray(self.shepherd_noise), sheep,
                     shepherd)
         return sheep, shepherd
+
+    def grazing_flock(self, world: WorldSettings) -> tuple[np.ndarray, np.ndarray]:
+        """(A, H), each (E, T+1, N, 2): the sheep and their headings after every step of each episode with the
+        shepherd out of reach (sim.world.grazing_flock). Worked out once per batch and world, since a training run
+        rolls out the same batch for every network of every generation."""
+        key = world.packed().tobytes()
+        if key not in self._grazing:
+            E, T, N = self.sheep_noise.shape[:3]
+            A, H = np.empty((E, T + 1, N, 2)), np.empty((E, T + 1, N, 2))
+            grazing_flock(np.ascontiguousarray(self.sheep0), world.packed(), self.sheep_eps, A, H)
+            self._grazing[key] = (A, H)
+        return self._grazing[key]
+
+    @cached_property
+    def _grazing(self) -> dict:
+        return {}
 
     def subset(self, episodes) -> "EpisodeBatch":
         """The batch of some of its episodes (a slice or an index array)."""

@@ -208,6 +208,24 @@ def _within(dx, dy, r, r2_below, r2_above):
 
 
 @njit(cache=True, inline="always")
+def _reach(w):
+    """r_s and the bounds on r_s^2 that _within takes: margins of 1e-15 are a few ulps, wider than the rounding
+    of r_s^2 and far narrower than any distance."""
+    r_s = w[W_RS]
+    return r_s, r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
+
+
+@njit(cache=True, inline="always")
+def shepherd_in_reach(A, S, w):
+    """Whether any sheep is within r_s of the shepherd, by the test sheep_step makes for each sheep."""
+    r_s, r_s2_below, r_s2_above = _reach(w)
+    for i in range(A.shape[0]):
+        if _within(A[i, 0] - S[0], A[i, 1] - S[1], r_s, r_s2_below, r_s2_above):
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
 def _distances_from(i, work, r_a2):
     """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i), from the coordinates in
     work.x, work.y; returns how many others are closer than r_a. Row by row over contiguous arrays, so the
@@ -252,9 +270,7 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     """
     N = A.shape[0]
     n = int(w[W_NN])
-    r_s = w[W_RS]
-    # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
-    r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
+    r_s, r_s2_below, r_s2_above = _reach(w)
     r_a2 = w[W_RA] * w[W_RA]
     D2, buf = work.D2, work.buf
     for j in range(N):
@@ -287,6 +303,28 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
         H_out[i, 1] = uy
         A_out[i, 0] = A[i, 0] + w[W_DELTA] * ux
         A_out[i, 1] = A[i, 1] + w[W_DELTA] * uy
+
+
+@njit(cache=True)
+def grazing_flock(sheep0, w, sheep_eps, A_out, H_out):
+    """The flock's own trajectory, the shepherd out of reach: A_out[e, t], H_out[e, t] (E, T+1, N, 2) are the
+    sheep and their headings after step t of episode e, from sheep0 (E, N, 2) and the steps' noise sheep_eps
+    (E, T, N, 3).
+
+    While no sheep is within r_s of the shepherd, a sheep's step does not depend on where the shepherd is, so
+    every network's episode follows this trajectory, bit for bit, until its shepherd first comes within reach
+    of a sheep: the rollout works it out once per episode instead of once per network (sim.rollout)."""
+    E, N = sheep0.shape[0], sheep0.shape[1]
+    # out of every sheep's reach: finite positions never come within a finite r_s of it (with an infinite r_s
+    # every sheep is in reach of the real shepherd, and the rollout never uses this trajectory)
+    far = np.full(2, np.inf)
+    for e in range(E):
+        work = sheep_scratch(N)
+        A_out[e, 0] = sheep0[e]
+        H_out[e, 0] = 0.0
+        for t in range(1, A_out.shape[1]):
+            sheep_step(A_out[e, t - 1], H_out[e, t - 1], far, w, sheep_eps[e], t - 1, A_out[e, t], H_out[e, t],
+                       work)
 
 
 @njit(cache=True, inline="always")
