@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numba import njit, types
 
 from curricdsl.learn.network import (
@@ -11,6 +13,7 @@ from curricdsl.learn.network import (
     active_hidden,
     init_population,
     policy_batch,
+    policy_key,
     spann_policy,
 )
 from sim.kernel_types import PolicyFn
@@ -180,3 +183,35 @@ def test_genome_gates_match_what_the_policy_reads():
         assert genotype_distance(row[None], other[None], g)[0, 0] == pytest.approx(1.0, abs=1e-12)
     bounded = layout.genome(weight_limit=3.0)
     assert np.all(bounded.lower == -3.0) and np.all(bounded.upper == 3.0) and bounded.bounded
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_in=st.integers(1, 6), hidden=st.integers(1, 6),
+       changes=st.integers(1, 12))
+def test_policy_key_names_what_the_policy_reads(seed, n_in, hidden, changes):
+    """A change on a switched-off unit's genes or the rates keeps the key and every action, bit for bit; a
+    change on a gene the policy reads changes the key (the Memo would otherwise reuse a wrong fitness)."""
+    rng = np.random.default_rng(seed)
+    layout = NetworkLayout(n_in, hidden)
+    row = _random_row(rng, layout)
+    row[layout.switches] = rng.random(hidden)
+    off = np.flatnonzero(row[layout.switches] < 0.5)
+    unread = [layout.crossover_rate, layout.mutation_rate]
+    for h in off:
+        unread += [layout.w_in.start + h * n_in + j for j in range(n_in)]
+        unread += [layout.b_hidden.start + h] + [layout.w_out.start + k * hidden + h for k in range(3)]
+        unread += [layout.switches.start + h]  # any other value below 0.5 leaves the unit off
+    twin = row.copy()
+    for g in rng.choice(unread, size=min(changes, len(unread)), replace=False):
+        twin[g] = rng.uniform(0.0, 0.49) if layout.switches.start <= g < layout.switches.stop else rng.normal()
+    assert policy_key(twin, layout) == policy_key(row, layout)
+    a, b = np.zeros(2), np.zeros(2)
+    for obs in rng.normal(size=(5, n_in)) * 3.0:
+        spann_policy(obs, row, a)
+        spann_policy(obs, twin, b)
+        assert np.array_equal(a, b)
+    read = [g for g in range(layout.size) if g not in set(unread)]
+    g = int(rng.choice(read))
+    other = row.copy()
+    other[g] = other[g] + 1.0 if not (layout.switches.start <= g < layout.switches.stop) else 1.0 - other[g]
+    assert policy_key(other, layout) != policy_key(row, layout)

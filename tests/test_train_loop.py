@@ -135,13 +135,44 @@ def test_survivors_are_not_rolled_out_again_and_change_nothing(monkeypatch):
     monkeypatch.setattr(loop, "rollout", lambda *a, **k: rolled.append(a[4].shape[0]) or real(*a, **k))
     with_memo = train(problem, settings)
     assert rolled[0] == 20 and all(n < 20 for n in rolled[1:])  # after the first generation, children only
-    monkeypatch.setattr(loop, "Memo", lambda: None)
+    monkeypatch.setattr(loop, "Memo", lambda layout: None)
     rolled.clear()
     without = train(problem, settings)
     assert rolled == [20] * 6
     np.testing.assert_array_equal(with_memo.best, without.best)
     strip = lambda h: [{k: v for k, v in r.items() if k not in loop.TIMING_FIELDS} for r in h]  # noqa: E731
     assert strip(with_memo.history) == strip(without.history)
+
+
+def test_a_child_that_differs_only_on_switched_off_units_is_its_parent_again(monkeypatch):
+    """The Memo keys networks by the genes the policy reads (policy_key): such a child is not rolled out, and
+    the fitness it is given is the one a rollout gives it."""
+    import curricdsl.learn.loop as loop
+    from curricdsl.learn.network import NetworkLayout
+
+    problem = reach_goal_problem()
+    settings = TrainSettings(**SMALL)
+    layout = NetworkLayout(n_in=problem.n_obs, hidden=settings.hidden)
+    parent = init_population(np.random.default_rng(4), layout, 1)[0]
+    parent[layout.switches] = [1.0, 0.0, 1.0, 0.2]
+    child = parent.copy()
+    child[layout.w_in.start + 1 * layout.n_in] += 3.0  # unit 1 is off
+    child[layout.b_hidden.start + 3] -= 1.0  # and so is unit 3
+    child[layout.crossover_rate] = 0.9
+    other = parent.copy()
+    other[layout.w_in.start] += 3.0  # unit 0 is on
+    batch = problem.assessment.draw(problem.world, training_seeds(settings, 0))
+    memo = loop.Memo(layout)
+    fitness, outcome = loop.evaluate(problem, parent[None], batch, settings, memo)
+    memo.keep(parent[None], outcome, parent[None])
+    rolled = []
+    real = loop.rollout
+    monkeypatch.setattr(loop, "rollout", lambda *a, **k: rolled.append(a[4].shape[0]) or real(*a, **k))
+    again, _ = loop.evaluate(problem, np.stack([child, other]), batch, settings, memo)
+    assert rolled == [1]  # only `other`
+    alone, _ = loop.evaluate(problem, child[None], batch, settings, None)
+    assert again[0] == alone[0] == fitness[0]
+    assert again[1] != fitness[0]
 
 
 _KILLED = """

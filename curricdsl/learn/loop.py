@@ -3,8 +3,9 @@
 Fitness of a network = its summed reward averaged over the training episodes (REFERENCE §2); objectives
 (minimised) = (-fitness, active hidden units). By default the training starts are drawn once per run and
 reused every generation (common random numbers; REFERENCE §4), `resample` draws fresh ones each generation.
-With fixed starts a network's fitness is a function of the network alone, so the survivors, which come back
-unchanged in the next generation, are not rolled out again (Memo).
+With fixed starts a network's fitness is a function of the genes its policy reads alone, so a network met
+before (a survivor, which comes back unchanged in the next generation, or a child whose changes fell only on
+switched-off units) is not rolled out again (Memo).
 
 Each generation's row is appended to history.jsonl; the whole state (PDE state, the Generator, the recorded
 best networks) is checkpointed atomically every CHECKPOINT_EVERY generations or CHECKPOINT_SECONDS seconds,
@@ -24,7 +25,7 @@ import numpy as np
 
 from curricdsl.errors import WorkError
 from curricdsl.learn import pde
-from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, spann_policy
+from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, policy_key, spann_policy
 from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
 from curricdsl.learn.runstore import RunStore
 from sim.rollout import rollout
@@ -77,19 +78,22 @@ class Outcome:
 
 
 class Memo:
-    """The outcomes of the networks rolled out on this run's fixed training starts, by the genes the policy
-    reads (all but the two self-adapted rates, which rate_restart may re-draw): a survivor comes back
-    unchanged, and its episodes would replay bit for bit."""
+    """The outcomes of the survivors rolled out on this run's fixed training starts, by the genes their policy
+    reads (policy_key: not the two self-adapted rates, which rate_restart may re-draw, nor the weights of
+    switched-off units). A survivor comes back unchanged, and a child whose crossover and mutation changed no
+    gene the policy reads is its parent's policy again: their episodes would replay bit for bit (about one
+    child in ten measured on the shipped curriculum's rows)."""
 
-    def __init__(self):
+    def __init__(self, layout: NetworkLayout):
+        self.layout = layout
         self.rows: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
 
-    @staticmethod
-    def key(row: np.ndarray) -> bytes:
-        return row[:-2].tobytes()
+    def key(self, row: np.ndarray) -> bytes:
+        return policy_key(row, self.layout)
 
     def keep(self, population: np.ndarray, outcome: Outcome, survivors: np.ndarray) -> None:
-        """Keep the outcomes of the survivors only: they are the rows the next generation brings back."""
+        """Keep the outcomes of the survivors only: they are the rows the next generation brings back, and the
+        parents its children are made from."""
         wanted = {self.key(r) for r in survivors}
         self.rows = {k: (outcome.fitness[i], outcome.passed[i]) for i, r in enumerate(population)
                      if (k := self.key(r)) in wanted}
@@ -98,7 +102,7 @@ class Memo:
 def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSettings, memo: Memo | None = None):
     """Fitness (P,) of every network on every episode of `batch`, and the per-episode Outcome; networks found
     in `memo` are not rolled out again."""
-    known = [memo.rows.get(Memo.key(r)) if memo is not None else None for r in population]
+    known = [memo.rows.get(memo.key(r)) if memo is not None else None for r in population]
     todo = np.array([i for i, k in enumerate(known) if k is None], dtype=np.int64)
     P, E = len(population), batch.episodes
     fitness, passed = np.zeros((P, E)), np.zeros((P, E), dtype=np.bool_)
@@ -170,7 +174,7 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
         else:
             _start_store(store, problem, settings, layout)
     saver = _Checkpointer(store, state, rng)
-    memo = None if settings.resample else Memo()
+    memo = None if settings.resample else Memo(layout)
     batch = None
     recorded = set(settings.recorded_generations())
     first = settings.generations if _learnt(settings, history) else state.generation  # a resumed finished stage

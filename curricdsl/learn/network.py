@@ -151,6 +151,18 @@ def active_hidden(population: np.ndarray, layout: NetworkLayout) -> np.ndarray:
     return (np.atleast_2d(population)[:, layout.switches] >= 0.5).sum(axis=1).astype(np.int64)
 
 
+def policy_key(row: np.ndarray, layout: NetworkLayout) -> bytes:
+    """Every gene spann_policy reads, as bytes: the header, which hidden units are on, and the weights and
+    biases of those units and of the outputs. Two networks with one key give the same action for every
+    observation, bit for bit (the same products summed in the same order), so with fixed training starts the
+    same fitness: a child whose changes fell only on switched-off units is its parent again."""
+    on = ~(row[layout.switches] < 0.5)  # spann_policy skips a unit whose switch is below 0.5 (NaN included)
+    w_in = row[layout.w_in].reshape(layout.hidden, layout.n_in)
+    w_out = row[layout.w_out].reshape(OUTPUTS, layout.hidden)
+    return b"".join(a.tobytes() for a in (row[:HEADER], on, w_in[on], row[layout.b_hidden][on], w_out[:, on],
+                                          row[layout.b_out]))
+
+
 @njit(cache=True)
 def heading_from_xy(x, y):
     """atan2(y, x) shifted from (-pi, pi] into [0, 2*pi); exactly 2*pi (rounding of tiny negatives) maps to 0."""
