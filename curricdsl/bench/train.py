@@ -6,7 +6,7 @@ written as in an evaluation. The figures: seconds per generation per row, the sh
 and I/O, and the paper experiment (the four rows x 10 runs x 250 generations) projected in minutes on this
 machine's cores. With --against DIR the same is run, row by row and alternately, by the code in DIR (a git
 worktree of an older commit, with its own .venv), and the ratios printed: the side-by-side measurement a
-speed-up claim needs.
+speed-up claim needs, with whether each row computed the same history and best network on both sides.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ ROWS = ("collect", "drive", "concurrent", "baseline")
 
 # Run in a fresh interpreter, by this checkout or by --against's: only APIs both have.
 _WORKER = r"""
-import json, sys, tempfile, time
+import hashlib, json, sys, tempfile, time
 from pathlib import Path
 from curricdsl.compiler import build
 from curricdsl.evaluate import plan, runs
@@ -45,9 +45,11 @@ except ImportError:  # older checkouts
 prob = make_problem(compiled, row)
 with tempfile.TemporaryDirectory() as tmp:
     t0 = time.perf_counter()
-    history = train(prob, settings, out=Path(tmp) / "run").history
+    result = train(prob, settings, out=Path(tmp) / "run")
     wall = time.perf_counter() - t0
-print(json.dumps({"history": history, "wall": wall, "population": settings.population, "episodes": settings.episodes,
+history = result.history
+best = hashlib.sha256(result.best.tobytes()).hexdigest()
+print(json.dumps({"history": history, "best": best, "wall": wall, "population": settings.population, "episodes": settings.episodes,
                   "paper_generations": strategy_settings(compiled, line).generations}))
 """
 
@@ -83,9 +85,17 @@ def _time_row(python: str, root: Path, curriculum: Path, name: str, generations:
     rollout = sum(r.get("rollout_seconds", 0.0) for r in rows)
     io = sum(r.get("io_seconds", 0.0) for r in rows)
     per_gen = (out["wall"] - out["history"][0]["seconds"]) / len(rows)  # wall time: whatever the rows record
-    return {"row": name, "seconds_per_generation": per_gen, "rollout_share": rollout / total if total else 0.0,
+    return {"row": name, "seconds_per_generation": per_gen, "results": _results(out), "rollout_share": rollout / total if total else 0.0,
             "io_share": io / total if total else 0.0, "selection_share": max(0.0, 1 - (rollout + io) / total)
             if total and io else None, "paper_generations": out["paper_generations"]}
+
+
+def _results(out: dict) -> str:
+    """A digest of what the run computed: its history without the timings, and its best network."""
+    import hashlib
+
+    rows = [{k: v for k, v in r.items() if "seconds" not in k} for r in out["history"]]
+    return hashlib.sha256(json.dumps([rows, out["best"]], sort_keys=True).encode()).hexdigest()
 
 
 def _projection(rows: list[dict], runs: int, cores: int) -> float:
@@ -123,6 +133,7 @@ def run(args) -> dict:
         new, old = results["this checkout"], results["--against"]
         figures["ratios"] = {n["row"]: o["seconds_per_generation"] / n["seconds_per_generation"]
                              for n, o in zip(new, old)}
+        figures["same_results"] = {n["row"]: n["results"] == o["results"] for n, o in zip(new, old)}
         figures["ratio_paper_experiment"] = (figures["sides"]["--against"]["paper_experiment_minutes"]
                                              / figures["sides"]["this checkout"]["paper_experiment_minutes"])
     if not args.json:
@@ -151,3 +162,5 @@ def _print(figures: dict, args) -> None:
         text = ", ".join(f"{k} {v:.2f}x" for k, v in figures["ratios"].items())
         console.print(f"speed-up against {args.against}: {text}; paper experiment "
                       f"{figures['ratio_paper_experiment']:.2f}x")
+        same = ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in figures["same_results"].items())
+        console.print(f"the same history and best network, bit for bit: {same}")
