@@ -101,11 +101,18 @@ def test_a_finished_run_of_an_edited_curriculum_is_not_reused(cli, tmp_path):
 
 
 def test_bench_train_times_a_row_of_the_shipped_curriculum(cli):
-    """The benchmark runs each row in a worker of this checkout's own code: a renamed helper breaks it."""
+    """The benchmark runs each row in a worker of this checkout's own code: a renamed helper breaks it. Against
+    this checkout itself, each side computes the same run, and the bench says so."""
     import json
+    from pathlib import Path
 
-    done = cli("bench", "train", "--json", "--generations", "1", "--rows", "collect")
+    root = Path(__file__).resolve().parents[1]
+    if not (root / ".venv" / "bin" / "python").exists():
+        pytest.skip("--against needs the checkout's .venv")
+    done = cli("bench", "train", "--json", "--generations", "1", "--rows", "collect", "--against", str(root))
     assert done.returncode == 0, done.stderr
     figures = json.loads(done.stdout)
     row = figures["sides"]["this checkout"]["rows"][0]
     assert row["row"] == "collect" and row["seconds_per_generation"] > 0
+    assert figures["same_results"] == {"collect": True}
+    assert figures["sides"]["--against"]["rows"][0]["results"] == row["results"]
