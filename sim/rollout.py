@@ -2,7 +2,9 @@
 
 The rollout kernels are compiled once for the first-class function types of sim.kernel_types, so any
 observation, policy, reward and pass kernel with those signatures plugs in without a recompile, and numba's
-on-disk cache holds across processes. Python per step: none.
+on-disk cache holds across processes. Python per step: none. While no sheep is within r_s of a shepherd
+the sheep do not depend on it, so a rollout of several networks on one batch follows the flock's own
+trajectory (the grazing flock, worked out once per episode) until each shepherd first comes within reach.
 """
 
 from __future__ import annotations
@@ -30,14 +32,14 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
 
     sheep0: (N, 2); shepherd0: (2,); sheep_eps: (T, N, 3); shepherd_eps: (T, 2) (EpisodeBatch); rec_*: (T+1,
     ...) views written only when `record`; graze_A, graze_H: (T+1, N, 2) the flock's own trajectory
-    (sim.world.grazing_flock), read only when `grazing`. Allocates the episode's state, then runs its steps (_steps). The
-    observation has a slot past its n_obs inputs, zero unless the observe kernel writes the learner's frame
-    there (a framed entry: the policy turns its heading by it).
+    (sim.world.grazing_flock), read only when `grazing`. Allocates the episode's state, then runs its steps
+    (_steps). The observation has a slot past its n_obs inputs, zero unless the observe kernel writes the
+    learner's frame there (a framed entry: the policy turns its heading by it).
     """
     N = sheep0.shape[0]
     return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
-                  rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, grazing, sheep0.copy(), np.zeros((N, 2)), np.empty((N, 2)),
-                  np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
+                  rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, grazing, sheep0.copy(),
+                  np.zeros((N, 2)), np.empty((N, 2)), np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
                   np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(n_obs + 1), np.zeros(2))
 
 
@@ -214,7 +216,8 @@ def rollout(
     kernel(
         observe, policy, reward, passes, params, world.packed(), batch.sheep0, batch.shepherd0,
         batch.sheep_eps, batch.shepherd_eps, T, stop_on_pass, int(n_obs), record,
-        rec_sheep, rec_shepherd, rec_frames, graze_A, graze_H, bool(grazing), fitness, steps_out, passed, nonfinite,
+        rec_sheep, rec_shepherd, rec_frames, graze_A, graze_H, bool(grazing), fitness, steps_out, passed,
+        nonfinite,
     )
     if not record:
         return RolloutResult(fitness, steps_out, passed, nonfinite)
