@@ -18,8 +18,8 @@ from numba import njit, prange, types
 from sim.kernel_types import ObserveFn, PassesFn, PolicyFn, RewardFn
 from sim.settings import WorldSettings
 from sim.starts import EpisodeBatch
-from sim.vocabulary import FRAME_SIZE
-from sim.world import carry_memory, sheep_scratch, sheep_step, shepherd_in_reach, shepherd_step, write_frame
+from sim.vocabulary import FRAME_SIZE, S_FORCE
+from sim.world import carry_memory, sheep_scratch, sheep_step, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
@@ -85,7 +85,9 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
     for t in range(1, steps + 1):
         observe(cur, obs)
         policy(obs, params, action)
-        if grazing and not shepherd_in_reach(A, S, w):
+        # the frame's force (a sheep within r_s: sqrt of the least squared distance, as exact as sheep_step's
+        # test of each sheep) is of the state the sheep step starts from
+        if grazing and cur[S_FORCE] == 0.0:
             _copy_flock(graze_A, graze_H, t, A2, H2)
         else:
             grazing = False  # from here on the shepherd's past moves the sheep: step them

@@ -161,11 +161,12 @@ class EpisodeBatch:
         """(A, H), each (E, T+1, N, 2): the sheep and their headings after every step of each episode with the
         shepherd out of reach (sim.world.grazing_flock). Worked out once per batch and world, since a training run
         rolls out the same batch for every network of every generation."""
-        key = world.packed().tobytes()
+        w = world.packed()
+        key = w.tobytes()
         if key not in self._grazing:
             E, T, N = self.sheep_noise.shape[:3]
             A, H = np.empty((E, T + 1, N, 2)), np.empty((E, T + 1, N, 2))
-            grazing_flock(np.ascontiguousarray(self.sheep0), world.packed(), self.sheep_eps, A, H)
+            grazing_flock(np.ascontiguousarray(self.sheep0), w, self.sheep_eps, A, H)
             self._grazing[key] = (A, H)
         return self._grazing[key]
 

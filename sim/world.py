@@ -208,24 +208,6 @@ def _within(dx, dy, r, r2_below, r2_above):
 
 
 @njit(cache=True, inline="always")
-def _reach(w):
-    """r_s and the bounds on r_s^2 that _within takes: margins of 1e-15 are a few ulps, wider than the rounding
-    of r_s^2 and far narrower than any distance."""
-    r_s = w[W_RS]
-    return r_s, r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
-
-
-@njit(cache=True, inline="always")
-def shepherd_in_reach(A, S, w):
-    """Whether any sheep is within r_s of the shepherd, by the test sheep_step makes for each sheep."""
-    r_s, r_s2_below, r_s2_above = _reach(w)
-    for i in range(A.shape[0]):
-        if _within(A[i, 0] - S[0], A[i, 1] - S[1], r_s, r_s2_below, r_s2_above):
-            return True
-    return False
-
-
-@njit(cache=True, inline="always")
 def _distances_from(i, work, r_a2):
     """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i), from the coordinates in
     work.x, work.y; returns how many others are closer than r_a. Row by row over contiguous arrays, so the
@@ -270,7 +252,9 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     """
     N = A.shape[0]
     n = int(w[W_NN])
-    r_s, r_s2_below, r_s2_above = _reach(w)
+    r_s = w[W_RS]
+    # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
+    r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
     r_a2 = w[W_RA] * w[W_RA]
     D2, buf = work.D2, work.buf
     for j in range(N):
