@@ -11,6 +11,7 @@ speed-up claim needs, with whether each row computed the same history and best n
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -49,8 +50,8 @@ with tempfile.TemporaryDirectory() as tmp:
     wall = time.perf_counter() - t0
 history = result.history
 best = hashlib.sha256(result.best.tobytes()).hexdigest()
-print(json.dumps({"history": history, "best": best, "wall": wall, "population": settings.population, "episodes": settings.episodes,
-                  "paper_generations": strategy_settings(compiled, line).generations}))
+print(json.dumps({"history": history, "best": best, "wall": wall, "population": settings.population,
+                  "episodes": settings.episodes, "paper_generations": strategy_settings(compiled, line).generations}))
 """
 
 
@@ -85,15 +86,13 @@ def _time_row(python: str, root: Path, curriculum: Path, name: str, generations:
     rollout = sum(r.get("rollout_seconds", 0.0) for r in rows)
     io = sum(r.get("io_seconds", 0.0) for r in rows)
     per_gen = (out["wall"] - out["history"][0]["seconds"]) / len(rows)  # wall time: whatever the rows record
-    return {"row": name, "seconds_per_generation": per_gen, "results": _results(out), "rollout_share": rollout / total if total else 0.0,
-            "io_share": io / total if total else 0.0, "selection_share": max(0.0, 1 - (rollout + io) / total)
+    return {"row": name, "seconds_per_generation": per_gen, "results": _results(out),
+            "rollout_share": rollout / total if total else 0.0, "io_share": io / total if total else 0.0, "selection_share": max(0.0, 1 - (rollout + io) / total)
             if total and io else None, "paper_generations": out["paper_generations"]}
 
 
 def _results(out: dict) -> str:
     """A digest of what the run computed: its history without the timings, and its best network."""
-    import hashlib
-
     rows = [{k: v for k, v in r.items() if "seconds" not in k} for r in out["history"]]
     return hashlib.sha256(json.dumps([rows, out["best"]], sort_keys=True).encode()).hexdigest()
 
