@@ -30,18 +30,36 @@ from sim.vocabulary import (
 NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
-# The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, N), the sheep's
-# coordinates apart (x, y: (N,), contiguous so the distance rows vectorise), buf (N,) for a quickselect, and
-# nth (N,) int64, the one that carries over between steps: the index of each sheep's n-th nearest neighbour
-# at the last step, a hint that only speeds the LCM up (-1 at an episode's start; any values give the same
-# result).
-SheepScratch = namedtuple("SheepScratch", ["D2", "x", "y", "buf", "nth"])
+# The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, N) and bits, the same
+# memory read as int64 (_threshold_bits), buf (N,) for a
+# quickselect, nth (N,) int64, the one that carries over between steps: the index of each sheep's n-th nearest
+# neighbour at the last step, a hint that only speeds the LCM up (-1 at an episode's start; any values give the
+# same result), and terms (TERMS, N), one row per quantity of a step, one column per sheep (rows T_* below):
+# the sheep's coordinates apart, its sums (repulsion, its n nearest neighbours' positions), whether the
+# shepherd is within its reach, its heading and noise, and its new heading; the last two rows are a buffer of
+# one sheep's neighbours' coordinates (_sums_within_bits). Contiguous rows, so that the loops over sheep
+# vectorise.
+SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "nth", "terms"])
+(T_X, T_Y, T_RX, T_RY, T_SX, T_SY, T_REACH, T_HX, T_HY, T_EX, T_EY, T_GRAZE, T_UX, T_UY, T_BX, T_BY) = range(16)
+TERMS = 16
+# terms has a column per sheep, and more up to a multiple of LANES (eight doubles: one AVX-512 register), so
+# that _headings runs in whole vectors: with N = 20 a scalar tail of four sheep cost as much as the sixteen
+# others. Any width >= N gives the same results; the extra columns hold nothing anyone reads.
+LANES = 8
+
+
+@njit(cache=True)
+def terms_width(N):
+    """The columns of SheepScratch.terms for N sheep: N rounded up to a multiple of LANES."""
+    return (N + LANES - 1) // LANES * LANES
 
 
 @njit(cache=True)
 def sheep_scratch(N):
     """Work arrays of sheep_step for N sheep, as at the start of an episode."""
-    return SheepScratch(np.zeros((N, N)), np.zeros(N), np.zeros(N), np.zeros(N), np.full(N, -1, dtype=np.int64))
+    D2 = np.zeros((N, N))
+    return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.full(N, -1, dtype=np.int64),
+                        np.zeros((TERMS, terms_width(N))))
 
 
 @njit(cache=True, inline="always")
@@ -158,9 +176,97 @@ def _neighbour_threshold(D2, i, k, guess, buf):
     return _select(buf, 0, m, k)
 
 
+# The bits of +inf as an int64. Squared distances are >= +0.0 (never -0.0), and non-negative doubles other
+# than NaN order as their bits do, read as int64: on a row without NaN the threshold's passes can compare bits,
+# and integer minima, maxima and counts vectorise where floating-point ones (NaN-aware) do not.
+INF_BITS = 0x7FF0000000000000
+NOT_FOUND = -2
+
+
 @njit(cache=True, inline="always")
-def _local_centre_of_mass(A, D2, i, n, nth, buf):
-    """The centre of mass of the n sheep nearest to sheep i (itself excluded), as (x, y).
+def _threshold_bits(U, i, k, guess):
+    """_neighbour_threshold on the bits U (int64) of a row of D2 that holds no NaN, guess as bits too: the same
+    passes, the same answer (as bits), or NOT_FOUND where _neighbour_threshold would fall back to a quickselect."""
+    N = U.shape[1]
+    below, top, bottom = 0, -1, INF_BITS
+    for j in range(N):
+        u = U[i, j]
+        under = u < guess
+        below += under
+        top = max(top, u if under else -1)
+        bottom = min(bottom, INF_BITS if under else u)
+    if below == k + 1:
+        return top
+    if below == k:
+        return bottom
+    if below > k:  # walk down through the values below the guess
+        d, bound = below - 1 - k, guess
+        for _ in range(N):
+            value = -1
+            for j in range(N):
+                u = U[i, j]
+                value = max(value, u if u < bound else -1)
+            ties = 0
+            for j in range(N):
+                ties += U[i, j] == value
+            if ties > d:
+                return value
+            d, bound = d - ties, value
+    else:  # walk up from the guess
+        d, bound, strict = k - below, guess, False
+        for _ in range(N):
+            value = INF_BITS
+            for j in range(N):
+                u = U[i, j]
+                above = (u > bound) if strict else (u >= bound)
+                value = min(value, u if above else INF_BITS)
+            ties = 0
+            for j in range(N):
+                ties += U[i, j] == value
+            if ties > d:
+                return value
+            d, bound, strict = d - ties, value, True
+    return NOT_FOUND
+
+
+@njit(cache=True, inline="always")
+def _sums_within_bits(A, U, i, n, threshold, nth, bx, by):
+    """The sums of _neighbour_sums on bits: the same sums in the same order, the sheep inside the threshold in
+    index order and then the tied. The ones inside are gathered first (bx, by: (N,) buffers) without a branch,
+    so the chain of additions is as long as the sheep added, and the lowest tied index is noted on the way:
+    the tie-break loop is only needed when more than one tied sheep is taken."""
+    N = A.shape[0]
+    m, tie = 0, -1
+    for j in range(N):
+        u = U[i, j]
+        other = j != i
+        bx[m] = A[j, 0]
+        by[m] = A[j, 1]
+        m += (u < threshold) & other
+        tie = j if (tie < 0) & (u == threshold) & other else tie
+    sx, sy = 0.0, 0.0
+    for q in range(m):
+        sx += bx[q]
+        sy += by[q]
+    if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
+        nth[i] = tie
+        return sx + A[tie, 0], sy + A[tie, 1]
+    count = m
+    for j in range(N):  # the tied, lowest index first; the last one taken is the n-th neighbour
+        if count == n:
+            break
+        if j != i and U[i, j] == threshold:
+            sx += A[j, 0]
+            sy += A[j, 1]
+            count += 1
+            nth[i] = j
+    return sx, sy
+
+
+@njit(cache=True, inline="always")
+def _neighbour_sums(A, work, i, n, clean):
+    """The sums of the positions of the n sheep nearest to sheep i (itself excluded), as (x, y): divided by n,
+    their centre of mass.
 
     Ties in distance go to lower indices, as a stable argsort would choose. nth[i] holds the index of sheep
     i's n-th nearest neighbour at the last call (-1 if unknown) and is updated: its distance now is a guess
@@ -175,7 +281,13 @@ def _local_centre_of_mass(A, D2, i, n, nth, buf):
             if j != i:
                 sx += A[j, 0]
                 sy += A[j, 1]
-        return sx / n, sy / n
+        return sx, sy
+    D2, U, nth, buf = work.D2, work.bits, work.nth, work.buf
+    # a clean row (no NaN, no infinity: every sheep left out adds exactly zero below) on its bits
+    if clean:
+        threshold = _threshold_bits(U, i, n - 1, U[i, nth[i]] if nth[i] >= 0 else 0)
+        if threshold != NOT_FOUND:
+            return _sums_within_bits(A, U, i, n, threshold, nth, work.terms[T_BX], work.terms[T_BY])
     guess = D2[i, nth[i]] if nth[i] >= 0 else 0.0
     threshold = _neighbour_threshold(D2, i, n - 1, guess, buf)
     count = 0
@@ -192,7 +304,7 @@ def _local_centre_of_mass(A, D2, i, n, nth, buf):
             sy += A[j, 1]
             count += 1
             nth[i] = j
-    return sx / n, sy / n
+    return sx, sy
 
 
 @njit(cache=True, inline="always")
@@ -210,19 +322,22 @@ def _within(dx, dy, r, r2_below, r2_above):
 @njit(cache=True, inline="always")
 def _distances_from(i, work, r_a2):
     """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i), from the coordinates in
-    work.x, work.y; returns how many others are closer than r_a. Row by row over contiguous arrays, so the
-    loop vectorises; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
-    x, y, D2 = work.x, work.y, work.D2
+    work.terms; returns how many others are closer than r_a and whether every distance of the row is finite
+    (clean: _neighbour_sums may then work on bits). Row by row over contiguous arrays, so the loop vectorises;
+    (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
+    x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
-    close = 0
-    for j in range(x.shape[0]):
+    N = D2.shape[1]
+    close, finite = 0, 0
+    for j in range(N):
         dx = xi - x[j]
         dy = yi - y[j]
         q = dx * dx + dy * dy
         D2[i, j] = q
         close += q < r_a2
+        finite += q < np.inf
     D2[i, i] = np.inf
-    return close - (0.0 < r_a2)  # sheep i itself was counted
+    return close - (0.0 < r_a2), finite == N  # sheep i itself was counted
 
 
 @njit(cache=True, inline="always")
@@ -249,6 +364,11 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     along unit(H'). A sheep farther away grazes: it is still repelled by sheep closer than r_a, and with
     probability p it also takes a random step; H' = rho_a Ra (+ eps when it grazes), a step of delta along
     unit(H') if H' is not zero.
+
+    In two halves: the sums of each sheep (its repulsion, its neighbours' positions) one sheep at a time,
+    then the unit vectors and headings of every sheep in one loop (_headings). Their divisions and square
+    roots are most of a step and are correctly rounded, so done for several sheep at once they are the same
+    bits, at a fraction of the cost.
     """
     N = A.shape[0]
     n = int(w[W_NN])
@@ -256,37 +376,71 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
     r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
     r_a2 = w[W_RA] * w[W_RA]
-    D2, buf = work.D2, work.buf
+    D2, buf, terms = work.D2, work.buf, work.terms
     for j in range(N):
-        work.x[j] = A[j, 0]
-        work.y[j] = A[j, 1]
+        terms[T_X, j] = A[j, 0]
+        terms[T_Y, j] = A[j, 1]
     for i in range(N):
-        close = _distances_from(i, work, r_a2)
+        close, clean = _distances_from(i, work, r_a2)
         rx, ry = _repulsion(A, i, D2, r_a2) if close > 0 else (0.0, 0.0)
-        rax, ray = _unit(rx, ry)
-        ex = eps[step, i, NOISE_COS]
-        ey = eps[step, i, NOISE_SIN]
-        sdx = A[i, 0] - S[0]
-        sdy = A[i, 1] - S[1]
-        if _within(sdx, sdy, r_s, r_s2_below, r_s2_above):
-            cx, cy = 0.0, 0.0
-            if n > 0:
-                lx, ly = _local_centre_of_mass(A, D2, i, n, work.nth, buf)
-                cx, cy = _unit(lx - A[i, 0], ly - A[i, 1])
-            awx, awy = _unit(sdx, sdy)
-            hx = w[W_H] * H[i, 0] + w[W_C] * cx + w[W_RHO_A] * rax + w[W_RHO_S] * awx + w[W_E] * ex
-            hy = w[W_H] * H[i, 1] + w[W_C] * cy + w[W_RHO_A] * ray + w[W_RHO_S] * awy + w[W_E] * ey
-        else:
-            hx = w[W_RHO_A] * rax
-            hy = w[W_RHO_A] * ray
-            if eps[step, i, NOISE_GRAZE] < w[W_P]:
-                hx += ex
-                hy += ey
-        ux, uy = _unit(hx, hy)
+        reach = _within(A[i, 0] - S[0], A[i, 1] - S[1], r_s, r_s2_below, r_s2_above)
+        sx, sy = 0.0, 0.0
+        if reach and n > 0:
+            sx, sy = _neighbour_sums(A, work, i, n, clean)
+        terms[T_RX, i] = rx
+        terms[T_RY, i] = ry
+        terms[T_SX, i] = sx
+        terms[T_SY, i] = sy
+        terms[T_REACH, i] = 1.0 if reach else 0.0
+        terms[T_HX, i] = H[i, 0]
+        terms[T_HY, i] = H[i, 1]
+        terms[T_EX, i] = eps[step, i, NOISE_COS]
+        terms[T_EY, i] = eps[step, i, NOISE_SIN]
+        terms[T_GRAZE, i] = eps[step, i, NOISE_GRAZE]
+    _headings(terms, n, S[0], S[1], w)
+    delta = w[W_DELTA]
+    for i in range(N):
+        ux, uy = terms[T_UX, i], terms[T_UY, i]
         H_out[i, 0] = ux
         H_out[i, 1] = uy
-        A_out[i, 0] = A[i, 0] + w[W_DELTA] * ux
-        A_out[i, 1] = A[i, 1] + w[W_DELTA] * uy
+        A_out[i, 0] = A[i, 0] + delta * ux
+        A_out[i, 1] = A[i, 1] + delta * uy
+
+
+@njit(cache=True, inline="always")
+def _unit_lanes(x, y):
+    """_unit(x, y) without a branch, so that a loop of it vectorises: the same bits."""
+    d = math.sqrt(x * x + y * y)
+    pos = d > 0.0
+    return (x / d) if pos else 0.0, (y / d) if pos else 0.0
+
+
+# error_model="numpy": a division by zero gives inf or nan instead of raising, so no test guards each division
+# and the loop vectorises (_unit_lanes never keeps such a quotient)
+@njit(cache=True, error_model="numpy")
+def _headings(terms, n, s_x, s_y, w):
+    """The second half of sheep_step: each sheep's new heading unit(H') (rows T_UX, T_UY) from its sums and
+    state (the other rows), as sheep_step says, in one branch-free loop over the sheep: both kinds of H' are
+    computed and the sheep's own is kept. Rows, not (N, 2) arrays, so that the loop vectorises."""
+    h, c, rho_a, rho_s, e, p = w[W_H], w[W_C], w[W_RHO_A], w[W_RHO_S], w[W_E], w[W_P]
+    x, y, rx, ry, sx, sy = terms[T_X], terms[T_Y], terms[T_RX], terms[T_RY], terms[T_SX], terms[T_SY]
+    reach, hx, hy, ex, ey, graze = terms[T_REACH], terms[T_HX], terms[T_HY], terms[T_EX], terms[T_EY], terms[T_GRAZE]
+    ux, uy = terms[T_UX], terms[T_UY]
+    lcm = n > 0
+    for i in range(x.shape[0]):
+        rax, ray = _unit_lanes(rx[i], ry[i])
+        # within reach: h H + c C + rho_a Ra + rho_s Rs + e eps, C towards the LCM (none without neighbours)
+        cx, cy = _unit_lanes(sx[i] / n - x[i], sy[i] / n - y[i])
+        cx, cy = (cx, cy) if lcm else (0.0, 0.0)
+        awx, awy = _unit_lanes(x[i] - s_x, y[i] - s_y)
+        fx = h * hx[i] + c * cx + rho_a * rax + rho_s * awx + e * ex[i]
+        fy = h * hy[i] + c * cy + rho_a * ray + rho_s * awy + e * ey[i]
+        # out of reach: rho_a Ra, plus eps when it grazes
+        gx, gy = rho_a * rax, rho_a * ray
+        grazes = graze[i] < p
+        gx, gy = (gx + ex[i], gy + ey[i]) if grazes else (gx, gy)
+        near = reach[i] > 0.5
+        ux[i], uy[i] = _unit_lanes(fx if near else gx, fy if near else gy)
 
 
 @njit(cache=True)

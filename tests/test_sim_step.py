@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from sim import reference
 from sim.settings import WorldSettings
 from sim.vocabulary import BY_NAME, FRAME_SIZE
-from sim.world import SheepScratch, noise_terms, sheep_step, shepherd_step, write_frame
+from sim.world import TERMS, SheepScratch, noise_terms, sheep_step, shepherd_step, write_frame
 
 
 def _eps(noise):
@@ -21,11 +21,14 @@ def _eps(noise):
     return eps[0]
 
 
-def _numba_step(A, H, S, w, noise, guess=None):
+def _numba_step(A, H, S, w, noise, guess=None, width=None):
+    """sheep_step on fresh work arrays; `width` columns of terms (default N), the ones past N full of NaN."""
     N = A.shape[0]
     A2, H2 = np.empty_like(A), np.empty_like(H)
     nth = np.full(N, -1, dtype=np.int64) if guess is None else guess
-    work = SheepScratch(np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), nth)
+    D2 = np.empty((N, N))
+    terms = np.full((TERMS, N if width is None else width), np.nan)
+    work = SheepScratch(D2, D2.view(np.int64), np.empty(N), nth, terms)
     sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, work)
     return A2, H2
 
@@ -155,6 +158,73 @@ def test_neighbour_threshold_is_exact_whatever_the_guess(values, data):
     k = data.draw(st.integers(0, x.size - 1))
     guess = data.draw(st.sampled_from([0.0, -1.0, 1e-9, 3.0, 50.0, 1e9]) | st.sampled_from(list(x)))
     assert _neighbour_threshold(D2, 0, k, guess, np.empty(x.size + 1)) == np.sort(x)[k]
+
+
+def _bits(x) -> int:
+    return int(np.float64(x).view(np.int64))
+
+
+@settings(max_examples=300, deadline=None)
+@given(values=st.lists(st.integers(0, 6) | st.floats(0, 100) | st.just(np.inf), min_size=2, max_size=40),
+       data=st.data())
+def test_threshold_on_bits_is_the_threshold(values, data):
+    # a row without NaN, as the step sees it (+inf to itself), and the guesses the step makes: 0 or an entry
+    from sim.world import _neighbour_threshold, _threshold_bits
+
+    x = np.array(values, dtype=np.float64)
+    D2 = np.zeros((x.size + 1, x.size + 1))
+    D2[0, 0], D2[0, 1:] = np.inf, x
+    k = data.draw(st.integers(0, x.size - 1))
+    guess = data.draw(st.just(0.0) | st.sampled_from(list(x)))
+    want = _neighbour_threshold(D2, 0, k, guess, np.empty(x.size + 1))
+    assert _threshold_bits(D2.view(np.int64), 0, k, _bits(guess)) == _bits(want)
+
+
+@settings(max_examples=150, deadline=None)
+@given(N=st.integers(2, 24), data=st.data())
+def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
+    # sheep on a small lattice tie in distance often; both paths give the same sums and n-th neighbour. A
+    # sheep at infinity or NaN makes the rows unclean (0 * inf is NaN in the float path's sum), and the step
+    # then takes the float path
+    from sim.world import _distances_from, _neighbour_sums, sheep_scratch
+
+    cells = st.integers(0, 4).map(float) | st.floats(-50, 50)
+    A = np.array(data.draw(st.lists(st.tuples(cells, cells), min_size=N, max_size=N)), dtype=np.float64)
+    lost = data.draw(st.none() | st.integers(0, N - 1))
+    if lost is not None:
+        A[lost] = data.draw(st.sampled_from([(np.inf, 0.0), (-np.inf, np.inf), (np.nan, 1.0)]))
+    n = data.draw(st.integers(1, N - 1))
+    work = sheep_scratch(N)
+    work.terms[0, :N], work.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
+    for i in range(N):
+        _, clean = _distances_from(i, work, 4.0)
+        assert clean == (lost is None)
+        guess = data.draw(st.integers(-1, N - 1).filter(lambda j: j != i))
+        work.nth[i] = guess
+        on_bits = _neighbour_sums(A, work, i, n, clean)
+        nth_bits = work.nth[i]
+        work.nth[i] = guess
+        on_floats = _neighbour_sums(A, work, i, n, False)
+        assert np.array(on_bits).tobytes() == np.array(on_floats).tobytes()
+        assert nth_bits == work.nth[i]
+
+
+@settings(max_examples=40, deadline=None)
+@given(N=st.integers(1, 30), seed=st.integers(0, 2**31), spread=st.sampled_from([3.0, 20.0]),
+       extra=st.integers(1, 17))
+def test_sheep_step_reads_no_column_of_terms_past_the_sheep(N, seed, spread, extra):
+    # terms is wider than N in a run (whole vectors); the columns past N hold NaN here and change nothing
+    from sim.world import terms_width
+
+    rng = np.random.default_rng(seed)
+    world = WorldSettings(N=N, n=max(0, N // 2), r_s=10.0)
+    A, H, noise = _random_state(rng, N, spread)
+    S = rng.uniform(0, spread, 2)
+    want = _numba_step(A, H, S, world.packed(), noise)
+    assert terms_width(N) % 8 == 0 and terms_width(N) >= N
+    for width in (terms_width(N), N + extra):
+        got = _numba_step(A, H, S, world.packed(), noise, width=width)
+        assert np.array(got).tobytes() == np.array(want).tobytes()
 
 
 def test_neighbour_threshold_ends_on_a_row_with_nan():

@@ -8,6 +8,7 @@ from curricdsl.gym import kernels
 from curricdsl.gym.task import Task
 from sim.starts import draw_episodes
 from sim.vocabulary import FRAME_SIZE
+from sim.world import TERMS, terms_width
 
 
 class Episodes:
@@ -28,7 +29,7 @@ class Episodes:
         self.parity = np.zeros(E, dtype=np.int64)
         self.t = np.zeros(E, dtype=np.int64)
         self.D2 = np.zeros((E, N, N))
-        self.R = np.zeros((E, 2, N))
+        self.R = np.zeros((E, TERMS, terms_width(N)))  # the terms of the sheep step
         self.buf = np.zeros((E, N))
         self.nth = np.full((E, N), -1, dtype=np.int64)
         self.sheep_eps = np.zeros((E, T, N, 3))

@@ -7,8 +7,8 @@ rollout's episode, bit for bit.
 
 State of E episodes, each double-buffered (index [e, parity[e]] holds the current half):
 sheep, headings (E, 2, N, 2); shepherd (E, 2, 2); frames (E, 2, FRAME_SIZE); parity, t (E,) int64 (t = steps
-taken). Scratch of the sheep step (sim.world.SheepScratch): D2 (E, N, N), R (E, 2, N) (the sheep's x and y
-apart), buf (E, N) and nth (E, N) int64. Noise (drawn by
+taken). Scratch of the sheep step (sim.world.SheepScratch): D2 (E, N, N), R (E, TERMS, N) (the step's terms
+of each sheep), buf (E, N) and nth (E, N) int64. Noise (drawn by
 sim.starts, never here), as the steps take it: sheep_eps (E, T, N, 3), shepherd_eps (E, T, 2).
 """
 
@@ -44,7 +44,7 @@ def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, sheph
     p = parity[e]
     q = 1 - p
     k = t[e]  # steps taken so far: this is step k + 1, moved by the noise drawn for it
-    work = SheepScratch(D2[e], R[e, 0], R[e, 1], buf[e], nth[e])
+    work = SheepScratch(D2[e], D2[e].view(np.int64), buf[e], nth[e], R[e])
     sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q], work)
     shepherd_step(shepherd[e, p], heading, speed, shepherd_eps[e], k, w, shepherd[e, q])
     write_frame(sheep[e, q], shepherd[e, q], heading, min(max(speed, 0.0), 1.0), k + 1, steps, w, frames[e, q])
