@@ -30,7 +30,7 @@ from sim.vocabulary import (
 NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
-# The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, N) and bits, the same
+# The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, W) and bits, the same
 # memory read as int64 (_threshold_bits), buf (N,) for a
 # quickselect, nth (N,) int64, the one that carries over between steps: the index of each sheep's n-th nearest
 # neighbour at the last step, a hint that only speeds the LCM up (-1 at an episode's start; any values give the
@@ -42,9 +42,11 @@ TWO_PI = 2.0 * math.pi
 SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "nth", "terms"])
 (T_X, T_Y, T_RX, T_RY, T_SX, T_SY, T_REACH, T_HX, T_HY, T_EX, T_EY, T_GRAZE, T_UX, T_UY, T_BX, T_BY) = range(16)
 TERMS = 16
-# terms has a column per sheep, and more up to a multiple of LANES (eight doubles: one AVX-512 register), so
+# terms has a column per sheep, and more up to W, a multiple of LANES (eight doubles: one AVX-512 register), so
 # that _headings runs in whole vectors: with N = 20 a scalar tail of four sheep cost as much as the sixteen
-# others. Any width >= N gives the same results; the extra columns hold nothing anyone reads.
+# others. So do D2's rows (their extra columns hold +inf, which no threshold of a clean row reaches, and the
+# float paths read N columns). Any widths N <= W(D2) <= W(terms) give the same results; the extra columns of
+# terms hold nothing anyone reads.
 LANES = 8
 
 
@@ -57,7 +59,7 @@ def terms_width(N):
 @njit(cache=True)
 def sheep_scratch(N):
     """Work arrays of sheep_step for N sheep, as at the start of an episode."""
-    D2 = np.zeros((N, N))
+    D2 = np.zeros((N, terms_width(N)))
     return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.full(N, -1, dtype=np.int64),
                         np.zeros((TERMS, terms_width(N))))
 
@@ -99,28 +101,29 @@ def _select(buf, lo, hi, k):
 
 
 @njit(cache=True, inline="always")
-def _count_equal(D2, i, value):
+def _count_equal(D2, i, value, N):
     c = 0
-    for j in range(D2.shape[1]):
+    for j in range(N):
         c += D2[i, j] == value
     return c
 
 
 @njit(cache=True, inline="always")
-def _largest_below(D2, i, bound):
-    """The largest entry of row i below `bound` (-1 if none: distances are >= 0)."""
+def _largest_below(D2, i, bound, N):
+    """The largest of the first N entries of row i below `bound` (-1 if none: distances are >= 0)."""
     m = -1.0
-    for j in range(D2.shape[1]):
+    for j in range(N):
         x = D2[i, j]
         m = x if (x < bound) & (x > m) else m
     return m
 
 
 @njit(cache=True, inline="always")
-def _smallest_from(D2, i, bound, strict):
-    """The smallest entry of row i at or above `bound` (strictly above with `strict`); +inf if none."""
+def _smallest_from(D2, i, bound, strict, N):
+    """The smallest of the first N entries of row i at or above `bound` (strictly above with `strict`); +inf
+    if none."""
     m = np.inf
-    for j in range(D2.shape[1]):
+    for j in range(N):
         x = D2[i, j]
         above = (x > bound) if strict else (x >= bound)
         m = x if above & (x < m) else m
@@ -136,9 +139,10 @@ def _neighbour_threshold(D2, i, k, guess, buf):
     over the row, each finding the next distinct value and how often it occurs. No writes and no data-
     dependent swaps, unlike a quickselect, whose mispredicted branches dominated the step. Exact whatever
     the guess; a bad guess (or none, 0) only costs passes. A row that holds no k-th value (a NaN position)
-    gets a quickselect over a copy (in buf, (N,) scratch) after N passes, so the walk always ends.
+    gets a quickselect over a copy (in buf, (N,) scratch) after N passes, so the walk always ends. Only the
+    first N columns of D2 are read (it may have more: SheepScratch).
     """
-    N = D2.shape[1]
+    N = buf.shape[0]
     # one pass: how many are below the guess, the largest of them and the smallest of the rest; when the
     # guess ranks within a place of k these answer, ties or not (all below the guess rank before the rest)
     below, top, bottom = 0, -1.0, np.inf
@@ -155,16 +159,16 @@ def _neighbour_threshold(D2, i, k, guess, buf):
     if below > k:  # walk down through the values below the guess
         d, bound = below - 1 - k, guess
         for _ in range(N):
-            value = _largest_below(D2, i, bound)
-            ties = _count_equal(D2, i, value)
+            value = _largest_below(D2, i, bound, N)
+            ties = _count_equal(D2, i, value, N)
             if ties > d:
                 return value
             d, bound = d - ties, value
     else:  # walk up from the guess
         d, bound, strict = k - below, guess, False
         for _ in range(N):
-            value = _smallest_from(D2, i, bound, strict)
-            ties = _count_equal(D2, i, value)
+            value = _smallest_from(D2, i, bound, strict, N)
+            ties = _count_equal(D2, i, value, N)
             if ties > d:
                 return value
             d, bound, strict = d - ties, value, True
@@ -321,18 +325,20 @@ def _within(dx, dy, r, r2_below, r2_above):
 
 @njit(cache=True, inline="always")
 def _distances_from(i, work, r_a2):
-    """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i), from the coordinates in
-    work.terms; returns how many others are closer than r_a and whether every distance of the row is finite
-    (clean: _neighbour_sums may then work on bits). Row by row over contiguous arrays, so the loop vectorises;
-    (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
+    """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i and for the columns past the N
+    sheep), from the coordinates in work.terms; returns how many others are closer than r_a and whether every
+    distance of the row is finite (clean: _neighbour_sums may then work on bits). Row by row over contiguous
+    arrays of whole vectors, so the loop vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so
+    D2 is symmetric."""
     x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
-    N = D2.shape[1]
+    N = D2.shape[0]
     close, finite = 0, 0
-    for j in range(N):
+    for j in range(D2.shape[1]):
         dx = xi - x[j]
         dy = yi - y[j]
         q = dx * dx + dy * dy
+        q = q if j < N else np.inf
         D2[i, j] = q
         close += q < r_a2
         finite += q < np.inf

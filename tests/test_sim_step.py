@@ -22,11 +22,11 @@ def _eps(noise):
 
 
 def _numba_step(A, H, S, w, noise, guess=None, width=None):
-    """sheep_step on fresh work arrays; `width` columns of terms (default N), the ones past N full of NaN."""
+    """sheep_step on fresh work arrays, `width` columns wide (default N; terms' columns past N full of NaN)."""
     N = A.shape[0]
     A2, H2 = np.empty_like(A), np.empty_like(H)
     nth = np.full(N, -1, dtype=np.int64) if guess is None else guess
-    D2 = np.empty((N, N))
+    D2 = np.full((N, N if width is None else width), np.nan)
     terms = np.full((TERMS, N if width is None else width), np.nan)
     work = SheepScratch(D2, D2.view(np.int64), np.empty(N), nth, terms)
     sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, work)
@@ -178,6 +178,9 @@ def test_threshold_on_bits_is_the_threshold(values, data):
     guess = data.draw(st.just(0.0) | st.sampled_from(list(x)))
     want = _neighbour_threshold(D2, 0, k, guess, np.empty(x.size + 1))
     assert _threshold_bits(D2.view(np.int64), 0, k, _bits(guess)) == _bits(want)
+    # the row as sheep_step keeps it, in whole vectors: the columns past the sheep hold +inf
+    wide = np.hstack([D2, np.full((D2.shape[0], data.draw(st.integers(1, 9))), np.inf)])
+    assert _threshold_bits(wide.view(np.int64), 0, k, _bits(guess)) == _bits(want)
 
 
 @settings(max_examples=150, deadline=None)

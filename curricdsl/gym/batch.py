@@ -28,7 +28,7 @@ class Episodes:
         self.frames = np.zeros((E, 2, FRAME_SIZE))
         self.parity = np.zeros(E, dtype=np.int64)
         self.t = np.zeros(E, dtype=np.int64)
-        self.D2 = np.zeros((E, N, N))
+        self.D2 = np.zeros((E, N, terms_width(N)))
         self.R = np.zeros((E, TERMS, terms_width(N)))  # the terms of the sheep step
         self.buf = np.zeros((E, N))
         self.nth = np.full((E, N), -1, dtype=np.int64)

@@ -7,8 +7,8 @@ rollout's episode, bit for bit.
 
 State of E episodes, each double-buffered (index [e, parity[e]] holds the current half):
 sheep, headings (E, 2, N, 2); shepherd (E, 2, 2); frames (E, 2, FRAME_SIZE); parity, t (E,) int64 (t = steps
-taken). Scratch of the sheep step (sim.world.SheepScratch): D2 (E, N, N), R (E, TERMS, N) (the step's terms
-of each sheep), buf (E, N) and nth (E, N) int64. Noise (drawn by
+taken). Scratch of the sheep step (sim.world.SheepScratch): D2 (E, N, W), R (E, TERMS, W) (the step's terms
+of each sheep; W = sim.world.terms_width(N)), buf (E, N) and nth (E, N) int64. Noise (drawn by
 sim.starts, never here), as the steps take it: sheep_eps (E, T, N, 3), shepherd_eps (E, T, 2).
 """
 
