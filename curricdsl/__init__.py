@@ -1,8 +1,8 @@
 """curricdsl: curricula for reinforcement learners, written as Dick-and-Carey steps and compiled to numba kernels."""
 
+from importlib.util import find_spec
 from pathlib import Path
 
-import sim
 from sim.numba_cache import key_numba_cache
 
 __version__ = "0.1.0"
@@ -10,4 +10,4 @@ __version__ = "0.1.0"
 # the hand-written kernels here inline the world's (curricdsl.gym) or are called by its rollouts, and generated
 # kernels call them: key numba's cache by the sources of both, before any is decorated (sim.numba_cache says why)
 _here = Path(__file__).parent
-key_numba_cache(Path(sim.__file__).parent, *(_here / d for d in ("learn", "gym", "bench", "compiler/emit.py")))
+key_numba_cache(Path(find_spec("sim").origin).parent, *(_here / d for d in ("learn", "gym", "bench", "compiler/emit.py")))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 
@@ -28,10 +29,12 @@ def sources_digest(*sources: Path) -> str:
 def key_numba_cache(*sources: Path) -> None:
     """Point numba's cache at <user cache>/curricdsl/numba-<digest of the sources>, unless NUMBA_CACHE_DIR is
     set. The sources are the files of the kernels and of the constants they read (numba freezes globals).
-    Affects the kernels decorated after the call: call it before importing them."""
+    Affects the kernels decorated after the call: call it before importing them. Through the environment, so
+    that numba need not be imported yet (it reads NUMBA_CACHE_DIR when it is) and worker processes inherit it."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
-    from numba import config
-
     home = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    config.CACHE_DIR = str(home / "curricdsl" / f"numba-{sources_digest(*sources)[:16]}")
+    os.environ["NUMBA_CACHE_DIR"] = str(home / "curricdsl" / f"numba-{sources_digest(*sources)[:16]}")
+    numba = sys.modules.get("numba")
+    if numba is not None:  # imported already: its config has read the environment
+        numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange, types
 
-from sim.kernel_types import ObserveFn, PassesFn, PolicyFn, RewardFn
+from sim.kernel_types import ACTION_SIZE, ObserveFn, PassesFn, PolicyFn, RewardFn
 from sim.settings import WorldSettings
 from sim.starts import EpisodeBatch
 from sim.vocabulary import FRAME_SIZE, S_FORCE
@@ -40,7 +40,7 @@ def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, s
     return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
                   rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, grazing, sheep0.copy(),
                   np.zeros((N, 2)), np.empty((N, 2)), np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
-                  np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(n_obs + 1), np.zeros(2))
+                  np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(n_obs + 1), np.zeros(ACTION_SIZE))
 
 
 @njit(cache=True, _nrt=False)

@@ -422,8 +422,9 @@ def _unit_lanes(x, y):
 
 
 # error_model="numpy": a division by zero gives inf or nan instead of raising, so no test guards each division
-# and the loop vectorises (_unit_lanes never keeps such a quotient)
-@njit(cache=True, error_model="numpy")
+# and the loop vectorises (_unit_lanes never keeps such a quotient). _nrt=False: no reference counting (it
+# allocates nothing), which would cost two atomic operations for each of the rows it takes as views.
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _headings(terms, n, s_x, s_y, w):
     """The second half of sheep_step: each sheep's new heading unit(H') (rows T_UX, T_UY) from its sums and
     state (the other rows), as sheep_step says, in one branch-free loop over the sheep: both kinds of H' are

@@ -22,12 +22,9 @@ def test_the_digest_follows_every_source(tmp_path):
 
 
 def test_a_cache_directory_set_by_the_user_is_kept(monkeypatch, tmp_path):
-    from numba import config
-
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
-    monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path / "mine"))
     key_numba_cache(tmp_path)
-    assert config.CACHE_DIR == str(tmp_path / "mine")
+    assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")
 
 
 def test_the_package_keys_the_cache_by_its_sources(tmp_path):

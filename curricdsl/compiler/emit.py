@@ -358,7 +358,8 @@ def _sense_layout(plan: Plan):
 
 def _observe(plan: Plan, expressions) -> list[str]:
     e = expressions({ir.CUR: "frame", ir.PREV: "frame"})
-    lines = [f"@njit({HELPER_OPTIONS})", "def _observe_into(frame, obs, k):",
+    # inlined: a call that hands on arrays costs the observe kernel two atomic reference counts each step
+    lines = [f"@njit({HELPER_OPTIONS}, inline=\"always\")", "def _observe_into(frame, obs, k):",
              '    """The sensed quantities, in the entry\'s order, from obs[k] on (a vector takes two)."""']
     at, body = 0, []
     if plan.frame is not None:  # vectors are sensed in the learner's frame: turned by minus its angle

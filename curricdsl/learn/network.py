@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from curricdsl.learn.operators import Genome
+from curricdsl.learn.tanh import tanh_block, tanh_lanes
 from sim.kernel_types import POLICY_SIG
 
 OUTPUTS = 3  # heading x, heading y, speed
@@ -190,13 +191,33 @@ def sigmoid(x):
     return e / (1.0 + e)
 
 
-@njit(POLICY_SIG, cache=True)
+@njit(cache=True, inline="always")
+def _padded(units):
+    """units rounded up to whole SIMD vectors of the tanh (eight doubles)."""
+    return (units + 7) // 8 * 8
+
+
+@njit(cache=True, inline="always")
+def _activation(obs, params, n_in, w_in, b_hidden, h):
+    """Hidden unit h's input: its bias plus its weighted inputs, summed in input order."""
+    a = params[b_hidden + h]
+    row = w_in + h * n_in
+    for j in range(n_in):
+        a += params[row + j] * obs[j]
+    return a
+
+
+# no reference counting (numba's internal _nrt=False: it allocates nothing): handing action_out to tanh_block
+# otherwise costs two atomic operations a call
+@njit(POLICY_SIG, cache=True, _nrt=False)
 def spann_policy(obs, params, action_out):
     """The network's action for one observation: writes heading in [0, 2*pi) and speed in (0, 1).
 
     obs: (>= n_in,) inputs already scaled by the observation kernel; params: (K,) one row in the module's
-    layout; action_out: (>= 2,) written in place. Hidden activation tanh; heading = atan2(y, x) of outputs
-    0 (x) and 1 (y), shifted into [0, 2*pi); speed = sigmoid(output 2).
+    layout; action_out: (>= 2,) written in place, and what lies past its first two entries is scratch: with
+    room for the active units (the rollout's ACTION_SIZE), their tanh runs in SIMD lanes, all at once
+    (curricdsl.learn.tanh), else one by one; the same bits. Hidden activation tanh; heading = atan2(y, x) of
+    outputs 0 (x) and 1 (y), shifted into [0, 2*pi); speed = sigmoid(output 2).
     """
     n_in = int(params[0])
     hidden = int(params[1])
@@ -208,17 +229,31 @@ def spann_policy(obs, params, action_out):
     ox = params[b_out]
     oy = params[b_out + 1]
     os_ = params[b_out + 2]
-    for h in range(hidden):
-        if params[rho + h] < 0.5:
-            continue
-        a = params[b_hidden + h]
-        row = w_in + h * n_in
-        for j in range(n_in):
-            a += params[row + j] * obs[j]
-        z = math.tanh(a)
-        ox += params[w_out + h] * z
-        oy += params[w_out + hidden + h] * z
-        os_ += params[w_out + 2 * hidden + h] * z
+    if action_out.shape[0] >= 2 + _padded(hidden):
+        m = 2  # the active units' activations, then their tanh, from action_out[2] on (NaN switches are on)
+        for h in range(hidden):
+            if not params[rho + h] < 0.5:
+                action_out[m] = _activation(obs, params, n_in, w_in, b_hidden, h)
+                m += 1
+        end = 2 + _padded(m - 2)
+        for q in range(m, end):  # whole vectors: the lanes past the last unit compute tanh(0), unused
+            action_out[q] = 0.0
+        tanh_block(action_out, 2, end)
+        m = 2
+        for h in range(hidden):
+            if not params[rho + h] < 0.5:
+                z = action_out[m]
+                m += 1
+                ox += params[w_out + h] * z
+                oy += params[w_out + hidden + h] * z
+                os_ += params[w_out + 2 * hidden + h] * z
+    else:
+        for h in range(hidden):
+            if not params[rho + h] < 0.5:
+                z = tanh_lanes(_activation(obs, params, n_in, w_in, b_hidden, h))
+                ox += params[w_out + h] * z
+                oy += params[w_out + hidden + h] * z
+                os_ += params[w_out + 2 * hidden + h] * z
     heading = heading_from_xy(ox, oy)
     # a framed entry's observe writes its angle in the slot past the inputs (the rollout keeps one): the
     # heading was given in the learner's frame and is turned back into the world's; 0 leaves it as it is

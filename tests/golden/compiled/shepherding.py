@@ -97,7 +97,7 @@ def _vdiv(v, s):
     return (v[0] / s, v[1] / s)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", inline="always")
 def _observe_into(frame, obs, k):
     """The sensed quantities, in the entry's order, from obs[k] on (a vector takes two)."""
     frame_shepherd = (frame[S_shepherd], frame[S_shepherd + 1])
