@@ -19,7 +19,7 @@ from sim.kernel_types import ACTION_SIZE, ObserveFn, PassesFn, PolicyFn, RewardF
 from sim.settings import WorldSettings
 from sim.starts import EpisodeBatch
 from sim.vocabulary import FRAME_SIZE, S_FORCE
-from sim.world import carry_memory, sheep_scratch, sheep_step, shepherd_step, write_frame
+from sim.world import carry_memory, sheep_scratch, sheep_step, shepherd_step, write_frame, write_frame_flock
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
@@ -27,18 +27,20 @@ _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
 
 @njit(cache=True)
 def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_eps, shepherd_eps,
-                steps, stop_on_pass, n_obs, rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, grazing):
+                steps, stop_on_pass, n_obs, rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, graze_F,
+                grazing):
     """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or -1).
 
     sheep0: (N, 2); shepherd0: (2,); sheep_eps: (T, N, 3); shepherd_eps: (T, 2) (EpisodeBatch); rec_*: (T+1,
     ...) views written only when `record`; graze_A, graze_H: (T+1, N, 2) the flock's own trajectory
-    (sim.world.grazing_flock), read only when `grazing`. Allocates the episode's state, then runs its steps
-    (_steps). The observation has a slot past its n_obs inputs, zero unless the observe kernel writes the
-    learner's frame there (a framed entry: the policy turns its heading by it).
+    (sim.world.grazing_flock) and graze_F (T+1, FLOCK) its frames' flock part, read only when `grazing`.
+    Allocates the episode's state, then runs its steps (_steps). The observation has a slot past its n_obs
+    inputs, zero unless the observe kernel writes the learner's frame there (a framed entry: the policy turns
+    its heading by it).
     """
     N = sheep0.shape[0]
     return _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass,
-                  rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, grazing, sheep0.copy(),
+                  rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, graze_F, grazing, sheep0.copy(),
                   np.zeros((N, 2)), np.empty((N, 2)), np.empty((N, 2)), shepherd0.copy(), np.empty(2), sheep_scratch(N),
                   np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE), np.zeros(n_obs + 1), np.zeros(ACTION_SIZE))
 
@@ -69,13 +71,15 @@ def _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, frame):
 # the caller's): counting the references of the arrays handed to every kernel call took a fifth of a step.
 @njit(cache=True, _nrt=False)
 def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, steps, stop_on_pass, rec_sheep,
-           rec_shepherd, rec_frames, record, graze_A, graze_H, grazing, A, H, A2, H2, S, S2, work, prev, cur, obs,
-           action):
+           rec_shepherd, rec_frames, record, graze_A, graze_H, graze_F, grazing, A, H, A2, H2, S, S2, work, prev, cur,
+           obs, action):
     """The steps of one episode from its start in A, H = 0, S. Step t moves the sheep from the state at t-1
     (the shepherd where it was), then the shepherd by the action chosen from the frame at t-1, then writes
     the frame at t (carrying the episode's memory slots over) and scores it. prev and cur, the frames of t-1
     and t, swap by name each step. With `grazing`, the sheep follow the flock's own trajectory (graze_A,
-    graze_H) until the shepherd first comes within reach of one: the same steps, worked out once per episode."""
+    graze_H) until the shepherd first comes within reach of one: the same steps, worked out once per episode.
+    Meanwhile the frames are written from that trajectory and its flock part (graze_F), and A, H are filled
+    from it at the first contact."""
     write_frame(A, S, 0.0, 0.0, 0, steps, w, cur)
     if record:
         _record(rec_sheep, rec_shepherd, rec_frames, 0, A, S, cur)
@@ -87,21 +91,25 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
         policy(obs, params, action)
         # the frame's force (a sheep within r_s: sqrt of the least squared distance, as exact as sheep_step's
         # test of each sheep) is of the state the sheep step starts from
-        if grazing and cur[S_FORCE] == 0.0:
-            _copy_flock(graze_A, graze_H, t, A2, H2)
-        else:
-            grazing = False  # from here on the shepherd's past moves the sheep: step them
+        if not (grazing and cur[S_FORCE] == 0.0):
+            if grazing:  # the first contact: from here on the shepherd's past moves the sheep, step them
+                _copy_flock(graze_A, graze_H, t - 1, A, H)
+                grazing = False
             sheep_step(A, H, S, w, sheep_eps, t - 1, A2, H2, work)
+            A, A2 = A2, A
+            H, H2 = H2, H
         shepherd_step(S, action[0], action[1], shepherd_eps, t - 1, w, S2)
-        A, A2 = A2, A
-        H, H2 = H2, H
         S, S2 = S2, S
         prev, cur = cur, prev
-        write_frame(A, S, action[0], min(max(action[1], 0.0), 1.0), t, steps, w, cur)
+        speed = min(max(action[1], 0.0), 1.0)
+        if grazing:
+            write_frame_flock(graze_A[t], S, action[0], speed, t, steps, w, cur, graze_F[t])
+        else:
+            write_frame(A, S, action[0], speed, t, steps, w, cur)
         carry_memory(prev, cur)
         r = reward(prev, cur)
         if record:
-            _record(rec_sheep, rec_shepherd, rec_frames, t, A, S, cur)
+            _record(rec_sheep, rec_shepherd, rec_frames, t, graze_A[t] if grazing else A, S, cur)
         if not math.isfinite(r):
             return total, t, False, t
         total += r
@@ -115,13 +123,13 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
 
 _ROLLOUT_SIG = types.void(
     ObserveFn, PolicyFn, RewardFn, PassesFn, _f2, _f1, _f3, _f2, _f4, _f3, types.int64, types.boolean,
-    types.int64, types.boolean, _f4, _f3, _f3, _f4, _f4, types.boolean, _f2, _i2, _b2, _i2,
+    types.int64, types.boolean, _f4, _f3, _f3, _f4, _f4, _f3, types.boolean, _f2, _i2, _b2, _i2,
 )
 
 
 def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_eps,
                   shepherd_eps, steps, stop_on_pass, n_obs, record, rec_sheep, rec_shepherd, rec_frames,
-                  graze_A, graze_H, grazing, fitness, steps_out, passed, nonfinite):
+                  graze_A, graze_H, graze_F, grazing, fitness, steps_out, passed, nonfinite):
     P, E = params.shape[0], sheep0.shape[0]
     for kk in prange(P * E):
         k = np.int64(kk)  # the parfor index may be unsigned; keep index arithmetic in int64
@@ -132,7 +140,7 @@ def _rollout_body(observe, policy, reward, passes, params, w, sheep0, shepherd0,
         total, used, ok, bad = run_episode(
             observe, policy, reward, passes, params[p], w, sheep0[e], shepherd0[e], sheep_eps[e],
             shepherd_eps[e], steps, stop_on_pass, n_obs, rec_sheep[r], rec_shepherd[r], rec_frames[r], record,
-            graze_A[g], graze_H[g], grazing,
+            graze_A[g], graze_H[g], graze_F[g], grazing,
         )
         fitness[p, e] = total
         steps_out[p, e] = used
@@ -211,14 +219,15 @@ def rollout(
     if grazing is None:
         grazing = use_grazing(P, E, T, N)
     if grazing:
-        graze_A, graze_H = batch.grazing_flock(world)
+        graze_A, graze_H, graze_F = batch.grazing_flock(world)
     else:
         graze_A = graze_H = np.zeros((1, 1, 1, 2))
+        graze_F = np.zeros((1, 1, 1))
     kernel = rollout_parallel if parallel else rollout_serial
     kernel(
         observe, policy, reward, passes, params, world.packed(), batch.sheep0, batch.shepherd0,
         batch.sheep_eps, batch.shepherd_eps, T, stop_on_pass, int(n_obs), record,
-        rec_sheep, rec_shepherd, rec_frames, graze_A, graze_H, bool(grazing), fitness, steps_out, passed,
+        rec_sheep, rec_shepherd, rec_frames, graze_A, graze_H, graze_F, bool(grazing), fitness, steps_out, passed,
         nonfinite,
     )
     if not record:

@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from sim.settings import WorldSettings
-from sim.world import grazing_flock, noise_terms
+from sim.world import FLOCK, flock_features, grazing_flock, noise_terms
 
 Box = tuple[float, float, float, float]
 
@@ -157,17 +157,20 @@ class EpisodeBatch:
                     shepherd)
         return sheep, shepherd
 
-    def grazing_flock(self, world: WorldSettings) -> tuple[np.ndarray, np.ndarray]:
-        """(A, H), each (E, T+1, N, 2): the sheep and their headings after every step of each episode with the
-        shepherd out of reach (sim.world.grazing_flock). Worked out once per batch and world, since a training run
-        rolls out the same batch for every network of every generation."""
+    def grazing_flock(self, world: WorldSettings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A, H, F): A and H (E, T+1, N, 2), the sheep and their headings after every step of each episode with
+        the shepherd out of reach (sim.world.grazing_flock), and F (E, T+1, FLOCK) the flock's part of each of
+        those states' frames (sim.world.flock_features). Worked out once per batch and world, since a training
+        run rolls out the same batch for every network of every generation."""
         w = world.packed()
         key = w.tobytes()
         if key not in self._grazing:
             E, T, N = self.sheep_noise.shape[:3]
             A, H = np.empty((E, T + 1, N, 2)), np.empty((E, T + 1, N, 2))
             grazing_flock(np.ascontiguousarray(self.sheep0), w, self.sheep_eps, A, H)
-            self._grazing[key] = (A, H)
+            F = np.empty((E, T + 1, FLOCK))
+            flock_features(A, w, F)
+            self._grazing[key] = (A, H, F)
         return self._grazing[key]
 
     @cached_property

@@ -489,9 +489,15 @@ def shepherd_step(S, heading, speed, eps, step, w, S_out):
     S_out[1] = S[1]
 
 
+# The flock's own part of a frame (_flock_features): the GCM, the furthest sheep's index and distance, the sum
+# of the distances to the GCM, the collecting and driving points, f_N. It does not depend on the shepherd, so
+# while the flock grazes out of reach it is worked out once per episode (flock_features) and read instead
+# (write_frame_flock): the same numbers, from the same code.
+FLOCK = 10
+
+
 @njit(cache=True, inline="always")
-def write_frame(A, S, heading, speed, t, T, w, frame):
-    """Fill a feature frame (sim.vocabulary) from the state after step t; its memory slots are left alone."""
+def _flock_features(A, w):
     N = A.shape[0]
     gx, gy = 0.0, 0.0
     for i in range(N):
@@ -499,17 +505,63 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
         gy += A[i, 1]
     gx /= N
     gy /= N
-    far_i, far_d, spread, nearest2 = 0, -1.0, 0.0, np.inf
+    far_i, far_d, spread = 0, -1.0, 0.0
     for i in range(N):
         d = math.sqrt((A[i, 0] - gx) ** 2 + (A[i, 1] - gy) ** 2)
         spread += d
         if d > far_d:
             far_i, far_d = i, d
+    r_a = w[W_RA]
+    # collecting point: r_a behind the furthest sheep, on the line from the GCM through it
+    fx, fy = A[far_i, 0], A[far_i, 1]
+    ux, uy = _unit(fx - gx, fy - gy)
+    cx, cy = fx + r_a * ux, fy + r_a * uy
+    # driving point: r_a sqrt(N) behind the GCM, on the side away from the goal
+    ux, uy = _unit(gx - w[W_GOAL_X], gy - w[W_GOAL_Y])
+    back = r_a * math.sqrt(N)
+    return gx, gy, far_i, far_d, spread, cx, cy, gx + back * ux, gy + back * uy, r_a * N ** (2.0 / 3.0)
+
+
+@njit(cache=True, inline="always")
+def _nearest(A, S):
+    """The distance from the shepherd to the nearest sheep."""
+    nearest2 = np.inf
+    for i in range(A.shape[0]):
         q = (A[i, 0] - S[0]) ** 2 + (A[i, 1] - S[1]) ** 2
         if q < nearest2:
             nearest2 = q
-    nearest = math.sqrt(nearest2)  # the least root is the root of the least square: sqrt is monotone
-    r_a = w[W_RA]
+    return math.sqrt(nearest2)  # the least root is the root of the least square: sqrt is monotone
+
+
+@njit(cache=True, inline="always")
+def write_frame(A, S, heading, speed, t, T, w, frame):
+    """Fill a feature frame (sim.vocabulary) from the state after step t; its memory slots are left alone."""
+    _fill_frame(A, S, heading, speed, t, T, w, frame, _flock_features(A, w))
+
+
+@njit(cache=True, inline="always")
+def write_frame_flock(A, S, heading, speed, t, T, w, frame, F):
+    """write_frame with the flock's part given: F (FLOCK,), as flock_features wrote it for A. The same frame."""
+    _fill_frame(A, S, heading, speed, t, T, w, frame,
+                (F[0], F[1], int(F[2]), F[3], F[4], F[5], F[6], F[7], F[8], F[9]))
+
+
+@njit(cache=True)
+def flock_features(A, w, F_out):
+    """F_out[e, t] = the flock's part (FLOCK,) of the frame of A[e, t], A: (E, T+1, N, 2) (grazing_flock)."""
+    for e in range(A.shape[0]):
+        for t in range(A.shape[1]):
+            gx, gy, far_i, far_d, spread, cx, cy, dx, dy, f_N = _flock_features(A[e, t], w)
+            F_out[e, t, 0], F_out[e, t, 1], F_out[e, t, 2], F_out[e, t, 3] = gx, gy, far_i, far_d
+            F_out[e, t, 4], F_out[e, t, 5], F_out[e, t, 6] = spread, cx, cy
+            F_out[e, t, 7], F_out[e, t, 8], F_out[e, t, 9] = dx, dy, f_N
+
+
+@njit(cache=True, inline="always")
+def _fill_frame(A, S, heading, speed, t, T, w, frame, flock):
+    N = A.shape[0]
+    gx, gy, far_i, far_d, spread, cx, cy, dx, dy, f_N = flock
+    nearest = _nearest(A, S)
     frame[S_SHEPHERD] = S[0]
     frame[S_SHEPHERD + 1] = S[1]
     # the % is exact, and the identity on [0, 2 pi), where a network's heading already lies: skip its fmod
@@ -517,22 +569,16 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
     frame[S_SPEED] = speed
     frame[S_GCM] = gx
     frame[S_GCM + 1] = gy
-    fx, fy = A[far_i, 0], A[far_i, 1]
-    frame[S_FURTHEST] = fx
-    frame[S_FURTHEST + 1] = fy
+    frame[S_FURTHEST] = A[far_i, 0]
+    frame[S_FURTHEST + 1] = A[far_i, 1]
     frame[S_FURTHEST_DIST] = far_d
-    # collecting point: r_a behind the furthest sheep, on the line from the GCM through it
-    ux, uy = _unit(fx - gx, fy - gy)
-    frame[S_COLLECT] = fx + r_a * ux
-    frame[S_COLLECT + 1] = fy + r_a * uy
-    # driving point: r_a sqrt(N) behind the GCM, on the side away from the goal
-    ux, uy = _unit(gx - w[W_GOAL_X], gy - w[W_GOAL_Y])
-    back = r_a * math.sqrt(N)
-    frame[S_DRIVE] = gx + back * ux
-    frame[S_DRIVE + 1] = gy + back * uy
+    frame[S_COLLECT] = cx
+    frame[S_COLLECT + 1] = cy
+    frame[S_DRIVE] = dx
+    frame[S_DRIVE + 1] = dy
     frame[S_GOAL] = w[W_GOAL_X]
     frame[S_GOAL + 1] = w[W_GOAL_Y]
-    frame[S_FN] = r_a * N ** (2.0 / 3.0)
+    frame[S_FN] = f_N
     frame[S_FORCE] = 1.0 if nearest <= w[W_RS] else 0.0
     frame[S_NEAREST] = nearest
     frame[S_SPREAD] = spread / N
@@ -541,7 +587,7 @@ def write_frame(A, S, heading, speed, t, T, w, frame):
     frame[S_N] = N
     frame[S_NN] = w[W_NN]
     frame[S_L] = w[W_L]
-    frame[S_RA] = r_a
+    frame[S_RA] = w[W_RA]
     frame[S_RS] = w[W_RS]
     frame[S_DELTA_S] = w[W_DELTA_S]
     frame[S_GOAL_RADIUS] = w[W_GOAL_RADIUS]

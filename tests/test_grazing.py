@@ -26,8 +26,8 @@ def _both(world, batch, policy, params, reward=goal_progress, passes=goal_reache
 
 
 def _assert_same(a, b):
-    for f in FIELDS:
-        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+    for f in FIELDS:  # bit for bit: signed zeros and NaN payloads too
+        assert getattr(a, f).tobytes() == getattr(b, f).tobytes(), f
 
 
 def _first_contact(res, world, k):
@@ -42,7 +42,7 @@ def _first_contact(res, world, k):
 def test_grazing_flock_is_the_reference_flock_with_the_shepherd_out_of_reach():
     world = WorldSettings(N=10, n=6, r_a=6.0, p=0.3)
     batch = draw_episodes(world, Scattered(box=(0, 0, 20, 20)), ShepherdAt(point=(0, 0)), [3, 4], 40)
-    A, H = batch.grazing_flock(world)
+    A, H, _ = batch.grazing_flock(world)
     assert A.shape == H.shape == (2, 41, 10, 2)
     w = world.packed()
     for e in range(2):
@@ -134,3 +134,28 @@ def test_a_sheep_at_exactly_r_s_is_in_reach():
     plain, grazing = _both(world, batch, random_policy, random_params(2, 2), passes=never)
     _assert_same(plain, grazing)
     assert _first_contact(plain, world, 0) == 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(N=st.integers(1, 25), seed=st.integers(0, 2**31), spread=st.sampled_from([0.0, 3.0, 40.0]),
+       heading=st.floats(-10, 10), speed=st.floats(0, 1))
+def test_a_frame_from_the_flocks_part_is_the_frame(N, seed, spread, heading, speed):
+    # write_frame_flock (the grazing rollout's) with the part flock_features worked out = write_frame
+    from numba import njit
+
+    from sim.vocabulary import FRAME_SIZE
+    from sim.world import FLOCK, flock_features, write_frame, write_frame_flock
+
+    @njit
+    def frames(A, S, heading, speed, w, F, one, other):
+        write_frame(A, S, heading, speed, 3, 10, w, one)
+        write_frame_flock(A, S, heading, speed, 3, 10, w, other, F)
+
+    rng = np.random.default_rng(seed)
+    world = WorldSettings(N=N, n=max(0, N // 2), goal_x=float(rng.uniform(-50, 50)))
+    A = rng.uniform(0, spread, (1, 1, N, 2)) + rng.uniform(-80, 80, 2)
+    F = np.empty((1, 1, FLOCK))
+    flock_features(A, world.packed(), F)
+    one, other = np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE)
+    frames(A[0, 0], rng.uniform(-100, 100, 2), heading, speed, world.packed(), F[0, 0], one, other)
+    assert one.tobytes() == other.tobytes()
