@@ -255,11 +255,18 @@ def _sums_within_bits(A, U, i, n, threshold, nth, bx, by):
     if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
         nth[i] = tie
         return sx + A[tie, 0], sy + A[tie, 1]
-    count = m
-    for j in range(N):  # the tied, lowest index first; the last one taken is the n-th neighbour
+    return _add_tied(A, U, i, n, threshold, m, sx, sy, nth)
+
+
+@njit(cache=True, inline="always")
+def _add_tied(A, M, i, n, threshold, count, sx, sy, nth):
+    """Add to the sums (sx, sy of `count` sheep) the sheep at the threshold, lowest index first, until there
+    are n; the last one taken is the n-th neighbour (nth[i]). M: the distances, or their bits (the same
+    threshold)."""
+    for j in range(A.shape[0]):
         if count == n:
             break
-        if j != i and U[i, j] == threshold:
+        if j != i and M[i, j] == threshold:
             sx += A[j, 0]
             sy += A[j, 1]
             count += 1
@@ -300,15 +307,7 @@ def _neighbour_sums(A, work, i, n, clean):
         sx += inside * A[j, 0]
         sy += inside * A[j, 1]
         count += inside
-    for j in range(N):  # then the tied, lowest index first; the last one taken is the n-th neighbour
-        if count == n:
-            break
-        if j != i and D2[i, j] == threshold:
-            sx += A[j, 0]
-            sy += A[j, 1]
-            count += 1
-            nth[i] = j
-    return sx, sy
+    return _add_tied(A, D2, i, n, threshold, count, sx, sy, nth)  # then the tied
 
 
 @njit(cache=True, inline="always")
