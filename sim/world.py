@@ -31,10 +31,10 @@ NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
 # The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, W) and bits, the same
-# memory read as int64 (_threshold_bits), buf (N,) for a
-# quickselect, nth (N,) int64, the one that carries over between steps: the index of each sheep's n-th nearest
-# neighbour at the last step, a hint that only speeds the LCM up (-1 at an episode's start; any values give the
-# same result), and terms (TERMS, N), one row per quantity of a step, one column per sheep (rows T_* below):
+# memory read as int64 (_threshold_bits), buf (N,) for a quickselect, nth (N,) int64, the one that carries over
+# between steps: the index of each sheep's n-th nearest neighbour at the last step, a hint that only speeds the
+# LCM up (-1 at an episode's start; any values give the same result), and terms (TERMS, W), one row per
+# quantity of a step, one column per sheep (rows T_* below):
 # the sheep's coordinates apart, its sums (repulsion, its n nearest neighbours' positions), whether the
 # shepherd is within its reach, its heading and noise, and its new heading; the last two rows are a buffer of
 # one sheep's neighbours' coordinates (_sums_within_bits). Contiguous rows, so that the loops over sheep
@@ -59,9 +59,9 @@ def terms_width(N):
 @njit(cache=True)
 def sheep_scratch(N):
     """Work arrays of sheep_step for N sheep, as at the start of an episode."""
-    D2 = np.zeros((N, terms_width(N)))
-    return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.full(N, -1, dtype=np.int64),
-                        np.zeros((TERMS, terms_width(N))))
+    W = terms_width(N)
+    D2 = np.zeros((N, W))
+    return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.full(N, -1, dtype=np.int64), np.zeros((TERMS, W)))
 
 
 @njit(cache=True, inline="always")
@@ -381,7 +381,7 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
     r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
     r_a2 = w[W_RA] * w[W_RA]
-    D2, buf, terms = work.D2, work.buf, work.terms
+    D2, terms = work.D2, work.terms
     for j in range(N):
         terms[T_X, j] = A[j, 0]
         terms[T_Y, j] = A[j, 1]
@@ -558,6 +558,7 @@ def flock_features(A, w, F_out):
 
 @njit(cache=True, inline="always")
 def _fill_frame(A, S, heading, speed, t, T, w, frame, flock):
+    """The frame's slots from the state and the flock's part (flock: _flock_features' tuple)."""
     N = A.shape[0]
     gx, gy, far_i, far_d, spread, cx, cy, dx, dy, f_N = flock
     nearest = _nearest(A, S)

@@ -207,6 +207,13 @@ def _activation(obs, params, n_in, w_in, b_hidden, h):
     return a
 
 
+@njit(cache=True, inline="always")
+def _add_unit(params, w_out, hidden, h, z, ox, oy, os_):
+    """The three outputs with hidden unit h's activation z added, through its output weights."""
+    return (ox + params[w_out + h] * z, oy + params[w_out + hidden + h] * z,
+            os_ + params[w_out + 2 * hidden + h] * z)
+
+
 # no reference counting (numba's internal _nrt=False: it allocates nothing): handing action_out to tanh_block
 # otherwise costs two atomic operations a call
 @njit(POLICY_SIG, cache=True, _nrt=False)
@@ -242,18 +249,13 @@ def spann_policy(obs, params, action_out):
         m = 2
         for h in range(hidden):
             if not params[rho + h] < 0.5:
-                z = action_out[m]
+                ox, oy, os_ = _add_unit(params, w_out, hidden, h, action_out[m], ox, oy, os_)
                 m += 1
-                ox += params[w_out + h] * z
-                oy += params[w_out + hidden + h] * z
-                os_ += params[w_out + 2 * hidden + h] * z
     else:
         for h in range(hidden):
             if not params[rho + h] < 0.5:
                 z = tanh_lanes(_activation(obs, params, n_in, w_in, b_hidden, h))
-                ox += params[w_out + h] * z
-                oy += params[w_out + hidden + h] * z
-                os_ += params[w_out + 2 * hidden + h] * z
+                ox, oy, os_ = _add_unit(params, w_out, hidden, h, z, ox, oy, os_)
     heading = heading_from_xy(ox, oy)
     # a framed entry's observe writes its angle in the slot past the inputs (the rollout keeps one): the
     # heading was given in the learner's frame and is turned back into the world's; 0 leaves it as it is
