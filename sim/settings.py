@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-# Order of the packed parameter vector the kernels read (`WorldSettings.packed`).
+# Order of the packed parameter vector the kernels read (`WorldSettings.packed`). The last, f_N, is derived: the
+# frame of every step reads it, and its pow was a library call a step.
 PACKED_FIELDS = (
     "N", "n", "L", "r_s", "r_a", "rho_a", "c", "rho_s", "h", "e", "delta", "p", "delta_s",
-    "goal_x", "goal_y", "goal_radius", "expert_stop_factor", "expert_slowdown",
+    "goal_x", "goal_y", "goal_radius", "expert_stop_factor", "expert_slowdown", "f_N",
 )
 P = {name: i for i, name in enumerate(PACKED_FIELDS)}
 

@@ -23,7 +23,7 @@ from sim.vocabulary import (
 
 # Indices into the packed world-parameter vector (sim.settings.PACKED_FIELDS).
 (W_N, W_NN, W_L, W_RS, W_RA, W_RHO_A, W_C, W_RHO_S, W_H, W_E, W_DELTA, W_P, W_DELTA_S,
- W_GOAL_X, W_GOAL_Y, W_GOAL_RADIUS, W_STOP_FACTOR, W_SLOWDOWN) = range(len(PACKED_FIELDS))
+ W_GOAL_X, W_GOAL_Y, W_GOAL_RADIUS, W_STOP_FACTOR, W_SLOWDOWN, W_FN) = range(len(PACKED_FIELDS))
 
 # A sheep's noise of one step as the step uses it (sim.starts.noise_terms): the unit vector eps_i of its drawn
 # direction, and the uniform of its grazing decision.
@@ -31,15 +31,16 @@ NOISE_COS, NOISE_SIN, NOISE_GRAZE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
 # The work arrays of sheep_step for one episode (sheep_scratch): squared distances D2 (N, W) and bits, the same
-# memory read as int64 (_threshold_bits), buf (N,) for a quickselect, nth (N,) int64, the one that carries over
-# between steps: the index of each sheep's n-th nearest neighbour at the last step, a hint that only speeds the
-# LCM up (-1 at an episode's start; any values give the same result), and terms (TERMS, W), one row per
+# memory read as int64 (_threshold_bits), buf (N,) for a quickselect, near (N, W) int64, the one that carries
+# over between steps: near[i, j] = 1 if sheep j was one of sheep i's n nearest neighbours at the last step, a
+# hint that only speeds the LCM up (zero at an episode's start; any values give the same result), and terms
+# (TERMS, W), one row per
 # quantity of a step, one column per sheep (rows T_* below):
 # the sheep's coordinates apart, its sums (repulsion, its n nearest neighbours' positions), whether the
 # shepherd is within its reach, its heading and noise, and its new heading; the last two rows are a buffer of
 # one sheep's neighbours' coordinates (_sums_within_bits). Contiguous rows, so that the loops over sheep
 # vectorise.
-SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "nth", "terms"])
+SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "near", "terms"])
 (T_X, T_Y, T_RX, T_RY, T_SX, T_SY, T_REACH, T_HX, T_HY, T_EX, T_EY, T_GRAZE, T_UX, T_UY, T_BX, T_BY) = range(16)
 TERMS = 16
 # terms has a column per sheep, and more up to W, a multiple of LANES (eight doubles: one AVX-512 register), so
@@ -61,7 +62,7 @@ def sheep_scratch(N):
     """Work arrays of sheep_step for N sheep, as at the start of an episode."""
     W = terms_width(N)
     D2 = np.zeros((N, W))
-    return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.full(N, -1, dtype=np.int64), np.zeros((TERMS, W)))
+    return SheepScratch(D2, D2.view(np.int64), np.zeros(N), np.zeros((N, W), dtype=np.int64), np.zeros((TERMS, W)))
 
 
 @njit(cache=True, inline="always")
@@ -234,7 +235,7 @@ def _threshold_bits(U, i, k, guess):
 
 
 @njit(cache=True, inline="always")
-def _sums_within_bits(A, U, i, n, threshold, nth, bx, by):
+def _sums_within_bits(A, U, i, n, threshold, near, bx, by):
     """The sums of _neighbour_sums on bits: the same sums in the same order, the sheep inside the threshold in
     index order and then the tied. The ones inside are gathered first (bx, by: (N,) buffers) without a branch,
     so the chain of additions is as long as the sheep added, and the lowest tied index is noted on the way:
@@ -244,25 +245,26 @@ def _sums_within_bits(A, U, i, n, threshold, nth, bx, by):
     for j in range(N):
         u = U[i, j]
         other = j != i
+        inside = (u < threshold) & other
         bx[m] = A[j, 0]
         by[m] = A[j, 1]
-        m += (u < threshold) & other
+        near[i, j] = inside
+        m += inside
         tie = j if (tie < 0) & (u == threshold) & other else tie
     sx, sy = 0.0, 0.0
     for q in range(m):
         sx += bx[q]
         sy += by[q]
     if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
-        nth[i] = tie
+        near[i, tie] = 1
         return sx + A[tie, 0], sy + A[tie, 1]
-    return _add_tied(A, U, i, n, threshold, m, sx, sy, nth)
+    return _add_tied(A, U, i, n, threshold, m, sx, sy, near)
 
 
 @njit(cache=True, inline="always")
-def _add_tied(A, M, i, n, threshold, count, sx, sy, nth):
+def _add_tied(A, M, i, n, threshold, count, sx, sy, near):
     """Add to the sums (sx, sy of `count` sheep) the sheep at the threshold, lowest index first, until there
-    are n; the last one taken is the n-th neighbour (nth[i]). M: the distances, or their bits (the same
-    threshold)."""
+    are n, and mark them near sheep i. M: the distances, or their bits (the same threshold)."""
     for j in range(A.shape[0]):
         if count == n:
             break
@@ -270,8 +272,29 @@ def _add_tied(A, M, i, n, threshold, count, sx, sy, nth):
             sx += A[j, 0]
             sy += A[j, 1]
             count += 1
-            nth[i] = j
+            near[i, j] = 1
     return sx, sy
+
+
+@njit(cache=True, inline="always")
+def _farthest_near_bits(U, near, i):
+    """The largest of row i's bits over the sheep that were near sheep i at the last step (0, the bits of +0.0,
+    if none): the threshold again if the n nearest are the same sheep, and then the first pass of
+    _threshold_bits answers (or within a place, when one of them swapped with the next)."""
+    g = 0
+    for j in range(U.shape[1]):
+        g = max(g, U[i, j] if near[i, j] else 0)
+    return g
+
+
+@njit(cache=True, inline="always")
+def _farthest_near(D2, near, i, N):
+    """_farthest_near_bits on the distances (0.0 if none; NaN never counts)."""
+    g = 0.0
+    for j in range(N):
+        x = D2[i, j]
+        g = x if near[i, j] and x > g else g
+    return g
 
 
 @njit(cache=True, inline="always")
@@ -279,11 +302,11 @@ def _neighbour_sums(A, work, i, n, clean):
     """The sums of the positions of the n sheep nearest to sheep i (itself excluded), as (x, y): divided by n,
     their centre of mass.
 
-    Ties in distance go to lower indices, as a stable argsort would choose. nth[i] holds the index of sheep
-    i's n-th nearest neighbour at the last call (-1 if unknown) and is updated: its distance now is a guess
-    at the threshold that is exact unless a sheep crossed it. The sum runs in index order over the sheep
-    strictly inside the threshold, then over tied ones, so that it is the same sum, bit for bit, however the
-    threshold was found.
+    Ties in distance go to lower indices, as a stable argsort would choose. near[i] marks the n sheep that were
+    nearest to sheep i at the last call (none if unknown) and is updated: the largest of their distances now is
+    a guess at the threshold, exact unless a sheep crossed it (most steps, the same sheep are nearest). The sum
+    runs in index order over the sheep strictly inside the threshold, then over tied ones, so that it is the
+    same sum, bit for bit, however the threshold was found.
     """
     N = A.shape[0]
     sx, sy = 0.0, 0.0
@@ -293,21 +316,21 @@ def _neighbour_sums(A, work, i, n, clean):
                 sx += A[j, 0]
                 sy += A[j, 1]
         return sx, sy
-    D2, U, nth, buf = work.D2, work.bits, work.nth, work.buf
+    D2, U, near, buf = work.D2, work.bits, work.near, work.buf
     # a clean row (no NaN, no infinity: every sheep left out adds exactly zero below) on its bits
     if clean:
-        threshold = _threshold_bits(U, i, n - 1, U[i, nth[i]] if nth[i] >= 0 else 0)
+        threshold = _threshold_bits(U, i, n - 1, _farthest_near_bits(U, near, i))
         if threshold != NOT_FOUND:
-            return _sums_within_bits(A, U, i, n, threshold, nth, work.terms[T_BX], work.terms[T_BY])
-    guess = D2[i, nth[i]] if nth[i] >= 0 else 0.0
-    threshold = _neighbour_threshold(D2, i, n - 1, guess, buf)
+            return _sums_within_bits(A, U, i, n, threshold, near, work.terms[T_BX], work.terms[T_BY])
+    threshold = _neighbour_threshold(D2, i, n - 1, _farthest_near(D2, near, i, N), buf)
     count = 0
     for j in range(N):  # branch-free: with n near N/2 this test is a coin toss the predictor cannot learn
         inside = (D2[i, j] < threshold) & (j != i)
         sx += inside * A[j, 0]
         sy += inside * A[j, 1]
+        near[i, j] = inside
         count += inside
-    return _add_tied(A, D2, i, n, threshold, count, sx, sy, nth)  # then the tied
+    return _add_tied(A, D2, i, n, threshold, count, sx, sy, near)  # then the tied
 
 
 @njit(cache=True, inline="always")
@@ -364,7 +387,7 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
 
     A, H, A_out, H_out: (N, 2); S: (2,) shepherd position; w: packed world parameters; eps: (N, 3) of this
     step's noise as the step uses it, [cos, sin] of the drawn direction angle and the grazing uniform
-    (sim.starts.noise_terms); work: the episode's SheepScratch (sheep_scratch; its nth carries over).
+    (sim.starts.noise_terms); work: the episode's SheepScratch (sheep_scratch; its near carries over).
     A sheep within r_s of the shepherd takes H' = h H + c C + rho_a Ra + rho_s Rs + e eps and steps delta
     along unit(H'). A sheep farther away grazes: it is still repelled by sheep closer than r_a, and with
     probability p it also takes a random step; H' = rho_a Ra (+ eps when it grazes), a step of delta along
@@ -518,7 +541,7 @@ def _flock_features(A, w):
     # driving point: r_a sqrt(N) behind the GCM, on the side away from the goal
     ux, uy = _unit(gx - w[W_GOAL_X], gy - w[W_GOAL_Y])
     back = r_a * math.sqrt(N)
-    return gx, gy, far_i, far_d, spread, cx, cy, gx + back * ux, gy + back * uy, r_a * N ** (2.0 / 3.0)
+    return gx, gy, far_i, far_d, spread, cx, cy, gx + back * ux, gy + back * uy, w[W_FN]
 
 
 @njit(cache=True, inline="always")

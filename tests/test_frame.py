@@ -90,6 +90,34 @@ def test_turned_stays_in_range(heading, turn):
     assert 0.0 <= turned(heading, turn) < 2 * math.pi
 
 
+def _turned_by_fmod(heading, turn):
+    """turned as it was first written: Python's float % (fmod, then the sign of 2 pi), which numba's % follows."""
+    h = (heading + turn) % (2 * math.pi)
+    return 0.0 if h >= 2 * math.pi else h
+
+
+TWO_PI = 2 * math.pi
+EDGES = [0.0, -0.0, TWO_PI, -TWO_PI, 2 * TWO_PI, -2 * TWO_PI, math.pi, -math.pi, 5e-324, -5e-324, 1e-17, -1e-17,
+         1e300, -1e300, math.inf, -math.inf, math.nan] + [
+    math.nextafter(x, to) for x in (TWO_PI, 2 * TWO_PI, -TWO_PI, -2 * TWO_PI) for to in (-math.inf, math.inf)]
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(-20.0, 20.0), st.sampled_from(EDGES)),
+       st.one_of(st.floats(-4.0, 4.0), st.sampled_from(EDGES)))
+def test_turned_is_the_fmod_formula_bit_for_bit(heading, turn):
+    # turned skips the fmod within a turn of [0, 2 pi): the same bits as the % everywhere, signed zeros included
+    want = _turned_by_fmod(heading, turn)
+    assert np.float64(turned(heading, turn)).tobytes() == np.float64(want).tobytes()
+
+
+def test_turned_is_the_fmod_formula_at_every_pair_of_edges():
+    for heading in EDGES:
+        for turn in EDGES:
+            got, want = turned(heading, turn), _turned_by_fmod(heading, turn)
+            assert np.float64(got).tobytes() == np.float64(want).tobytes(), (heading, turn, got, want)
+
+
 def test_turned_values():
     assert turned(6.0, 1.0) == pytest.approx(7.0 - 2 * math.pi)
     assert turned(1.0, -2.0) == pytest.approx(2 * math.pi - 1.0)

@@ -21,14 +21,18 @@ def _eps(noise):
     return eps[0]
 
 
-def _numba_step(A, H, S, w, noise, guess=None, width=None):
-    """sheep_step on fresh work arrays, `width` columns wide (default N; terms' columns past N full of NaN)."""
+def _numba_step(A, H, S, w, noise, hint=None, width=None):
+    """sheep_step on fresh work arrays, `width` columns wide (default N; terms' columns past N full of NaN),
+    with `hint` as who was near whom (SheepScratch.near, (N, N); none by default)."""
     N = A.shape[0]
+    W = N if width is None else width
     A2, H2 = np.empty_like(A), np.empty_like(H)
-    nth = np.full(N, -1, dtype=np.int64) if guess is None else guess
-    D2 = np.full((N, N if width is None else width), np.nan)
-    terms = np.full((TERMS, N if width is None else width), np.nan)
-    work = SheepScratch(D2, D2.view(np.int64), np.empty(N), nth, terms)
+    near = np.zeros((N, W), dtype=np.int64)
+    if hint is not None:
+        near[:, :N] = hint
+    D2 = np.full((N, W), np.nan)
+    terms = np.full((TERMS, W), np.nan)
+    work = SheepScratch(D2, D2.view(np.int64), np.empty(N), near, terms)
     sheep_step(A, H, S, w, _eps(noise), 0, A2, H2, work)
     return A2, H2
 
@@ -51,11 +55,24 @@ def test_sheep_step_matches_reference(N, n_frac, spread, seed, shepherd_far, p):
     A, H, noise = _random_state(rng, N, spread)
     S = np.array([500.0, 500.0]) if shepherd_far else rng.uniform(0, spread, 2)
     want_A, want_H = reference.sheep_step(A, H, S, world.packed(), noise)
-    # the n-th-neighbour hints only speed the selection up: unknown, right and wrong hints agree
-    for guess in (None, rng.integers(0, N, N), np.zeros(N, dtype=np.int64), np.arange(N)[::-1].copy()):
-        got_A, got_H = _numba_step(A, H, S, world.packed(), noise, guess)
+    # the hints of who was near whom only speed the selection up: none, right and wrong hints agree, bit for bit
+    steps = []
+    for hint in (None, _nearest_sets(A, n), rng.integers(0, 2, (N, N)), np.ones((N, N), dtype=np.int64)):
+        got_A, got_H = _numba_step(A, H, S, world.packed(), noise, hint)
         np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
         np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
+        steps.append(np.array([got_A, got_H]).tobytes())
+    assert len(set(steps)) == 1
+
+
+def _nearest_sets(A, n):
+    """(N, N) int64: row i marks the n sheep nearest to sheep i (itself excluded), lower indices first on ties,
+    as a stable argsort chooses."""
+    N = A.shape[0]
+    D2 = ((A[:, None, :] - A[None, :, :]) ** 2).sum(-1) + np.diag(np.full(N, np.inf))
+    sets = np.zeros((N, N), dtype=np.int64)
+    np.put_along_axis(sets, np.argsort(D2, axis=1, kind="stable")[:, :n], 1, axis=1)
+    return sets
 
 
 def test_sheep_step_ties_in_distance_choose_the_lower_index():
@@ -202,14 +219,17 @@ def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
     for i in range(N):
         _, clean = _distances_from(i, work, 4.0)
         assert clean == (lost is None)
-        guess = data.draw(st.integers(-1, N - 1).filter(lambda j: j != i))
-        work.nth[i] = guess
+        hint = np.array(data.draw(st.lists(st.integers(0, 1), min_size=N, max_size=N)))
+        work.near[i, :N] = hint
         on_bits = _neighbour_sums(A, work, i, n, clean)
-        nth_bits = work.nth[i]
-        work.nth[i] = guess
+        near_bits = work.near[i].copy()
+        work.near[i, :N] = hint
         on_floats = _neighbour_sums(A, work, i, n, False)
         assert np.array(on_bits).tobytes() == np.array(on_floats).tobytes()
-        assert nth_bits == work.nth[i]
+        assert (near_bits == work.near[i]).all()
+        if clean and n < N - 1:  # the hint left for the next step: the n nearest, whatever the hint was (with
+            # every other sheep taken there is nothing to select, and no hint is kept)
+            assert (near_bits[:N] == _nearest_sets(A, n)[i]).all() and not near_bits[N:].any()
 
 
 @settings(max_examples=40, deadline=None)
@@ -237,3 +257,19 @@ def test_neighbour_threshold_ends_on_a_row_with_nan():
     D2[0] = [np.inf, np.nan, 2.0, np.nan]
     for guess in (0.0, 1.0, 5.0):  # it returns (whatever a quickselect gives) instead of walking for ever
         _neighbour_threshold(D2, 0, 1, guess, np.empty(4))
+
+
+def test_the_packed_f_N_is_the_frames_old_pow_bit_for_bit():
+    # the frame reads f_N from the packed world instead of working out r_a N^(2/3) each step: the same pow
+    from numba import njit
+
+    @njit
+    def in_numba(r_a, N):
+        return r_a * N ** (2.0 / 3.0)
+
+    from sim.settings import P
+
+    for N in range(1, 1001):
+        for r_a in (0.0, 0.5, 2.0, 3.7, 1e3):
+            w = WorldSettings(N=N, n=0, r_a=r_a).packed()
+            assert w[P["f_N"]] == in_numba(r_a, np.int64(N)), (N, r_a)

@@ -4,8 +4,9 @@ Each row (collecting, driving, the concurrent network, the baseline) is trained 
 process on one thread, as `curricc evaluate --workers 2` runs it on a 2-core machine, with its run store
 written as in an evaluation. The figures: seconds per generation per row, the shares of rollout, selection
 and I/O, and the paper experiment (the four rows x 10 runs x 250 generations) projected in minutes on this
-machine's cores. With --against DIR the same is run, row by row and alternately, by the code in DIR (a git
-worktree of an older commit, with its own .venv), and the ratios printed: the side-by-side measurement a
+machine's cores. With --against DIR the same is run, row by row and at the same time (one side per core, on a
+machine with two or more), by the code in DIR (a git worktree of an older commit, with its own .venv), and the
+ratios printed: the side-by-side measurement a
 speed-up claim needs, with whether each row computed the same history and best network on both sides.
 """
 
@@ -71,16 +72,21 @@ def _shipped() -> Path:
     return Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
 
 
-def _time_row(python: str, root: Path, curriculum: Path, name: str, generations: int, seed: int) -> dict:
-    """Train one row in a fresh process of `python` with `root` first on its path; its figures."""
+def _start_row(python: str, root: Path, curriculum: Path, name: str, generations: int, seed: int):
+    """Start training one row in a fresh process of `python` with `root` first on its path."""
     env = os.environ | {"NUMBA_NUM_THREADS": "1", "PYTHONPATH": str(root)}
-    done = subprocess.run([python, "-c", _WORKER, str(curriculum), name, str(generations + 1), str(seed)],
-                          cwd=root, env=env, capture_output=True, text=True)
-    if done.returncode != 0:
+    return subprocess.Popen([python, "-c", _WORKER, str(curriculum), name, str(generations + 1), str(seed)],
+                            cwd=root, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _finish_row(proc, root: Path, name: str) -> dict:
+    """Wait for a row started by _start_row; its figures."""
+    stdout, stderr = proc.communicate()
+    if proc.returncode != 0:
         from curricdsl.errors import WorkError
 
-        raise WorkError(f"timing {name} in {root} failed:\n{done.stderr.strip()[-2000:]}")
-    out = json.loads(done.stdout.strip().splitlines()[-1])
+        raise WorkError(f"timing {name} in {root} failed:\n{stderr.strip()[-2000:]}")
+    out = json.loads(stdout.strip().splitlines()[-1])
     rows = out["history"][1:]  # generation 0 includes loading the kernels
     total = sum(r["seconds"] for r in rows)
     rollout = sum(r.get("rollout_seconds", 0.0) for r in rows)
@@ -118,13 +124,22 @@ def run(args) -> dict:
                              hint=f"make one: python3 -m venv {other}/.venv && {other}/.venv/bin/pip install -e {other}")
         sides.append(("--against", str(python), other))
     results: dict[str, list[dict]] = {label: [] for label, _, _ in sides}
-    for name in args.rows:
-        for label, python, root in sides:  # alternately, so both meet the same load on a shared machine
-            # without --curriculum each side trains its own shipped curriculum (an older one may not parse
-            # the newer file's statements)
-            mine = curriculum if args.curriculum or root == here else root / "curricula" / "shepherding.curric"
-            results[label].append(_time_row(python, root, mine.resolve(), name, args.generations, args.seed))
     cores = os.cpu_count() or 1
+    # Both sides of a row at once, one per core, where there are two: a shared machine's load changes from one
+    # minute to the next (the same code's figures moved by 15-40% between processes run one after another), and
+    # running at the same time, both sides meet the same. On one core, one after the other.
+    together = len(sides) if cores >= len(sides) else 1
+    for name in args.rows:
+        for first in range(0, len(sides), together):
+            started = []
+            for label, python, root in sides[first:first + together]:
+                # without --curriculum each side trains its own shipped curriculum (an older one may not parse
+                # the newer file's statements)
+                mine = curriculum if args.curriculum or root == here else root / "curricula" / "shepherding.curric"
+                started.append((label, root, _start_row(python, root, mine.resolve(), name, args.generations,
+                                                        args.seed)))
+            for label, root, proc in started:
+                results[label].append(_finish_row(proc, root, name))
     figures = {"generations": args.generations, "cores": cores, "runs": args.runs,
                "sides": {label: {"rows": rows, "paper_experiment_minutes": _projection(rows, args.runs, cores)}
                          for label, rows in results.items()}}

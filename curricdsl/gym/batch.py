@@ -31,7 +31,7 @@ class Episodes:
         self.D2 = np.zeros((E, N, terms_width(N)))
         self.R = np.zeros((E, TERMS, terms_width(N)))  # the terms of the sheep step
         self.buf = np.zeros((E, N))
-        self.nth = np.full((E, N), -1, dtype=np.int64)
+        self.near = np.zeros((E, N, terms_width(N)), dtype=np.int64)  # sim.world.SheepScratch.near
         self.sheep_eps = np.zeros((E, T, N, 3))
         self.shepherd_eps = np.zeros((E, T, 2))
         self.seeds = np.zeros(E, dtype=np.int64)
@@ -58,13 +58,13 @@ class Episodes:
         self.seeds[index] = seeds
         self.rules[index] = 0.0
         kernels.begin(observe, passes, self.w, task.steps, sheep0, shepherd0, self.sheep, self.headings,
-                      self.shepherd, self.frames, self.parity, self.t, self.nth, which, self._obs, self.passed)
+                      self.shepherd, self.frames, self.parity, self.t, self.near, which, self._obs, self.passed)
 
     def step(self, actions: np.ndarray, active: np.ndarray) -> None:
         """Every episode marked in `active` takes one step with its row of actions (E, 2)."""
         observe, reward, rules, passes = self._kernels
         self._step(observe, reward, rules, passes, self.w, self.task.steps, self.sheep, self.headings, self.shepherd,
-                   self.frames, self.parity, self.t, self.D2, self.R, self.buf, self.nth, self.sheep_eps,
+                   self.frames, self.parity, self.t, self.D2, self.R, self.buf, self.near, self.sheep_eps,
                    self.shepherd_eps, actions, active, self.rule_rewards, self._obs, self.rewards, self.passed,
                    self.rules)
 

@@ -175,11 +175,30 @@ def heading_from_xy(x, y):
     return theta
 
 
+TWO_PI = 2.0 * math.pi
+
+
 @njit(cache=True)
 def turned(heading, turn):
     """(heading + turn) in [0, 2*pi): a heading in a frame turned by `turn` as a heading in the world."""
-    h = (heading + turn) % (2.0 * math.pi)
-    return 0.0 if h >= 2.0 * math.pi else h
+    return _wrapped(heading + turn)
+
+
+@njit(cache=True, inline="always")
+def _wrapped(h):
+    """h % 2pi (then 2pi itself as 0), as Python's float % computes it: fmod, then the sign of 2pi. Without the
+    fmod, a library call that cost a sixth of a network's step, where h lies within one turn of [0, 2pi), as a
+    turned heading does: there fmod(h) is h, or h - 2pi exactly (Sterbenz), and a negative remainder takes
+    + 2pi. Zeros (either sign) and the rest take the % itself."""
+    if 0.0 < h < TWO_PI:
+        m = h
+    elif TWO_PI <= h < 2.0 * TWO_PI:
+        m = h - TWO_PI
+    elif -TWO_PI < h < 0.0:
+        m = h + TWO_PI
+    else:
+        m = h % TWO_PI
+    return 0.0 if m >= TWO_PI else m
 
 
 @njit(cache=True)
