@@ -286,16 +286,6 @@ def _farthest_near_bits(U, near, i):
 
 
 @njit(cache=True, inline="always")
-def _farthest_near(D2, near, i, N):
-    """_farthest_near_bits on the distances (0.0 if none; NaN never counts)."""
-    g = 0.0
-    for j in range(N):
-        x = D2[i, j]
-        g = x if near[i, j] and x > g else g
-    return g
-
-
-@njit(cache=True, inline="always")
 def _neighbour_sums(A, work, i, n, clean):
     """The sums of the positions of the n sheep nearest to sheep i (itself excluded), as (x, y): divided by n,
     their centre of mass.
@@ -320,7 +310,8 @@ def _neighbour_sums(A, work, i, n, clean):
         threshold = _threshold_bits(U, i, n - 1, _farthest_near_bits(U, near, i))
         if threshold != NOT_FOUND:
             return _sums_within_bits(A, U, i, n, threshold, near, work.terms[T_BX], work.terms[T_BY])
-    threshold = _neighbour_threshold(D2, i, n - 1, _farthest_near(D2, near, i, N), buf)
+    # a row with NaN or infinity (a sheep lost to overflow: rare, and never worth a hint) walks up from 0
+    threshold = _neighbour_threshold(D2, i, n - 1, 0.0, buf)
     count = 0
     for j in range(N):  # branch-free: with n near N/2 this test is a coin toss the predictor cannot learn
         inside = (D2[i, j] < threshold) & (j != i)
