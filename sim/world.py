@@ -14,6 +14,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from sim.bits import MASK_BITS, trailing_zeros
 from sim.settings import PACKED_FIELDS
 from sim.vocabulary import (
     S_MEMORY, S_COLLECT, S_DELTA_S, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
@@ -235,12 +236,47 @@ def _threshold_bits(U, i, k, guess):
 @njit(cache=True, inline="always")
 def _sums_within_bits(A, U, i, n, threshold, near, bx, by):
     """The sums of _neighbour_sums on bits: the same sums in the same order, the sheep inside the threshold in
-    index order and then the tied. The ones inside are gathered first (bx, by: (N,) buffers) without a branch,
-    so the chain of additions is as long as the sheep added, and the lowest tied index is noted on the way:
-    the tie-break loop is only needed when more than one tied sheep is taken."""
-    N = A.shape[0]
+    index order and then the tied. The lowest tied index is noted on the way: the tie-break loop is only
+    needed when more than one tied sheep is taken."""
+    if A.shape[0] <= MASK_BITS:
+        m, sx, sy, tie = _inside_by_mask(A, U, i, threshold, near)
+    else:
+        m, sx, sy, tie = _inside_gathered(A, U, i, threshold, near, bx, by)
+    if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
+        near[i, tie] = 1
+        return sx + A[tie, 0], sy + A[tie, 1]
+    return _add_tied(A, U, i, n, threshold, m, sx, sy, near)
+
+
+@njit(cache=True, inline="always")
+def _inside_by_mask(A, U, i, threshold, near):
+    """(how many, sum of x, sum of y, lowest tied index or -1) of the sheep strictly inside the threshold, which
+    are marked near sheep i: their mask is made in one branch-free pass, then its bits are walked, so the
+    chain of additions is as long as the sheep added and no branch depends on who is inside (sim.bits)."""
+    m, inside_mask, tied_mask = 0, np.int64(0), np.int64(0)
+    for j in range(A.shape[0]):
+        u = U[i, j]
+        other = j != i
+        inside = (u < threshold) & other
+        near[i, j] = inside
+        m += inside
+        inside_mask |= np.int64(inside) << j
+        tied_mask |= np.int64((u == threshold) & other) << j
+    sx, sy = 0.0, 0.0
+    while inside_mask != 0:
+        j = trailing_zeros(inside_mask)
+        inside_mask &= inside_mask - 1
+        sx += A[j, 0]
+        sy += A[j, 1]
+    return m, sx, sy, (trailing_zeros(tied_mask) if tied_mask != 0 else -1)
+
+
+@njit(cache=True, inline="always")
+def _inside_gathered(A, U, i, threshold, near, bx, by):
+    """_inside_by_mask for a flock wider than a mask: the sheep inside are gathered first (bx, by: (N,)
+    buffers) without a branch, then summed."""
     m, tie = 0, -1
-    for j in range(N):
+    for j in range(A.shape[0]):
         u = U[i, j]
         other = j != i
         inside = (u < threshold) & other
@@ -253,10 +289,7 @@ def _sums_within_bits(A, U, i, n, threshold, near, bx, by):
     for q in range(m):
         sx += bx[q]
         sy += by[q]
-    if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
-        near[i, tie] = 1
-        return sx + A[tie, 0], sy + A[tie, 1]
-    return _add_tied(A, U, i, n, threshold, m, sx, sy, near)
+    return m, sx, sy, tie
 
 
 @njit(cache=True, inline="always")
@@ -337,36 +370,52 @@ def _within(dx, dy, r, r2_below, r2_above):
 @njit(cache=True, inline="always")
 def _distances_from(i, work, r_a2):
     """work.D2[i, j] = squared distance from sheep i to sheep j (+inf for j = i and for the columns past the N
-    sheep), from the coordinates in work.terms; returns how many others are closer than r_a and whether every
-    distance of the row is finite (clean: _neighbour_sums may then work on bits). Row by row over contiguous
-    arrays of whole vectors, so the loop vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so
-    D2 is symmetric."""
+    sheep), from the coordinates in work.terms; returns how many others are closer than r_a, the mask of them
+    (sim.bits; only the first MASK_BITS sheep) and whether every distance of the row is finite (clean:
+    _neighbour_sums may then work on bits). Row by row over contiguous arrays of whole vectors, so the loop
+    vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
     x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
     N = D2.shape[0]
-    close, finite = 0, 0
+    close, finite, mask = 0, 0, np.int64(0)
     for j in range(D2.shape[1]):
         dx = xi - x[j]
         dy = yi - y[j]
         q = dx * dx + dy * dy
         q = q if j < N else np.inf
         D2[i, j] = q
-        close += q < r_a2
+        inside = q < r_a2
+        close += inside
+        mask |= np.int64(inside & (j < MASK_BITS)) << (j & (MASK_BITS - 1))
         finite += q < np.inf
     D2[i, i] = np.inf
-    return close - (0.0 < r_a2), finite == N  # sheep i itself was counted
+    # sheep i itself was counted
+    return close - (0.0 < r_a2), mask & ~(np.int64(1) << (i & (MASK_BITS - 1))), finite == N
 
 
 @njit(cache=True, inline="always")
-def _repulsion(A, i, D2, r_a2):
-    """The sum over sheep j closer than r_a of unit(A_i - A_j), in index order (the order of the sum)."""
+def _repulsion(A, i, D2, r_a2, mask):
+    """The sum over sheep j closer than r_a of unit(A_i - A_j), in index order (the order of the sum). mask:
+    those sheep, as _distances_from found them; a flock wider than MASK_BITS tests every sheep instead."""
     rx, ry = 0.0, 0.0
+    if A.shape[0] <= MASK_BITS:
+        while mask != 0:
+            j = trailing_zeros(mask)
+            mask &= mask - 1
+            rx, ry = _repelled(A, i, j, D2[i, j], rx, ry)
+        return rx, ry
     for j in range(A.shape[0]):
         if D2[i, j] < r_a2:
-            d = math.sqrt(D2[i, j])
-            if d > 0.0:
-                rx += (A[i, 0] - A[j, 0]) / d
-                ry += (A[i, 1] - A[j, 1]) / d
+            rx, ry = _repelled(A, i, j, D2[i, j], rx, ry)
+    return rx, ry
+
+
+@njit(cache=True, inline="always")
+def _repelled(A, i, j, q, rx, ry):
+    """The sums rx, ry plus unit(A_i - A_j), whose squared length is q (nothing if the two coincide)."""
+    d = math.sqrt(q)
+    if d > 0.0:
+        return rx + (A[i, 0] - A[j, 0]) / d, ry + (A[i, 1] - A[j, 1]) / d
     return rx, ry
 
 
@@ -398,8 +447,8 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
         terms[T_X, j] = A[j, 0]
         terms[T_Y, j] = A[j, 1]
     for i in range(N):
-        close, clean = _distances_from(i, work, r_a2)
-        rx, ry = _repulsion(A, i, D2, r_a2) if close > 0 else (0.0, 0.0)
+        close, close_mask, clean = _distances_from(i, work, r_a2)
+        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close > 0 else (0.0, 0.0)
         reach = _within(A[i, 0] - S[0], A[i, 1] - S[1], r_s, r_s2_below, r_s2_above)
         sx, sy = 0.0, 0.0
         if reach and n > 0:

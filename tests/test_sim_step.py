@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -217,7 +219,7 @@ def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
     work = sheep_scratch(N)
     work.terms[0, :N], work.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
     for i in range(N):
-        _, clean = _distances_from(i, work, 4.0)
+        _, _, clean = _distances_from(i, work, 4.0)
         assert clean == (lost is None)
         hint = np.array(data.draw(st.lists(st.integers(0, 1), min_size=N, max_size=N)))
         work.near[i, :N] = hint
@@ -273,3 +275,87 @@ def test_the_packed_f_N_is_the_frames_old_pow_bit_for_bit():
         for r_a in (0.0, 0.5, 2.0, 3.7, 1e3):
             w = WorldSettings(N=N, n=0, r_a=r_a).packed()
             assert w[P["f_N"]] == in_numba(r_a, np.int64(N)), (N, r_a)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=st.integers(-(2**63), 2**63 - 1).filter(lambda v: v != 0))
+def test_trailing_zeros_is_the_index_of_the_lowest_set_bit(x):
+    from numba import njit
+
+    from sim.bits import trailing_zeros
+
+    @njit
+    def in_numba(v):
+        return trailing_zeros(v)
+
+    assert in_numba(np.int64(x)) == ((x & -x).bit_length() - 1)
+
+
+@settings(max_examples=150, deadline=None)
+@given(N=st.integers(2, 64), data=st.data())
+def test_sheep_inside_a_threshold_by_mask_are_the_gathered_ones(N, data):
+    # the walk over a mask's bits (flocks of up to 64 sheep) and the gather (wider flocks) take the same sheep,
+    # sum them in the same order, and note the same lowest tied sheep; lattice cells tie often
+    from sim.world import _inside_by_mask, _inside_gathered, sheep_scratch
+
+    cells = st.integers(0, 4).map(float) | st.floats(-50, 50)
+    A = np.array(data.draw(st.lists(st.tuples(cells, cells), min_size=N, max_size=N)), dtype=np.float64)
+    i = data.draw(st.integers(0, N - 1))
+    D2 = ((A - A[i]) ** 2).sum(axis=1)
+    D2[i] = np.inf
+    U = D2.view(np.int64).reshape(1, N).repeat(N, axis=0)  # row i is the one read
+    threshold = data.draw(st.sampled_from(sorted(set(U[i].tolist()))))
+    work = sheep_scratch(N)
+    near_mask, near_gathered = np.zeros_like(work.near), np.zeros_like(work.near)
+    by_mask = _inside_by_mask(A, U, i, threshold, near_mask)
+    gathered = _inside_gathered(A, U, i, threshold, near_gathered, work.terms[0], work.terms[1])
+    assert np.array(by_mask).tobytes() == np.array(gathered).tobytes()
+    assert (near_mask == near_gathered).all()
+    inside = [j for j in range(N) if j != i and U[i, j] < threshold]
+    assert by_mask[0] == len(inside) and (near_mask[i, :N] == np.isin(np.arange(N), inside)).all()
+
+
+@settings(max_examples=100, deadline=None)
+@given(N=st.integers(1, 80), seed=st.integers(0, 2**31), spread=st.sampled_from([3.0, 8.0, 30.0]))
+def test_the_repulsion_by_mask_is_the_sum_in_index_order(N, seed, spread):
+    # sheep closer than r_a as _distances_from marks them, then summed over the mask's bits (up to 64 sheep) or by
+    # testing every sheep (wider): plain Python's sum over them in index order, bit for bit (sqrt and / are
+    # correctly rounded in both)
+    from sim.world import _distances_from, _repulsion, sheep_scratch
+
+    rng = np.random.default_rng(seed)
+    A = rng.uniform(0, spread, (N, 2))
+    A[rng.integers(0, N)] = A[0]  # two sheep may coincide: repelled by nothing
+    r_a = 2.0
+    work = sheep_scratch(N)
+    work.terms[0, :N], work.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
+    for i in range(N):
+        close, mask, _ = _distances_from(i, work, r_a * r_a)
+        dx, dy = A[i, 0] - A[:, 0], A[i, 1] - A[:, 1]
+        q = dx * dx + dy * dy  # not ** 2, which is libm's pow
+        others = [j for j in range(N) if j != i and q[j] < r_a * r_a]
+        assert close == len(others)
+        if N <= 64:
+            assert mask % 2**64 == sum(1 << j for j in others)  # bit 63 is the sign
+        rx = ry = 0.0
+        for j in others:
+            d = math.sqrt(q[j])
+            if d > 0.0:
+                rx += (A[i, 0] - A[j, 0]) / d
+                ry += (A[i, 1] - A[j, 1]) / d
+        got = _repulsion(A, i, work.D2, r_a * r_a, mask) if close > 0 else (0.0, 0.0)
+        assert np.array(got).tobytes() == np.array([rx, ry]).tobytes()
+
+
+@settings(max_examples=12, deadline=None)
+@given(N=st.integers(60, 72), seed=st.integers(0, 2**31), spread=st.sampled_from([6.0, 20.0]))
+def test_a_flock_wider_than_a_mask_steps_as_the_reference(N, seed, spread):
+    # past 64 sheep the step tests every sheep instead of walking masks: the same step either side of 64
+    rng = np.random.default_rng(seed)
+    world = WorldSettings(N=N, n=N // 2, r_s=40.0)
+    A, H, noise = _random_state(rng, N, spread)
+    S = rng.uniform(0, spread, 2)
+    want_A, want_H = reference.sheep_step(A, H, S, world.packed(), noise)
+    got_A, got_H = _numba_step(A, H, S, world.packed(), noise, _nearest_sets(A, N // 2))
+    np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
