@@ -1,8 +1,9 @@
 """A row of the sheep step as a bit mask: bit j of an int64 for sheep j, while the flock fits in one word.
 
 Walking the set bits of a mask (lowest first, by counting trailing zeros) visits the sheep a row selects in
-index order, as a loop over every sheep with a test would, without the test: with a few sheep in a row of
-twenty, each taken sheep was a branch the predictor missed.
+index order, as a loop over every sheep with a test would, without the test, whose outcome, with a few sheep
+taken in a row of twenty, is one the branch predictor cannot learn (the walk measured 1.07-1.08x faster on
+the driving rows).
 """
 
 from __future__ import annotations

@@ -38,7 +38,8 @@ TWO_PI = 2.0 * math.pi
 # (TERMS, W), one row per quantity of a step, one column per sheep (rows T_* below): the sheep's coordinates
 # apart, its sums (repulsion, its n nearest neighbours' positions), whether the shepherd is within its reach,
 # its heading and noise, and its new heading; the last two rows are a buffer of one sheep's neighbours'
-# coordinates (_sums_within_bits). Contiguous rows, so that the loops over sheep vectorise.
+# coordinates (_inside_gathered, for a flock wider than a mask). Contiguous rows, so that the loops over sheep
+# vectorise.
 SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "near", "terms"])
 (T_X, T_Y, T_RX, T_RY, T_SX, T_SY, T_REACH, T_HX, T_HY, T_EX, T_EY, T_GRAZE, T_UX, T_UY, T_BX, T_BY) = range(16)
 TERMS = 16
