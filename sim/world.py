@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from sim.bits import MASK_BITS, trailing_zeros
+from sim.lanes import simd_doubles
 from sim.settings import PACKED_FIELDS
 from sim.vocabulary import (
     S_MEMORY, S_COLLECT, S_DELTA_S, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
@@ -43,12 +44,12 @@ TWO_PI = 2.0 * math.pi
 SheepScratch = namedtuple("SheepScratch", ["D2", "bits", "buf", "near", "terms"])
 (T_X, T_Y, T_RX, T_RY, T_SX, T_SY, T_REACH, T_HX, T_HY, T_EX, T_EY, T_GRAZE, T_UX, T_UY, T_BX, T_BY) = range(16)
 TERMS = 16
-# terms has a column per sheep, and more up to W, a multiple of LANES (eight doubles: one AVX-512 register), so
+# terms has a column per sheep, and more up to W, a multiple of LANES (the doubles of one SIMD register), so
 # that _headings runs in whole vectors: with N = 20 a scalar tail of four sheep cost as much as the sixteen
 # others. So do D2's rows (their extra columns hold +inf, which no threshold of a clean row reaches, and the
 # float paths read N columns). Any widths N <= W(D2) <= W(terms) give the same results; the extra columns of
 # terms hold nothing anyone reads.
-LANES = 8
+LANES = simd_doubles()
 
 
 @njit(cache=True)
@@ -204,33 +205,32 @@ def _threshold_bits(U, i, k, guess):
         return top
     if below == k:
         return bottom
+    # the walks' first values are the first pass's top and bottom: each step then counts a value's ties and
+    # finds the next value, one pass each
     if below > k:  # walk down through the values below the guess
-        d, bound = below - 1 - k, guess
+        d, value = below - 1 - k, top
         for _ in range(N):
-            value = -1
+            ties = 0
+            for j in range(N):
+                ties += U[i, j] == value
+            if ties > d:
+                return value
+            d, bound, value = d - ties, value, -1
             for j in range(N):
                 u = U[i, j]
                 value = max(value, u if u < bound else -1)
+    else:  # walk up from the guess
+        d, value = k - below, bottom
+        for _ in range(N):
             ties = 0
             for j in range(N):
                 ties += U[i, j] == value
             if ties > d:
                 return value
-            d, bound = d - ties, value
-    else:  # walk up from the guess
-        d, bound, strict = k - below, guess, False
-        for _ in range(N):
-            value = INF_BITS
+            d, bound, value = d - ties, value, INF_BITS
             for j in range(N):
                 u = U[i, j]
-                above = (u > bound) if strict else (u >= bound)
-                value = min(value, u if above else INF_BITS)
-            ties = 0
-            for j in range(N):
-                ties += U[i, j] == value
-            if ties > d:
-                return value
-            d, bound, strict = d - ties, value, True
+                value = min(value, u if u > bound else INF_BITS)
     return NOT_FOUND
 
 
@@ -309,14 +309,20 @@ def _add_tied(A, M, i, n, threshold, count, sx, sy, near):
 
 
 @njit(cache=True, inline="always")
-def _farthest_near_bits(U, near, i):
-    """The largest of row i's bits over the sheep that were near sheep i at the last step (0, the bits of +0.0,
-    if none): the threshold again if the n nearest are the same sheep, and then the first pass of
-    _threshold_bits answers (or within a place, when one of them swapped with the next)."""
-    g = 0
+def _near_bounds(U, near, i):
+    """(how many sheep were near sheep i at the last step, the largest of row i's bits over them (0, the bits
+    of +0.0, if none), the smallest over the others), in one pass. If n were near and all of them are still
+    closer than every other sheep, they are the n nearest and the largest is the threshold: no search. Else
+    the largest is _threshold_bits' guess, within a place of the threshold when one of them swapped with the
+    next."""
+    count, top, rest = 0, 0, INF_BITS
     for j in range(U.shape[1]):
-        g = max(g, U[i, j] if near[i, j] else 0)
-    return g
+        u = U[i, j]
+        was = near[i, j] != 0
+        count += was
+        top = max(top, u if was else 0)
+        rest = min(rest, INF_BITS if was else u)
+    return count, top, rest
 
 
 @njit(cache=True, inline="always")
@@ -341,7 +347,8 @@ def _neighbour_sums(A, work, i, n, clean):
     D2, U, near, buf = work.D2, work.bits, work.near, work.buf
     # a clean row (no NaN, no infinity: every sheep left out adds exactly zero below) on its bits
     if clean:
-        threshold = _threshold_bits(U, i, n - 1, _farthest_near_bits(U, near, i))
+        count, top, rest = _near_bounds(U, near, i)
+        threshold = top if (count == n) & (top < rest) else _threshold_bits(U, i, n - 1, top)
         if threshold != NOT_FOUND:
             return _sums_within_bits(A, U, i, n, threshold, near, work.terms[T_BX], work.terms[T_BY])
     # a row with NaN or infinity (a sheep lost to overflow: rare, and never worth a hint) walks up from 0
@@ -356,16 +363,33 @@ def _neighbour_sums(A, work, i, n, clean):
     return _add_tied(A, D2, i, n, threshold, count, sx, sy, near)  # then the tied
 
 
+# The reach test _reach works on lanes: a branch-free form of the exact test, with the root in every lane.
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _reach(terms, s_x, s_y, r, r2_below, r2_above):
+    """terms[T_REACH] = 1.0 for every sheep within r of the shepherd at (s_x, s_y), exactly (sqrt(q) <= r for
+    the squared distance q), else 0.0; in one branch-free loop over whole vectors. r2_below < r^2 < r2_above
+    by margins wider than rounding: q decides outside them, the root (sqrt is monotone) only between."""
+    x, y, reach = terms[T_X], terms[T_Y], terms[T_REACH]
+    for i in range(x.shape[0]):
+        dx = x[i] - s_x
+        dy = y[i] - s_y
+        q = dx * dx + dy * dy
+        within = (q <= r2_below) | ((q <= r2_above) & (math.sqrt(q) <= r))
+        reach[i] = 1.0 if within else 0.0
+
+
+# Coordinates within BOUNDED of the origin keep every squared distance finite (at most 8 BOUNDED^2, far below
+# the largest double), so every row of D2 is clean and its pass need not count the finite distances.
+BOUNDED = 1e150
+
+
 @njit(cache=True, inline="always")
-def _within(dx, dy, r, r2_below, r2_above):
-    """sqrt(dx^2 + dy^2) <= r, exactly, mostly without the sqrt: r2_below < r^2 < r2_above by margins wider
-    than rounding, so only squared distances between them need the root (sqrt is monotone)."""
-    q = dx * dx + dy * dy
-    if q <= r2_below:
-        return True
-    if q > r2_above:
-        return False
-    return math.sqrt(q) <= r
+def _bounded(terms, N):
+    """Whether every sheep's coordinates (terms' rows T_X, T_Y) lie within BOUNDED of the origin (NaN does not)."""
+    inside = True
+    for j in range(N):
+        inside &= (abs(terms[T_X, j]) < BOUNDED) & (abs(terms[T_Y, j]) < BOUNDED)
+    return inside
 
 
 @njit(cache=True, inline="always")
@@ -374,7 +398,8 @@ def _distances_from(i, work, r_a2):
     sheep), from the coordinates in work.terms; returns how many others are closer than r_a, the mask of them
     (sim.bits; only the first MASK_BITS sheep) and whether every distance of the row is finite (clean:
     _neighbour_sums may then work on bits). Row by row over contiguous arrays of whole vectors, so the loop
-    vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric."""
+    vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric. The +inf to itself
+    is chosen in the loop: a store into the row after its vector stores made the next pass's loads wait."""
     x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
     N = D2.shape[0]
@@ -383,15 +408,31 @@ def _distances_from(i, work, r_a2):
         dx = xi - x[j]
         dy = yi - y[j]
         q = dx * dx + dy * dy
-        q = q if j < N else np.inf
+        q = q if (j < N) & (j != i) else np.inf
         D2[i, j] = q
         inside = q < r_a2
         close += inside
         mask |= np.int64(inside & (j < MASK_BITS)) << (j & (MASK_BITS - 1))
         finite += q < np.inf
-    D2[i, i] = np.inf
-    # sheep i itself was counted
-    return close - (0.0 < r_a2), mask & ~(np.int64(1) << (i & (MASK_BITS - 1))), finite == N
+    return close, mask, finite == N - 1
+
+
+@njit(cache=True, inline="always")
+def _distance_row(i, work, r_a2):
+    """_distances_from for a flock of at most MASK_BITS sheep within BOUNDED (every row clean): the row, and the
+    mask of the others closer than r_a, without the counts."""
+    x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
+    xi, yi = x[i], y[i]
+    N = D2.shape[0]
+    mask = np.int64(0)
+    for j in range(D2.shape[1]):
+        dx = xi - x[j]
+        dy = yi - y[j]
+        q = dx * dx + dy * dy
+        q = q if (j < N) & (j != i) else np.inf
+        D2[i, j] = q
+        mask |= np.int64(q < r_a2) << (j & (MASK_BITS - 1))
+    return mask
 
 
 @njit(cache=True, inline="always")
@@ -447,10 +488,17 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     for j in range(N):
         terms[T_X, j] = A[j, 0]
         terms[T_Y, j] = A[j, 1]
+    _reach(terms, S[0], S[1], r_s, r_s2_below, r_s2_above)
+    bounded = N <= MASK_BITS and _bounded(terms, N)
     for i in range(N):
-        close, close_mask, clean = _distances_from(i, work, r_a2)
-        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close > 0 else (0.0, 0.0)
-        reach = _within(A[i, 0] - S[0], A[i, 1] - S[1], r_s, r_s2_below, r_s2_above)
+        if bounded:  # the same for every sheep of the step: a branch the predictor gets right
+            close_mask, clean = _distance_row(i, work, r_a2), True
+            close = close_mask != 0
+        else:
+            count, close_mask, clean = _distances_from(i, work, r_a2)
+            close = count > 0
+        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close else (0.0, 0.0)
+        reach = terms[T_REACH, i] > 0.5
         sx, sy = 0.0, 0.0
         if reach and n > 0:
             sx, sy = _neighbour_sums(A, work, i, n, clean)
@@ -458,7 +506,6 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
         terms[T_RY, i] = ry
         terms[T_SX, i] = sx
         terms[T_SY, i] = sy
-        terms[T_REACH, i] = 1.0 if reach else 0.0
         terms[T_HX, i] = H[i, 0]
         terms[T_HY, i] = H[i, 1]
         terms[T_EX, i] = eps[step, i, NOISE_COS]

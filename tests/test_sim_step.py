@@ -218,10 +218,20 @@ def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
     n = data.draw(st.integers(1, N - 1))
     work = sheep_scratch(N)
     work.terms[0, :N], work.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
+    with np.errstate(invalid="ignore"):  # a lost sheep's distances
+        nearest = _nearest_sets(A, n)
     for i in range(N):
         _, _, clean = _distances_from(i, work, 4.0)
         assert clean == (lost is None)
-        hint = np.array(data.draw(st.lists(st.integers(0, 1), min_size=N, max_size=N)))
+        # any hint: random marks, the n nearest themselves (no search), or them with one swapped for another
+        kind = data.draw(st.sampled_from(["random", "nearest", "swapped"]))
+        if kind == "random":
+            hint = np.array(data.draw(st.lists(st.integers(0, 1), min_size=N, max_size=N)))
+        else:
+            hint = nearest[i].copy()
+            if kind == "swapped" and 0 < n < N - 1:
+                hint[data.draw(st.sampled_from(list(np.flatnonzero(hint))))] = 0
+                hint[data.draw(st.sampled_from([j for j in range(N) if j != i and not hint[j]]))] = 1
         work.near[i, :N] = hint
         on_bits = _neighbour_sums(A, work, i, n, clean)
         near_bits = work.near[i].copy()
@@ -239,14 +249,14 @@ def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
        extra=st.integers(1, 17))
 def test_sheep_step_reads_no_column_of_terms_past_the_sheep(N, seed, spread, extra):
     # terms is wider than N in a run (whole vectors); the columns past N hold NaN here and change nothing
-    from sim.world import terms_width
+    from sim.world import LANES, terms_width
 
     rng = np.random.default_rng(seed)
     world = WorldSettings(N=N, n=max(0, N // 2), r_s=10.0)
     A, H, noise = _random_state(rng, N, spread)
     S = rng.uniform(0, spread, 2)
     want = _numba_step(A, H, S, world.packed(), noise)
-    assert terms_width(N) % 8 == 0 and terms_width(N) >= N
+    assert terms_width(N) % LANES == 0 and terms_width(N) >= N
     for width in (terms_width(N), N + extra):
         got = _numba_step(A, H, S, world.packed(), noise, width=width)
         assert np.array(got).tobytes() == np.array(want).tobytes()
@@ -359,3 +369,65 @@ def test_a_flock_wider_than_a_mask_steps_as_the_reference(N, seed, spread):
     got_A, got_H = _numba_step(A, H, S, world.packed(), noise, _nearest_sets(A, N // 2))
     np.testing.assert_allclose(got_A, want_A, rtol=0, atol=1e-12)
     np.testing.assert_allclose(got_H, want_H, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(r=st.sampled_from([0.0, 1.0, 3.0, 65.0, 1e-300, np.inf]), data=st.data())
+def test_the_reach_in_lanes_is_the_exact_test(r, data):
+    # every sheep at once, without a branch: the root's verdict sqrt(q) <= r, also for sheep a rounding away
+    # from r (the band where q alone cannot tell) and for lost sheep (NaN, infinity)
+    from sim.world import T_REACH, T_X, T_Y, _reach, terms_width
+
+    N = data.draw(st.integers(1, 20))
+    S = np.array(data.draw(st.tuples(st.floats(-100, 100), st.floats(-100, 100))))
+    angles = data.draw(st.lists(st.floats(0, 2 * np.pi), min_size=N, max_size=N))
+    scale = data.draw(st.lists(st.sampled_from([1.0, 1 - 1e-16, 1 + 1e-16, 1 - 1e-15, 1 + 2e-15, 0.5, 2.0]),
+                               min_size=N, max_size=N))
+    A = S + np.array([[np.cos(a), np.sin(a)] for a in angles]) * (np.nan_to_num(r, posinf=1e300) * np.array(scale))[:, None]
+    lost = data.draw(st.none() | st.integers(0, N - 1))
+    if lost is not None:
+        A[lost] = data.draw(st.sampled_from([(np.nan, 0.0), (np.inf, 0.0), (-np.inf, np.inf)]))
+    terms = np.full((TERMS, terms_width(N)), np.nan)
+    terms[T_X, :N], terms[T_Y, :N] = A[:, 0], A[:, 1]
+    _reach(terms, S[0], S[1], r, r * r * (1.0 - 1e-15), r * r * (1.0 + 1e-15))
+    with np.errstate(invalid="ignore"):
+        dx, dy = A[:, 0] - S[0], A[:, 1] - S[1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        want = [math.sqrt(a * a + b * b) <= r for a, b in zip(dx, dy)]
+    assert list(terms[T_REACH, :N] == 1.0) == want
+    assert set(terms[T_REACH, :N]) <= {0.0, 1.0}
+
+
+@settings(max_examples=100, deadline=None)
+@given(N=st.integers(1, 64), seed=st.integers(0, 2**31), spread=st.sampled_from([3.0, 30.0, 1e149]),
+       lost=st.sampled_from([None, np.nan, np.inf, 1e151]))
+def test_a_bounded_flocks_rows_are_the_counted_rows(N, seed, spread, lost):
+    # a flock within BOUNDED has every row clean, and its rows and masks are _distances_from's without counting
+    from sim.world import _bounded, _distance_row, _distances_from, sheep_scratch
+
+    rng = np.random.default_rng(seed)
+    A = rng.uniform(-spread, spread, (N, 2))
+    if lost is not None:
+        A[rng.integers(0, N), rng.integers(0, 2)] = lost
+    work, other = sheep_scratch(N), sheep_scratch(N)
+    for w in (work, other):
+        w.terms[0, :N], w.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
+    bounded = _bounded(work.terms, N)
+    assert bounded == (lost is None)
+    for i in range(N):
+        close, mask, clean = _distances_from(i, work, 4.0)
+        if bounded:
+            assert clean and mask == _distance_row(i, other, 4.0)
+            assert work.D2[i].tobytes() == other.D2[i].tobytes() and np.isinf(work.D2[i, i])
+
+
+def test_the_rows_are_padded_to_the_machines_vectors(monkeypatch):
+    # 8 doubles with AVX-512, else 4; compiling for another CPU than this one (NUMBA_CPU_NAME) assumes 4
+    from llvmlite import binding
+
+    from sim.lanes import simd_doubles
+
+    monkeypatch.delenv("NUMBA_CPU_NAME", raising=False)
+    assert simd_doubles() == (8 if binding.get_host_cpu_features().get("avx512f", False) else 4)
+    monkeypatch.setenv("NUMBA_CPU_NAME", "generic")
+    assert simd_doubles() == 4
