@@ -14,7 +14,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from sim.bits import MASK_BITS, trailing_zeros
+from sim.bits import CHUNK, MASK_BITS, chunk_below, trailing_zeros
 from sim.lanes import simd_doubles
 from sim.settings import PACKED_FIELDS
 from sim.vocabulary import (
@@ -423,15 +423,20 @@ def _distance_row(i, work, r_a2):
     mask of the others closer than r_a, without the counts."""
     x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
-    N = D2.shape[0]
-    mask = np.int64(0)
-    for j in range(D2.shape[1]):
+    N, W = D2.shape
+    for j in range(W):
         dx = xi - x[j]
         dy = yi - y[j]
         q = dx * dx + dy * dy
-        q = q if (j < N) & (j != i) else np.inf
-        D2[i, j] = q
-        mask |= np.int64(q < r_a2) << (j & (MASK_BITS - 1))
+        D2[i, j] = q if (j < N) & (j != i) else np.inf
+    mask = np.int64(0)
+    if W % CHUNK == 0:  # the row as stored, CHUNK distances a compare (sim.bits)
+        row = D2[i]
+        for c in range(0, W, CHUNK):
+            mask |= chunk_below(row, c, r_a2) << c
+    else:
+        for j in range(W):
+            mask |= np.int64(D2[i, j] < r_a2) << (j & (MASK_BITS - 1))
     return mask
 
 

@@ -410,6 +410,8 @@ def test_a_bounded_flocks_rows_are_the_counted_rows(N, seed, spread, lost):
     if lost is not None:
         A[rng.integers(0, N), rng.integers(0, 2)] = lost
     work, other = sheep_scratch(N), sheep_scratch(N)
+    D2 = np.zeros((N, N))  # a row as wide as the flock: not whole chunks of sim.bits.CHUNK unless N is
+    narrow = SheepScratch(D2, D2.view(np.int64), other.buf, other.near, other.terms)
     for w in (work, other):
         w.terms[0, :N], w.terms[1, :N] = A[:, 0], A[:, 1]  # the rows T_X, T_Y
     bounded = _bounded(work.terms, N)
@@ -417,8 +419,9 @@ def test_a_bounded_flocks_rows_are_the_counted_rows(N, seed, spread, lost):
     for i in range(N):
         close, mask, clean = _distances_from(i, work, 4.0)
         if bounded:
-            assert clean and mask == _distance_row(i, other, 4.0)
+            assert clean and mask == _distance_row(i, other, 4.0) == _distance_row(i, narrow, 4.0)
             assert work.D2[i].tobytes() == other.D2[i].tobytes() and np.isinf(work.D2[i, i])
+            assert narrow.D2[i].tobytes() == work.D2[i, :N].tobytes()
 
 
 def test_the_rows_are_padded_to_the_machines_vectors(monkeypatch):
@@ -431,3 +434,21 @@ def test_the_rows_are_padded_to_the_machines_vectors(monkeypatch):
     assert simd_doubles() == (8 if binding.get_host_cpu_features().get("avx512f", False) else 4)
     monkeypatch.setenv("NUMBA_CPU_NAME", "generic")
     assert simd_doubles() == 4
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=4, max_size=40),
+       bound=st.floats(allow_nan=True, allow_infinity=True), data=st.data())
+def test_a_chunk_compare_is_the_compare_of_each_value(values, bound, data):
+    from numba import njit
+
+    from sim.bits import CHUNK, chunk_below
+
+    @njit
+    def in_numba(row, start, bound):
+        return chunk_below(row, start, bound)
+
+    row = np.array(values)
+    start = data.draw(st.integers(0, row.size - CHUNK))
+    want = sum(1 << b for b in range(CHUNK) if row[start + b] < bound)  # NaN compares false
+    assert in_numba(row, start, bound) == want
