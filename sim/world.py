@@ -399,7 +399,9 @@ def _distances_from(i, work, r_a2):
     (sim.bits; only the first MASK_BITS sheep) and whether every distance of the row is finite (clean:
     _neighbour_sums may then work on bits). Row by row over contiguous arrays of whole vectors, so the loop
     vectorises without a scalar tail; (a - b)^2 = (b - a)^2 exactly, so D2 is symmetric. The +inf to itself
-    is chosen in the loop: a store into the row after its vector stores made the next pass's loads wait."""
+    is chosen in the loop, so that nothing is stored into the row after its vector stores and sheep i is
+    neither counted nor in the mask (a lone sheep's row is then clean whatever its position: with n = 0 it is
+    never searched)."""
     x, y, D2 = work.terms[T_X], work.terms[T_Y], work.D2
     xi, yi = x[i], y[i]
     N = D2.shape[0]
