@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from sim.bits import CHUNK, MASK_BITS, chunk_below, trailing_zeros
+from sim.extremes import LANES as EXTREME_LANES, near_extremes
 from sim.lanes import simd_doubles
 from sim.settings import PACKED_FIELDS
 from sim.vocabulary import (
@@ -235,34 +236,38 @@ def _threshold_bits(U, i, k, guess):
 
 
 @njit(cache=True, inline="always")
-def _sums_within_bits(A, U, i, n, threshold, near, bx, by):
-    """The sums of _neighbour_sums on bits: the same sums in the same order, the sheep inside the threshold in
-    index order and then the tied. The lowest tied index is noted on the way: the tie-break loop is only
-    needed when more than one tied sheep is taken."""
+def _sums_within(A, M, i, n, threshold, near, bx, by):
+    """The sums of _neighbour_sums from a clean row's threshold: the same sums in the same order, the sheep inside
+    the threshold in index order and then the tied. M: the distances D2, or their bits U (the threshold as bits
+    too: the same compares). The lowest tied index is noted on the way: the tie-break loop is only needed when
+    more than one tied sheep is taken."""
     if A.shape[0] <= MASK_BITS:
-        m, sx, sy, tie = _inside_by_mask(A, U, i, threshold, near)
+        m, sx, sy, tie = _inside_by_mask(A, M, i, threshold, near)
     else:
-        m, sx, sy, tie = _inside_gathered(A, U, i, threshold, near, bx, by)
+        m, sx, sy, tie = _inside_gathered(A, M, i, threshold, near, bx, by)
     if m == n - 1 and tie >= 0:  # one tied sheep to take: the n-th neighbour
         near[i, tie] = 1
         return sx + A[tie, 0], sy + A[tie, 1]
-    return _add_tied(A, U, i, n, threshold, m, sx, sy, near)
+    return _add_tied(A, M, i, n, threshold, m, sx, sy, near)
 
 
 @njit(cache=True, inline="always")
-def _inside_by_mask(A, U, i, threshold, near):
+def _inside_by_mask(A, M, i, threshold, near):
     """(how many, sum of x, sum of y, lowest tied index or -1) of the sheep strictly inside the threshold, which
     are marked near sheep i: their mask is made in one branch-free pass, then its bits are walked, so the
-    chain of additions is as long as the sheep added and no branch depends on who is inside (sim.bits)."""
+    chain of additions is as long as the sheep added and no branch depends on who is inside (sim.bits).
+
+    M: the distances D2 or their bits, of a clean row, so the threshold is finite and the row's +inf (to sheep i
+    itself and in the columns past the flock) is neither inside nor tied: the pass runs over the whole row,
+    whole vectors with no scalar tail, and needs no test of j != i."""
     m, inside_mask, tied_mask = 0, np.int64(0), np.int64(0)
-    for j in range(A.shape[0]):
-        u = U[i, j]
-        other = j != i
-        inside = (u < threshold) & other
+    for j in range(M.shape[1]):
+        u = M[i, j]
+        inside = u < threshold
         near[i, j] = inside
         m += inside
-        inside_mask |= np.int64(inside) << j
-        tied_mask |= np.int64((u == threshold) & other) << j
+        inside_mask |= np.int64(inside) << (j & (MASK_BITS - 1))
+        tied_mask |= np.int64(u == threshold) << (j & (MASK_BITS - 1))
     sx, sy = 0.0, 0.0
     while inside_mask != 0:
         j = trailing_zeros(inside_mask)
@@ -309,12 +314,25 @@ def _add_tied(A, M, i, n, threshold, count, sx, sy, near):
 
 
 @njit(cache=True, inline="always")
+def _swapped_threshold(p1, p2, p3, o1, o2, o3):
+    """The n-th smallest distance of a row from near_extremes' figures of a partition into n marked and the
+    others, when at most two swapped (p3 <= o3). With the marked sorted down (p1 >= p2 >= ...) and the others up
+    (o1 <= o2 <= ...), the n smallest are the marked but for their s largest, and the s smallest others, where s
+    counts the places t with p_t > o_t (they come first: p_t falls and o_t rises with t). The n-th smallest of
+    them is then max(p_(s+1), o_s), ties counted (o_0 below everything). Selects, not branches: s is 0, 1 or 2
+    from one sheep to the next as the predictor cannot learn."""
+    t = p1
+    t = max(p2, o1) if p1 > o1 else t
+    t = max(p3, o2) if p2 > o2 else t
+    return t
+
+
+@njit(cache=True, inline="always")
 def _near_bounds(U, near, i):
     """(how many sheep were near sheep i at the last step, the largest of row i's bits over them (0, the bits
-    of +0.0, if none), the smallest over the others), in one pass. If n were near and all of them are still
-    closer than every other sheep, they are the n nearest and the largest is the threshold: no search. Else
-    the largest is _threshold_bits' guess, within a place of the threshold when one of them swapped with the
-    next."""
+    of +0.0, if none), the smallest over the others), in one pass: on the rows near_extremes does not settle,
+    the largest is _threshold_bits' guess (if n were near and all of them are still closer than every other
+    sheep, they are the n nearest and it is the threshold itself)."""
     count, top, rest = 0, 0, INF_BITS
     for j in range(U.shape[1]):
         u = U[i, j]
@@ -331,10 +349,12 @@ def _neighbour_sums(A, work, i, n, clean):
     their centre of mass.
 
     Ties in distance go to lower indices, as a stable argsort would choose. near[i] marks the n sheep that were
-    nearest to sheep i at the last call (none if unknown) and is updated: the largest of their distances now is
-    a guess at the threshold, exact unless a sheep crossed it (most steps, the same sheep are nearest). The sum
-    runs in index order over the sheep strictly inside the threshold, then over tied ones, so that it is the
-    same sum, bit for bit, however the threshold was found.
+    nearest to sheep i at the last call (none if unknown) and is updated. The n nearest now are those but for a
+    few swapped with the nearest others: on a clean row the three largest distances of the marked and the
+    three smallest of the rest (one pass, sim.extremes) give the threshold when at most two swapped, as they
+    did on 99% of the driving rows' searches (a third of them with none, more than half with one); else a
+    search starts from the marked's largest. The sum runs in index order over the sheep strictly inside the
+    threshold, then over tied ones, so that it is the same sum, bit for bit, however the threshold was found.
     """
     N = A.shape[0]
     sx, sy = 0.0, 0.0
@@ -345,12 +365,19 @@ def _neighbour_sums(A, work, i, n, clean):
                 sy += A[j, 1]
         return sx, sy
     D2, U, near, buf = work.D2, work.bits, work.near, work.buf
-    # a clean row (no NaN, no infinity: every sheep left out adds exactly zero below) on its bits
+    bx, by = work.terms[T_BX], work.terms[T_BY]
+    # a clean row (no NaN, no infinity: every sheep left out adds exactly zero below)
     if clean:
+        if D2.shape[1] % EXTREME_LANES == 0:  # always, with rows of whole vectors (terms_width)
+            # last step's n nearest and the others: the n nearest now unless three or more swapped
+            count, p1, p2, p3, o1, o2, o3 = near_extremes(D2[i], near[i])
+            if (count == n) & (p3 <= o3):
+                return _sums_within(A, D2, i, n, _swapped_threshold(p1, p2, p3, o1, o2, o3), near, bx, by)
+        # no hint (an episode's first step in reach), or three or more swapped: search, on the row's bits
         count, top, rest = _near_bounds(U, near, i)
         threshold = top if (count == n) & (top < rest) else _threshold_bits(U, i, n - 1, top)
         if threshold != NOT_FOUND:
-            return _sums_within_bits(A, U, i, n, threshold, near, work.terms[T_BX], work.terms[T_BY])
+            return _sums_within(A, U, i, n, threshold, near, bx, by)
     # a row with NaN or infinity (a sheep lost to overflow: rare, and never worth a hint) walks up from 0
     threshold = _neighbour_threshold(D2, i, n - 1, 0.0, buf)
     count = 0

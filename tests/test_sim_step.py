@@ -202,7 +202,7 @@ def test_threshold_on_bits_is_the_threshold(values, data):
     assert _threshold_bits(wide.view(np.int64), 0, k, _bits(guess)) == _bits(want)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(N=st.integers(2, 24), data=st.data())
 def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
     # sheep on a small lattice tie in distance often; both paths give the same sums and n-th neighbour. A
@@ -223,15 +223,21 @@ def test_neighbour_sums_on_bits_are_the_float_sums(N, data):
     for i in range(N):
         _, _, clean = _distances_from(i, work, 4.0)
         assert clean == (lost is None)
-        # any hint: random marks, the n nearest themselves (no search), or them with one swapped for another
-        kind = data.draw(st.sampled_from(["random", "nearest", "swapped"]))
+        # any hint: random marks, n random others, the n nearest themselves (no search), or them with one to
+        # four swapped for others (up to two settle the threshold from the extremes, more search)
+        kind = data.draw(st.sampled_from(["random", "n others", "nearest", "swapped"]))
         if kind == "random":
             hint = np.array(data.draw(st.lists(st.integers(0, 1), min_size=N, max_size=N)))
+        elif kind == "n others":
+            hint = np.zeros(N, dtype=np.int64)
+            hint[data.draw(st.permutations([j for j in range(N) if j != i]))[:n]] = 1
         else:
             hint = nearest[i].copy()
-            if kind == "swapped" and 0 < n < N - 1:
-                hint[data.draw(st.sampled_from(list(np.flatnonzero(hint))))] = 0
-                hint[data.draw(st.sampled_from([j for j in range(N) if j != i and not hint[j]]))] = 1
+            for _ in range(data.draw(st.integers(1, 4)) if kind == "swapped" else 0):
+                ins, outs = list(np.flatnonzero(hint)), [j for j in range(N) if j != i and not hint[j]]
+                if ins and outs:
+                    hint[data.draw(st.sampled_from(ins))] = 0
+                    hint[data.draw(st.sampled_from(outs))] = 1
         work.near[i, :N] = hint
         on_bits = _neighbour_sums(A, work, i, n, clean)
         near_bits = work.near[i].copy()
@@ -305,7 +311,9 @@ def test_trailing_zeros_is_the_index_of_the_lowest_set_bit(x):
 @given(N=st.integers(2, 64), data=st.data())
 def test_sheep_inside_a_threshold_by_mask_are_the_gathered_ones(N, data):
     # the walk over a mask's bits (flocks of up to 64 sheep) and the gather (wider flocks) take the same sheep,
-    # sum them in the same order, and note the same lowest tied sheep; lattice cells tie often
+    # sum them in the same order, and note the same lowest tied sheep; lattice cells tie often. The threshold
+    # is one of the row's finite distances, as on a clean row; the mask's pass also reads the columns past the
+    # flock (+inf, as sheep_step keeps them), on the row's bits or on its distances
     from sim.world import _inside_by_mask, _inside_gathered, sheep_scratch
 
     cells = st.integers(0, 4).map(float) | st.floats(-50, 50)
@@ -314,13 +322,17 @@ def test_sheep_inside_a_threshold_by_mask_are_the_gathered_ones(N, data):
     D2 = ((A - A[i]) ** 2).sum(axis=1)
     D2[i] = np.inf
     U = D2.view(np.int64).reshape(1, N).repeat(N, axis=0)  # row i is the one read
-    threshold = data.draw(st.sampled_from(sorted(set(U[i].tolist()))))
+    threshold = data.draw(st.sampled_from(sorted(set(U[i, np.arange(N) != i].tolist()))))
     work = sheep_scratch(N)
-    near_mask, near_gathered = np.zeros_like(work.near), np.zeros_like(work.near)
-    by_mask = _inside_by_mask(A, U, i, threshold, near_mask)
+    near_gathered = np.zeros_like(work.near)
     gathered = _inside_gathered(A, U, i, threshold, near_gathered, work.terms[0], work.terms[1])
-    assert np.array(by_mask).tobytes() == np.array(gathered).tobytes()
-    assert (near_mask == near_gathered).all()
+    wide = np.hstack([D2.reshape(1, N).repeat(N, axis=0), np.full((N, work.near.shape[1] - N), np.inf)])
+    for M, t in ((U, threshold), (wide, float(np.int64(threshold).view(np.float64))),
+                 (np.ascontiguousarray(wide.view(np.int64)), threshold)):
+        near_mask = np.zeros_like(work.near)
+        by_mask = _inside_by_mask(A, M, i, t, near_mask)
+        assert np.array(by_mask).tobytes() == np.array(gathered).tobytes()
+        assert (near_mask == near_gathered).all()
     inside = [j for j in range(N) if j != i and U[i, j] < threshold]
     assert by_mask[0] == len(inside) and (near_mask[i, :N] == np.isin(np.arange(N), inside)).all()
 
@@ -452,3 +464,45 @@ def test_a_chunk_compare_is_the_compare_of_each_value(values, bound, data):
     start = data.draw(st.integers(0, row.size - CHUNK))
     want = sum(1 << b for b in range(CHUNK) if row[start + b] < bound)  # NaN compares false
     assert in_numba(row, start, bound) == want
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.data())
+def test_near_extremes_are_the_sorted_ends_of_the_marked_and_the_others(data):
+    # rows of ties (small integers), of distinct values and of +inf, with any marks: the count and the three
+    # largest marked and three smallest others, copies counted, as sorting each side gives them
+    from numba import njit
+
+    from sim.extremes import LANES, NONE_MARKED, NONE_OTHER, near_extremes
+
+    @njit
+    def in_numba(row, marks):
+        return near_extremes(row, marks)
+
+    width = LANES * data.draw(st.integers(0, 8))
+    value = st.integers(0, 5).map(float) | st.floats(0, 100) | st.just(np.inf)
+    row = np.array(data.draw(st.lists(value, min_size=width, max_size=width)), dtype=np.float64)
+    marks = np.array(data.draw(st.lists(st.integers(-2, 2), min_size=width, max_size=width)), dtype=np.int64)
+    marked = sorted(row[marks != 0], reverse=True) + [NONE_MARKED] * 3
+    others = sorted(row[marks == 0]) + [NONE_OTHER] * 3
+    assert in_numba(row, marks) == (int((marks != 0).sum()), *marked[:3], *others[:3])
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.data())
+def test_the_threshold_of_at_most_two_swaps_is_the_nth_smallest(data):
+    # any split of a row into n marked and the others: where p3 <= o3 (at most two of the n nearest left out of
+    # the marked), _swapped_threshold is the n-th smallest, ties counted
+    from sim.world import _swapped_threshold
+
+    value = st.integers(0, 6).map(float) | st.floats(0, 100)
+    row = np.array(data.draw(st.lists(value, min_size=2, max_size=30)))
+    n = data.draw(st.integers(1, row.size - 1))
+    marked = np.zeros(row.size, dtype=bool)
+    marked[data.draw(st.permutations(range(row.size)))[:n]] = True
+    p = sorted(row[marked], reverse=True) + [-1.0] * 3
+    o = sorted(row[~marked]) + [np.inf] * 3
+    if p[2] <= o[2]:
+        assert _swapped_threshold(*p[:3], *o[:3]) == np.sort(row)[n - 1]
+    else:  # three or more swapped: the nearest three unmarked are all nearer than the marked's third largest
+        assert (np.sort(row)[:n] != np.sort(row[marked])).any()
