@@ -258,8 +258,9 @@ def _inside_by_mask(A, M, i, threshold, near):
     chain of additions is as long as the sheep added and no branch depends on who is inside (sim.bits).
 
     M: the distances D2 or their bits, of a clean row, so the threshold is finite and the row's +inf (to sheep i
-    itself and in the columns past the flock) is neither inside nor tied: the pass runs over the whole row,
-    whole vectors with no scalar tail, and needs no test of j != i."""
+    itself and in the columns past the flock) is neither inside nor tied: the pass runs over the whole row and
+    needs no test of j != i. (LLVM still runs it 8 columns an iteration, so a 20-sheep row ends with a scalar
+    tail of 4; a vector compare per 4 columns instead measured no faster in the rollout.)"""
     m, inside_mask, tied_mask = 0, np.int64(0), np.int64(0)
     for j in range(M.shape[1]):
         u = M[i, j]
