@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 from sim import reference
 from sim.controllers import expert_params, observe_frame, random_params, random_policy, strombom_policy
@@ -14,6 +15,7 @@ from sim.criteria import goal_progress, goal_reached, never
 from sim.rollout import GRAZING_BYTES, rollout, use_grazing
 from sim.settings import WorldSettings
 from sim.starts import Scattered, ShepherdAt, ShepherdInBox, draw_episodes
+from sim.world import write_frame, write_frame_flock
 
 FIELDS = ("fitness", "steps", "passed", "nonfinite", "sheep", "shepherd", "frames")
 
@@ -136,20 +138,21 @@ def test_a_sheep_at_exactly_r_s_is_in_reach():
     assert _first_contact(plain, world, 0) == 1
 
 
+@njit
+def _both_frames(A, S, heading, speed, w, F, one, other):
+    """write_frame into one and write_frame_flock into other. Compiled once, at module level: a function jitted
+    inside a hypothesis example compiles afresh in every example (the test took 220 s of 60 compiles)."""
+    write_frame(A, S, heading, speed, 3, 10, w, one)
+    write_frame_flock(A, S, heading, speed, 3, 10, w, other, F)
+
+
 @settings(max_examples=60, deadline=None)
 @given(N=st.integers(1, 25), seed=st.integers(0, 2**31), spread=st.sampled_from([0.0, 3.0, 40.0]),
        heading=st.floats(-10, 10), speed=st.floats(0, 1))
 def test_a_frame_from_the_flocks_part_is_the_frame(N, seed, spread, heading, speed):
     # write_frame_flock (the grazing rollout's) with the part flock_features worked out = write_frame
-    from numba import njit
-
     from sim.vocabulary import FRAME_SIZE
-    from sim.world import FLOCK, flock_features, write_frame, write_frame_flock
-
-    @njit
-    def frames(A, S, heading, speed, w, F, one, other):
-        write_frame(A, S, heading, speed, 3, 10, w, one)
-        write_frame_flock(A, S, heading, speed, 3, 10, w, other, F)
+    from sim.world import FLOCK, flock_features
 
     rng = np.random.default_rng(seed)
     world = WorldSettings(N=N, n=max(0, N // 2), goal_x=float(rng.uniform(-50, 50)))
@@ -157,5 +160,5 @@ def test_a_frame_from_the_flocks_part_is_the_frame(N, seed, spread, heading, spe
     F = np.empty((1, 1, FLOCK))
     flock_features(A, world.packed(), F)
     one, other = np.zeros(FRAME_SIZE), np.zeros(FRAME_SIZE)
-    frames(A[0, 0], rng.uniform(-100, 100, 2), heading, speed, world.packed(), F[0, 0], one, other)
+    _both_frames(A[0, 0], rng.uniform(-100, 100, 2), heading, speed, world.packed(), F[0, 0], one, other)
     assert one.tobytes() == other.tobytes()

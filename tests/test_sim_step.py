@@ -8,11 +8,31 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 from sim import reference
+from sim.bits import chunk_below, trailing_zeros
+from sim.extremes import near_extremes
 from sim.settings import WorldSettings
 from sim.vocabulary import BY_NAME, FRAME_SIZE
 from sim.world import TERMS, SheepScratch, noise_terms, sheep_step, shepherd_step, write_frame
+
+
+# The kernels under hypothesis, jitted once at module level: a function jitted inside an example compiles
+# afresh in every example.
+@njit
+def _trailing_zeros_in_numba(v):
+    return trailing_zeros(v)
+
+
+@njit
+def _chunk_below_in_numba(row, start, bound):
+    return chunk_below(row, start, bound)
+
+
+@njit
+def _near_extremes_in_numba(row, marks):
+    return near_extremes(row, marks)
 
 
 def _eps(noise):
@@ -296,15 +316,7 @@ def test_the_packed_f_N_is_the_frames_old_pow_bit_for_bit():
 @settings(max_examples=200, deadline=None)
 @given(x=st.integers(-(2**63), 2**63 - 1).filter(lambda v: v != 0))
 def test_trailing_zeros_is_the_index_of_the_lowest_set_bit(x):
-    from numba import njit
-
-    from sim.bits import trailing_zeros
-
-    @njit
-    def in_numba(v):
-        return trailing_zeros(v)
-
-    assert in_numba(np.int64(x)) == ((x & -x).bit_length() - 1)
+    assert _trailing_zeros_in_numba(np.int64(x)) == ((x & -x).bit_length() - 1)
 
 
 @settings(max_examples=150, deadline=None)
@@ -452,18 +464,12 @@ def test_the_rows_are_padded_to_the_machines_vectors(monkeypatch):
 @given(values=st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=4, max_size=40),
        bound=st.floats(allow_nan=True, allow_infinity=True), data=st.data())
 def test_a_chunk_compare_is_the_compare_of_each_value(values, bound, data):
-    from numba import njit
-
-    from sim.bits import CHUNK, chunk_below
-
-    @njit
-    def in_numba(row, start, bound):
-        return chunk_below(row, start, bound)
+    from sim.bits import CHUNK
 
     row = np.array(values)
     start = data.draw(st.integers(0, row.size - CHUNK))
     want = sum(1 << b for b in range(CHUNK) if row[start + b] < bound)  # NaN compares false
-    assert in_numba(row, start, bound) == want
+    assert _chunk_below_in_numba(row, start, bound) == want
 
 
 @settings(max_examples=300, deadline=None)
@@ -471,13 +477,7 @@ def test_a_chunk_compare_is_the_compare_of_each_value(values, bound, data):
 def test_near_extremes_are_the_sorted_ends_of_the_marked_and_the_others(data):
     # rows of ties (small integers), of distinct values and of +inf, with any marks: the count and the three
     # largest marked and three smallest others, copies counted, as sorting each side gives them
-    from numba import njit
-
-    from sim.extremes import LANES, NONE_MARKED, NONE_OTHER, near_extremes
-
-    @njit
-    def in_numba(row, marks):
-        return near_extremes(row, marks)
+    from sim.extremes import LANES, NONE_MARKED, NONE_OTHER
 
     width = LANES * data.draw(st.integers(0, 8))
     value = st.integers(0, 5).map(float) | st.floats(0, 100) | st.just(np.inf)
@@ -485,7 +485,7 @@ def test_near_extremes_are_the_sorted_ends_of_the_marked_and_the_others(data):
     marks = np.array(data.draw(st.lists(st.integers(-2, 2), min_size=width, max_size=width)), dtype=np.int64)
     marked = sorted(row[marks != 0], reverse=True) + [NONE_MARKED] * 3
     others = sorted(row[marks == 0]) + [NONE_OTHER] * 3
-    assert in_numba(row, marks) == (int((marks != 0).sum()), *marked[:3], *others[:3])
+    assert _near_extremes_in_numba(row, marks) == (int((marks != 0).sum()), *marked[:3], *others[:3])
 
 
 @settings(max_examples=300, deadline=None)
