@@ -116,3 +116,23 @@ def test_bench_train_times_a_row_of_the_shipped_curriculum(cli):
     assert row["row"] == "collect" and row["seconds_per_generation"] > 0
     assert figures["same_results"] == {"collect": True}
     assert figures["sides"]["--against"]["rows"][0]["results"] == row["results"]
+
+
+def test_bench_rollout_times_a_trained_row_against_a_checkout(cli, tmp_path):
+    """The rollout benchmark rolls out docs/results' trained population in a worker of each checkout's own code:
+    against this checkout itself both sides compute the same fitness, and the bench says so; a directory that
+    holds no evaluation is a usage error, not a traceback."""
+    import json
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    if not (root / ".venv" / "bin" / "python").exists():
+        pytest.skip("--against needs the checkout's .venv")
+    done = cli("bench", "rollout", "--json", "--rows", "collect", "--rounds", "1", "--repeat", "1",
+               "--against", str(root))
+    assert done.returncode == 0, done.stderr
+    row = json.loads(done.stdout)["rows"][0]
+    assert row["row"] == "collect" and row["steps"] > 0 and row["same_fitness"]
+    assert row["ratio"] > 0 and row["sides"]["--against"]["ns_per_step"] > 0
+    missing = cli("bench", "rollout", "--results", str(tmp_path))
+    assert missing.returncode == 2 and "no evaluation at" in missing.stderr and "Traceback" not in missing.stderr

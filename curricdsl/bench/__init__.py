@@ -4,4 +4,4 @@ Each module listed in BENCHES has `DESCRIPTION`, `add_arguments(parser)` and `ru
 returns the figures (printed as JSON with --json) and prints a readable table otherwise.
 """
 
-BENCHES = ("sim", "pde", "train", "parse", "reward", "compile", "gym", "report")
+BENCHES = ("sim", "pde", "train", "rollout", "parse", "reward", "compile", "gym", "report")
