@@ -6,7 +6,7 @@ as a generation rolls it out. Its networks herd as late generations do, so the f
 LCM is searched as in most of a run's time, which early generations and replayed states do not show (a
 change that was 1.1x in a replay of recorded states measured nothing here). With --against DIR the same
 rollouts are run by the code in DIR (a git worktree of an older commit, with its own .venv), each round one
-fresh process per side, the sides alternated, one at a time so that neither shares a core with the other:
+fresh process per side, the sides alternated, one at a time and every one on the same core (pinned):
 the least of each side's rounds, their ratio, and whether both computed the same fitness, bit for bit.
 """
 
@@ -90,13 +90,22 @@ def _side_python(root: Path) -> str:
     return str(python)
 
 
-def _time_row(python: str, root: Path, results: Path, name: str, repeat: int) -> dict:
-    """One fresh process of `python` with `root` first on its path: the row's figures."""
+def _one_cpu() -> int | None:
+    """The CPU every timed process is pinned to (the first this process may use), or None where the platform
+    cannot pin: no process moves between cores while it is timed, and both sides run on the same one."""
+    if not hasattr(os, "sched_getaffinity"):
+        return None
+    return min(os.sched_getaffinity(0))
+
+
+def _time_row(python: str, root: Path, results: Path, name: str, repeat: int, cpu: int | None) -> dict:
+    """One fresh process of `python` with `root` first on its path, on `cpu`: the row's figures."""
     from curricdsl.errors import WorkError
 
     env = os.environ | {"NUMBA_NUM_THREADS": "1", "PYTHONPATH": str(root)}
+    pin = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
     done = subprocess.run([python, "-c", _WORKER, str(results), name, str(repeat)], cwd=root, env=env,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, preexec_fn=pin)
     if done.returncode != 0:
         raise WorkError(f"rolling out {name} in {root} failed:\n{done.stderr.strip()[-2000:]}",
                         hint="an older checkout may not read a newer evaluation's curriculum: give --results an "
@@ -118,12 +127,12 @@ def run(args) -> dict:
     if args.against:
         other = Path(args.against).resolve()
         sides.append(("--against", _side_python(other), other))
-    rows = []
+    rows, cpu = [], _one_cpu()
     for name in args.rows:
         rounds = {label: [] for label, _, _ in sides}
         for _ in range(args.rounds):  # alternated, so that both sides meet the machine's load of that minute
             for label, python, root in sides:
-                rounds[label].append(_time_row(python, root, results, name, args.repeat))
+                rounds[label].append(_time_row(python, root, results, name, args.repeat, cpu))
         row = {"row": name, "steps": rounds["this checkout"][0]["steps"],
                "sides": {label: {"ns_per_step": min(r["ns_per_step"] for r in rs),
                                  "rounds": [r["ns_per_step"] for r in rs],
@@ -135,7 +144,7 @@ def run(args) -> dict:
             row["ratio"] = old["ns_per_step"] / new["ns_per_step"]
             row["same_fitness"] = new["fitness"] == old["fitness"]
         rows.append(row)
-    figures = {"results": str(results), "rounds": args.rounds, "repeat": args.repeat, "rows": rows}
+    figures = {"results": str(results), "rounds": args.rounds, "repeat": args.repeat, "cpu": cpu, "rows": rows}
     if not args.json:
         _print(figures, args)
     return figures
