@@ -136,3 +136,31 @@ def test_bench_rollout_times_a_trained_row_against_a_checkout(cli, tmp_path):
     assert row["ratio"] > 0 and row["sides"]["--against"]["ns_per_step"] > 0
     missing = cli("bench", "rollout", "--results", str(tmp_path))
     assert missing.returncode == 2 and "no evaluation at" in missing.stderr and "Traceback" not in missing.stderr
+
+
+def test_a_ctrl_c_that_numba_turns_into_another_error_is_still_an_interrupt(tmp_path, monkeypatch, capsys):
+    """numba's dispatch once turned a KeyboardInterrupt raised inside it into a TypeError (CI, in a rollout of
+    the interrupted run): a SIGINT that lands in there still ends the run as an interrupt, with --resume."""
+    import os
+
+    import curricdsl.learn.loop as loop
+    from curricdsl.cli import main
+
+    def converted(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here and raises
+        except KeyboardInterrupt:
+            raise TypeError("_get_wrapper_address() missing 1 required positional argument: 'sig'") from None
+        raise AssertionError("the SIGINT did not land")
+
+    monkeypatch.setattr(loop, "held_out", converted)
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        status = main(["train", TUTORIAL, "--skill", "driving", "--runs", "1", "--generations", "2",
+                       "--population", "8", "--out", str(tmp_path / "runs")])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    err = capsys.readouterr().err
+    assert status == 130, err
+    assert "interrupted" in err and "--resume" in err and "internal error" not in err

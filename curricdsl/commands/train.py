@@ -67,11 +67,18 @@ def run(args) -> int:
         if store.exists() and not args.resume:
             raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
                              "choose another --out")
+        interrupted = _note_interrupts()
         try:  # the held-out evaluation too: a run is finished once its report is written
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
             report = held_out(prob, result.best, settings.seed)
             store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
+        except Exception:
+            if not interrupted:
+                raise
+            interrupted.append("converted")  # a Ctrl-C that numba's dispatch turned into another error
         except KeyboardInterrupt:
+            interrupted.append("raised")
+        if interrupted:
             done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
             print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
                   f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
@@ -80,6 +87,24 @@ def run(args) -> int:
         print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
               f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
     return 0
+
+
+def _note_interrupts() -> list:
+    """A list that a Ctrl-C (SIGINT) appends to before it raises KeyboardInterrupt as Python's own handler does.
+    numba's dispatch can turn a KeyboardInterrupt raised inside it into another error (a TypeError from
+    _get_wrapper_address, seen once in CI): the list says the run was interrupted all the same, so the
+    user gets the checkpoint and --resume instead of an internal error. Left alone off the main thread."""
+    import signal
+    import threading
+
+    noted: list = []
+    if threading.current_thread() is threading.main_thread():
+        def note(signum, frame):
+            noted.append(signum)
+            raise KeyboardInterrupt
+
+        signal.signal(signal.SIGINT, note)
+    return noted
 
 
 def _line(compiled, args, formative_line):
