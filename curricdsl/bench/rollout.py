@@ -18,6 +18,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from curricdsl.bench.train import checkout_python
+
 DESCRIPTION = ("nanoseconds per step of an evaluation's trained rows rolled out on their training starts (one "
                "thread); --against DIR alternates an older checkout's processes with this one's and prints the "
                "ratios and whether the fitness is the same, bit for bit")
@@ -80,16 +82,6 @@ def add_arguments(parser) -> None:
                         "alternating with this one, and print the ratios")
 
 
-def _side_python(root: Path) -> str:
-    from curricdsl.errors import UsageError
-
-    python = root / ".venv" / "bin" / "python"
-    if not python.exists():
-        raise UsageError(f"{root} has no .venv/bin/python",
-                         hint=f"make one: python3 -m venv {root}/.venv && {root}/.venv/bin/pip install -e {root}")
-    return str(python)
-
-
 def _one_cpu() -> int | None:
     """The CPU every timed process is pinned to (the first this process may use), or None where the platform
     cannot pin: no process moves between cores while it is timed, and both sides run on the same one."""
@@ -126,7 +118,7 @@ def run(args) -> dict:
     sides = [("this checkout", sys.executable, here)]
     if args.against:
         other = Path(args.against).resolve()
-        sides.append(("--against", _side_python(other), other))
+        sides.append(("--against", checkout_python(other), other))
     rows, cpu = [], _one_cpu()
     for name in args.rows:
         rounds = {label: [] for label, _, _ in sides}

@@ -68,6 +68,17 @@ def add_arguments(parser) -> None:
                         "is given")
 
 
+def checkout_python(root: Path) -> str:
+    """The .venv/bin/python of the checkout at `root` (an --against side), or a usage error saying how to make it."""
+    from curricdsl.errors import UsageError
+
+    python = root / ".venv" / "bin" / "python"
+    if not python.exists():
+        raise UsageError(f"{root} has no .venv/bin/python",
+                         hint=f"make one: python3 -m venv {root}/.venv && {root}/.venv/bin/pip install -e {root}")
+    return str(python)
+
+
 def _shipped() -> Path:
     return Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
 
@@ -118,11 +129,7 @@ def run(args) -> dict:
     sides = [("this checkout", sys.executable, here)]
     if args.against:
         other = Path(args.against).resolve()
-        python = other / ".venv" / "bin" / "python"
-        if not python.exists():
-            raise UsageError(f"{other} has no .venv/bin/python",
-                             hint=f"make one: python3 -m venv {other}/.venv && {other}/.venv/bin/pip install -e {other}")
-        sides.append(("--against", str(python), other))
+        sides.append(("--against", checkout_python(other), other))
     results: dict[str, list[dict]] = {label: [] for label, _, _ in sides}
     cores = os.cpu_count() or 1
     # Both sides of a row at once, one per core, where there are two: a shared machine's load changes from one

@@ -52,6 +52,7 @@ def run(args) -> int:
         raise UsageError(f"--runs must be >= 1, got {runs}")
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
+    interrupted = _note_interrupts()
     for r in range(runs):
         # validated, not copied: seed + r must stay within the learner's seed range
         settings = type(base).model_validate(base.model_dump() | {"seed": base.seed + r})
@@ -67,7 +68,6 @@ def run(args) -> int:
         if store.exists() and not args.resume:
             raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
                              "choose another --out")
-        interrupted = _note_interrupts()
         try:  # the held-out evaluation too: a run is finished once its report is written
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
             report = held_out(prob, result.best, settings.seed)
@@ -75,10 +75,12 @@ def run(args) -> int:
         except Exception:
             if not interrupted:
                 raise
-            interrupted.append("converted")  # a Ctrl-C that numba's dispatch turned into another error
+            stopped = True  # a Ctrl-C that numba's dispatch turned into another error
         except KeyboardInterrupt:
-            interrupted.append("raised")
-        if interrupted:
+            stopped = True
+        else:
+            stopped = False
+        if stopped:
             done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
             print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
                   f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
