@@ -73,6 +73,43 @@ def test_a_broken_run_is_reported_and_the_others_go_on(cli, tmp_path):
     assert "drive_nan" in res.stdout and "failed" in res.stdout
 
 
+def test_a_ctrl_c_that_numba_turns_into_another_error_stops_the_evaluation(tmp_path, monkeypatch, capsys):
+    """An evaluation on one worker trains in its own process: a SIGINT that numba's dispatch turns into another
+    error (a TypeError, seen once in CI) stops the evaluation as an interrupt, and the run is not recorded as
+    failed, nor does the next job start."""
+    import os
+    import signal
+    import time
+
+    import curricdsl.evaluate.runs as runs
+    from curricdsl.cli import main
+
+    calls = []
+
+    def converted(*args, **kwargs):
+        calls.append(1)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here and raises
+        except KeyboardInterrupt:
+            raise TypeError("_get_wrapper_address() missing 1 required positional argument: 'sig'") from None
+        raise AssertionError("the SIGINT did not land")
+
+    monkeypatch.setattr(runs, "train", converted)
+    out = tmp_path / "tutorial"
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        status = main(["evaluate", str(ROOT / "curricula" / "tutorial.curric"), "--preset", "smoke", "--workers",
+                       "1", "--formative", "--out", str(out)])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    err = capsys.readouterr().err
+    assert status == 130, err
+    assert "interrupted" in err and "internal error" not in err
+    assert calls == [1]
+    assert not list(out.rglob("failed.json"))
+
+
 def test_wilson_interval_known_values():
     lo, hi = wilson(5, 10)
     assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)

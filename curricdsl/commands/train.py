@@ -7,6 +7,7 @@ from pathlib import Path
 
 from curricdsl.commands.options import DIR, FILE, add_command
 from curricdsl.errors import EXIT_INTERRUPTED, UsageError
+from curricdsl.interrupts import interrupted, note_interrupts
 
 HELP = "train one skill of a curriculum with its instruction (SPANN-R)"
 
@@ -52,7 +53,7 @@ def run(args) -> int:
         raise UsageError(f"--runs must be >= 1, got {runs}")
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
-    interrupted = _note_interrupts()
+    note_interrupts()
     for r in range(runs):
         # validated, not copied: seed + r must stay within the learner's seed range
         settings = type(base).model_validate(base.model_dump() | {"seed": base.seed + r})
@@ -73,7 +74,7 @@ def run(args) -> int:
             report = held_out(prob, result.best, settings.seed)
             store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
         except Exception:
-            if not interrupted:
+            if not interrupted():
                 raise
             stopped = True  # a Ctrl-C that numba's dispatch turned into another error
         except KeyboardInterrupt:
@@ -89,24 +90,6 @@ def run(args) -> int:
         print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
               f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
     return 0
-
-
-def _note_interrupts() -> list:
-    """A list that a Ctrl-C (SIGINT) appends to before it raises KeyboardInterrupt as Python's own handler does.
-    numba's dispatch can turn a KeyboardInterrupt raised inside it into another error (a TypeError from
-    _get_wrapper_address, seen once in CI): the list says the run was interrupted all the same, so the
-    user gets the checkpoint and --resume instead of an internal error. Left alone off the main thread."""
-    import signal
-    import threading
-
-    noted: list = []
-    if threading.current_thread() is threading.main_thread():
-        def note(signum, frame):
-            noted.append(signum)
-            raise KeyboardInterrupt
-
-        signal.signal(signal.SIGINT, note)
-    return noted
 
 
 def _line(compiled, args, formative_line):

@@ -7,7 +7,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
 from curricdsl.evaluate.runs import run_job
-from curricdsl.evaluate.threads import cores, set_numba_threads
+from curricdsl.evaluate.threads import cores, start_worker
 
 
 def default_workers() -> int:
@@ -57,7 +57,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
         else:
             threads = max(1, default_workers() // workers)
             # spawn: a forked numba thread pool is not safe to reuse
-            pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=set_numba_threads,
+            pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=start_worker,
                                        initargs=(threads,))
             try:
                 futures = {pool.submit(run_job, jobs[k]): k for k in _longest_first(jobs, remaining)}
@@ -65,7 +65,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
                     outcomes[futures[future]] = future.result()
                     tick(outcomes[futures[future]], log)
             except KeyboardInterrupt:
-                # the runs checkpoint every generation: drop the queue, stop the workers, resume later
+                # the runs keep checkpoints (curricdsl.learn.loop): drop the queue, stop the workers, resume later
                 pool.shutdown(wait=False, cancel_futures=True)
                 for process in list(getattr(pool, "_processes", {}).values()):
                     process.terminate()

@@ -14,3 +14,12 @@ def set_numba_threads(threads: int) -> None:
     import numba
 
     numba.set_num_threads(threads)
+
+
+def start_worker(threads: int) -> None:
+    """A local pool's initializer: the worker's numba threads, and its Ctrl-C noted (curricdsl.interrupts), so
+    that an interrupt that numba turns into another error is not recorded as the run's failure."""
+    from curricdsl.interrupts import note_interrupts
+
+    set_numba_threads(threads)
+    note_interrupts()
