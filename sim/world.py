@@ -497,6 +497,40 @@ def _repelled(A, i, j, q, rx, ry):
 
 
 @njit(cache=True, inline="always")
+def _sums_by_reach(A, terms, work, n, r_a2):
+    """The sums of sheep_step for a bounded flock of at most MASK_BITS sheep, the sheep within reach first and
+    then the others, each in a loop of its own over the set bits of a mask: no branch per sheep on whether it
+    is in reach (8.5 of 20 on the driving rows: a branch the predictor misses; 1.03-1.05x on the trained rows'
+    rollouts, `curricc bench rollout`). Each sheep's sums are its own, so the order of the sheep changes no bit."""
+    N = A.shape[0]
+    D2, reach = work.D2, terms[T_REACH]
+    in_reach = np.int64(0)
+    for j in range(N):
+        in_reach |= np.int64(reach[j] > 0.5) << j
+    lcm = in_reach if n > 0 else np.int64(0)
+    rest = ~lcm & ((np.int64(1) << N) - 1) if N < MASK_BITS else ~lcm
+    while lcm != 0:
+        i = trailing_zeros(lcm)
+        lcm &= lcm - 1
+        close_mask = _distance_row(i, work, r_a2)
+        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close_mask != 0 else (0.0, 0.0)
+        sx, sy = _neighbour_sums(A, work, i, n, True)
+        terms[T_RX, i] = rx
+        terms[T_RY, i] = ry
+        terms[T_SX, i] = sx
+        terms[T_SY, i] = sy
+    while rest != 0:
+        i = trailing_zeros(rest)
+        rest &= rest - 1
+        close_mask = _distance_row(i, work, r_a2)
+        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close_mask != 0 else (0.0, 0.0)
+        terms[T_RX, i] = rx
+        terms[T_RY, i] = ry
+        terms[T_SX, i] = 0.0
+        terms[T_SY, i] = 0.0
+
+
+@njit(cache=True, inline="always")
 def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     """Move every sheep one step (Strömbom 2014): A, H -> A_out, H_out.
 
@@ -525,22 +559,20 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
         terms[T_Y, j] = A[j, 1]
     _reach(terms, S[0], S[1], r_s, r_s2_below, r_s2_above)
     bounded = N <= MASK_BITS and _bounded(terms, N)
-    for i in range(N):
-        if bounded:  # the same for every sheep of the step: a branch the predictor gets right
-            close_mask, clean = _distance_row(i, work, r_a2), True
-            close = close_mask != 0
-        else:
+    if bounded:
+        _sums_by_reach(A, terms, work, n, r_a2)
+    else:
+        for i in range(N):
             count, close_mask, clean = _distances_from(i, work, r_a2)
-            close = count > 0
-        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if close else (0.0, 0.0)
-        reach = terms[T_REACH, i] > 0.5
-        sx, sy = 0.0, 0.0
-        if reach and n > 0:
-            sx, sy = _neighbour_sums(A, work, i, n, clean)
-        terms[T_RX, i] = rx
-        terms[T_RY, i] = ry
-        terms[T_SX, i] = sx
-        terms[T_SY, i] = sy
+            rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if count > 0 else (0.0, 0.0)
+            sx, sy = 0.0, 0.0
+            if terms[T_REACH, i] > 0.5 and n > 0:
+                sx, sy = _neighbour_sums(A, work, i, n, clean)
+            terms[T_RX, i] = rx
+            terms[T_RY, i] = ry
+            terms[T_SX, i] = sx
+            terms[T_SY, i] = sy
+    for i in range(N):
         terms[T_HX, i] = H[i, 0]
         terms[T_HY, i] = H[i, 1]
         terms[T_EX, i] = eps[step, i, NOISE_COS]
