@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 from sim import reference
-from sim.bits import chunk_below, trailing_zeros
+from sim.bits import distance_chunk, inside_chunk, popcount, trailing_zeros
 from sim.extremes import near_extremes
 from sim.settings import WorldSettings
 from sim.vocabulary import BY_NAME, FRAME_SIZE
@@ -26,8 +26,18 @@ def _trailing_zeros_in_numba(v):
 
 
 @njit
-def _chunk_below_in_numba(row, start, bound):
-    return chunk_below(row, start, bound)
+def _distance_chunk_in_numba(out, x, y, start, xi, yi, i, N, bound):
+    return distance_chunk(out, x, y, start, xi, yi, i, N, bound)
+
+
+@njit
+def _inside_chunk_in_numba(row, marks, start, threshold):
+    return inside_chunk(row, marks, start, threshold)
+
+
+@njit
+def _popcount_in_numba(x):
+    return popcount(x)
 
 
 @njit
@@ -460,16 +470,56 @@ def test_the_rows_are_padded_to_the_machines_vectors(monkeypatch):
     assert simd_doubles() == 4
 
 
+_ANY = st.floats(allow_nan=True, allow_infinity=True)
+
+
 @settings(max_examples=200, deadline=None)
-@given(values=st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=4, max_size=40),
-       bound=st.floats(allow_nan=True, allow_infinity=True), data=st.data())
-def test_a_chunk_compare_is_the_compare_of_each_value(values, bound, data):
+@given(x=st.lists(_ANY | st.floats(-50, 50), min_size=4, max_size=40), bound=_ANY, data=st.data())
+def test_a_distance_chunk_is_the_distance_of_each_column(x, bound, data):
+    # NaN, infinities and overflow as well as ordinary positions: the same bits as the scalar expression, +inf
+    # past N and at i, and the mask of what is below the bound (NaN compares false)
+    from sim.bits import CHUNK
+
+    x = np.array(x)
+    y = np.array(data.draw(st.lists(_ANY | st.floats(-50, 50), min_size=x.size, max_size=x.size)))
+    start = data.draw(st.integers(0, x.size - CHUNK))
+    xi, yi = data.draw(_ANY | st.floats(-50, 50)), data.draw(_ANY | st.floats(-50, 50))
+    i, N = data.draw(st.integers(0, x.size - 1)), data.draw(st.integers(0, x.size))
+    out = np.full(x.size, 7.0)
+    mask = _distance_chunk_in_numba(out, x, y, start, xi, yi, i, N, bound)
+    want = np.full(x.size, 7.0)
+    with np.errstate(all="ignore"):
+        for j in range(start, start + CHUNK):
+            dx, dy = np.float64(xi) - x[j], np.float64(yi) - y[j]
+            want[j] = dx * dx + dy * dy if (j < N and j != i) else np.inf
+    assert out.tobytes() == want.tobytes()
+    assert mask == sum(1 << b for b in range(CHUNK) if want[start + b] < bound)
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.lists(_ANY | st.integers(0, 3).map(float), min_size=4, max_size=40), data=st.data())
+def test_an_inside_chunk_is_the_compare_of_each_value(values, data):
+    # on distances and on their bits read as int64 (ties from small integers): the masks of below and equal,
+    # and the marks written only in the chunk's columns
     from sim.bits import CHUNK
 
     row = np.array(values)
     start = data.draw(st.integers(0, row.size - CHUNK))
-    want = sum(1 << b for b in range(CHUNK) if row[start + b] < bound)  # NaN compares false
-    assert _chunk_below_in_numba(row, start, bound) == want
+    threshold = data.draw(st.sampled_from(values) | _ANY)
+    for M, t in ((row, np.float64(threshold)), (row.view(np.int64), np.float64(threshold).view(np.int64))):
+        marks = np.full(row.size, 5, dtype=np.int64)
+        inside, tied = _inside_chunk_in_numba(M, marks, start, t)
+        below = [bool(M[start + b] < t) for b in range(CHUNK)]
+        assert inside == sum(1 << b for b in range(CHUNK) if below[b])
+        assert tied == sum(1 << b for b in range(CHUNK) if M[start + b] == t)
+        want = np.full(row.size, 5, dtype=np.int64)
+        want[start:start + CHUNK] = below
+        assert (marks == want).all()
+
+
+@given(x=st.integers(-2**63, 2**63 - 1))
+def test_popcount_counts_the_set_bits(x):
+    assert _popcount_in_numba(np.int64(x)) == bin(x & (2**64 - 1)).count("1")
 
 
 @settings(max_examples=300, deadline=None)
