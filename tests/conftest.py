@@ -36,6 +36,25 @@ _use_fresh_numba_cache()
 REGEN = os.environ.get("CURRICDSL_REGEN") == "1"  # rewrite golden files instead of comparing
 
 
+def converted_interrupt(calls: list | None = None):
+    """A stand-in for a kernel call that numba dispatches: it sends this process a SIGINT and, as numba's dispatch
+    once did in CI, turns the KeyboardInterrupt into a TypeError. Appends to `calls` each time it runs."""
+    import signal
+    import time
+
+    def converted(*args, **kwargs):
+        if calls is not None:
+            calls.append(1)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here and raises
+        except KeyboardInterrupt:
+            raise TypeError("_get_wrapper_address() missing 1 required positional argument: 'sig'") from None
+        raise AssertionError("the SIGINT did not land")
+
+    return converted
+
+
 def run_cli(*args: str, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run `curricc ARGS` as a subprocess (the installed entry point's module), capturing text output."""
     return subprocess.run(

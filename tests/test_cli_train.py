@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, converted_interrupt
 
 TUTORIAL = str(ROOT / "curricula" / "tutorial.curric")
 ARGS = ["--skill", "driving", "--runs", "1", "--generations", "12", "--population", "12", "--episodes", "2"]
@@ -141,20 +141,10 @@ def test_bench_rollout_times_a_trained_row_against_a_checkout(cli, tmp_path):
 def test_a_ctrl_c_that_numba_turns_into_another_error_is_still_an_interrupt(tmp_path, monkeypatch, capsys):
     """numba's dispatch once turned a KeyboardInterrupt raised inside it into a TypeError (CI, in a rollout of
     the interrupted run): a SIGINT that lands in there still ends the run as an interrupt, with --resume."""
-    import os
-
     import curricdsl.learn.loop as loop
     from curricdsl.cli import main
 
-    def converted(*args, **kwargs):
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(1.0)  # the handler runs here and raises
-        except KeyboardInterrupt:
-            raise TypeError("_get_wrapper_address() missing 1 required positional argument: 'sig'") from None
-        raise AssertionError("the SIGINT did not land")
-
-    monkeypatch.setattr(loop, "held_out", converted)
+    monkeypatch.setattr(loop, "held_out", converted_interrupt())
     previous = signal.getsignal(signal.SIGINT)
     try:
         status = main(["train", TUTORIAL, "--skill", "driving", "--runs", "1", "--generations", "2",

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, converted_interrupt
 from curricdsl.evaluate.summary import wilson
 
 
@@ -77,25 +77,13 @@ def test_a_ctrl_c_that_numba_turns_into_another_error_stops_the_evaluation(tmp_p
     """An evaluation on one worker trains in its own process: a SIGINT that numba's dispatch turns into another
     error (a TypeError, seen once in CI) stops the evaluation as an interrupt, and the run is not recorded as
     failed, nor does the next job start."""
-    import os
     import signal
-    import time
 
     import curricdsl.evaluate.runs as runs
     from curricdsl.cli import main
 
     calls = []
-
-    def converted(*args, **kwargs):
-        calls.append(1)
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(1.0)  # the handler runs here and raises
-        except KeyboardInterrupt:
-            raise TypeError("_get_wrapper_address() missing 1 required positional argument: 'sig'") from None
-        raise AssertionError("the SIGINT did not land")
-
-    monkeypatch.setattr(runs, "train", converted)
+    monkeypatch.setattr(runs, "train", converted_interrupt(calls))
     out = tmp_path / "tutorial"
     previous = signal.getsignal(signal.SIGINT)
     try:
