@@ -5,12 +5,19 @@ into another exception (a TypeError from _get_wrapper_address, seen once in CI).
 notes each SIGINT before it raises KeyboardInterrupt as Python's own handler does, so that the code that
 catches a run's errors can tell the interrupt from a failure of the run, and keep the checkpoint and the
 resume instead of recording the run as failed.
+
+A command notes them for as long as it runs (noting_interrupts, which puts the handler before it back); a pool
+worker, which only ever runs jobs, for its whole life (note_interrupts). A note counts only while the handler
+is installed, so that one left by an earlier piece of work in the same process (a test, a notebook) cannot turn
+a later run's real error into an interrupt.
 """
 
 from __future__ import annotations
 
 import signal
 import threading
+from contextlib import contextmanager
+from typing import Iterator
 
 _noted = False
 
@@ -24,9 +31,25 @@ def note_interrupts() -> None:
         signal.signal(signal.SIGINT, _note)
 
 
+@contextmanager
+def noting_interrupts() -> Iterator[None]:
+    """Note every SIGINT inside the block; then the SIGINT handler before it is back and the note cleared."""
+    global _noted
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    note_interrupts()
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        _noted = False
+
+
 def interrupted() -> bool:
-    """Whether a SIGINT has landed since note_interrupts."""
-    return _noted
+    """Whether a SIGINT has landed since note_interrupts, with the handler still installed."""
+    return _noted and signal.getsignal(signal.SIGINT) is _note
 
 
 def _note(signum, frame):

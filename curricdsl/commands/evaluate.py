@@ -68,14 +68,15 @@ def resolve(args) -> tuple[Path, Path]:
 def evaluation(args, path: Path, out: Path) -> dict:
     """Run the evaluation the flags ask for (progress lines on stdout unless -q)."""
     from curricdsl.evaluate.evaluation import evaluate
-    from curricdsl.interrupts import note_interrupts
+    from curricdsl.interrupts import noting_interrupts
 
-    note_interrupts()  # the runs of a one-worker evaluation train in this process
     both = not (args.formative or args.summative)
     log = (lambda *a, **k: None) if args.quiet else print
-    return evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
-                    summative=both or args.summative, workers=args.workers, log=log,
-                    reuse=tuple(Path(d) for d in args.reuse), executor=args.executor, scheduler=args.scheduler)
+    with noting_interrupts():  # the runs of a one-worker evaluation train in this process
+        return evaluate(path, out, args.preset, args.runs, formative=both or args.formative,
+                        summative=both or args.summative, workers=args.workers, log=log,
+                        reuse=tuple(Path(d) for d in args.reuse), executor=args.executor,
+                        scheduler=args.scheduler)
 
 
 def run(args) -> int:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from curricdsl.commands.options import DIR, FILE, add_command
 from curricdsl.errors import EXIT_INTERRUPTED, UsageError
-from curricdsl.interrupts import interrupted, note_interrupts
+from curricdsl.interrupts import interrupted, noting_interrupts
 
 HELP = "train one skill of a curriculum with its instruction (SPANN-R)"
 
@@ -41,8 +41,6 @@ def run(args) -> int:
     output_directory(args.out)
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
-    from curricdsl.learn.loop import held_out, train
-    from curricdsl.learn.runstore import RunStore
 
     compiled = build(source)
     line = _line(compiled, args, formative_line)
@@ -53,7 +51,16 @@ def run(args) -> int:
         raise UsageError(f"--runs must be >= 1, got {runs}")
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
-    note_interrupts()
+    with noting_interrupts():
+        return _train_runs(prob, base, runs, out, args)
+
+
+def _train_runs(prob, base, runs: int, out: Path, args) -> int:
+    """Train the runs one after another; the exit status (EXIT_INTERRUPTED at a Ctrl-C, with the checkpoint
+    kept and how to resume said)."""
+    from curricdsl.learn.loop import held_out, train
+    from curricdsl.learn.runstore import RunStore
+
     for r in range(runs):
         # validated, not copied: seed + r must stay within the learner's seed range
         settings = type(base).model_validate(base.model_dump() | {"seed": base.seed + r})

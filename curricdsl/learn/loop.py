@@ -24,6 +24,7 @@ from typing import Callable
 import numpy as np
 
 from curricdsl.errors import WorkError
+from curricdsl.interrupts import interrupted
 from curricdsl.learn import pde
 from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, policy_key, spann_policy
 from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
@@ -205,6 +206,11 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
     except KeyboardInterrupt:
         saver.checkpoint(whole_history=True)  # the last finished generation: a resume goes on from there exactly
         raise
+    except Exception as err:
+        if not interrupted():
+            raise
+        saver.checkpoint(whole_history=True)  # a Ctrl-C that numba's dispatch turned into another error
+        raise KeyboardInterrupt from err
     saver.checkpoint()
     return _finish(store, state, history, kept, layout, settings)
 
