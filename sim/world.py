@@ -540,6 +540,27 @@ def _sums_by_reach(A, terms, work, n, r_a2):
         terms[T_SY, i] = 0.0
 
 
+# Called, not inlined: a flock wider than a mask or beyond BOUNDED is rare, and numba's inlining of a second
+# copy of the neighbour search into sheep_step was half of the 35 s that inlining took of the step loop's
+# compile (sim.rollout._steps). The calls of rare paths inside _sums_by_reach's loop stay inlined: as calls
+# they cost 1-4% of a step on the four trained rows (`curricc bench rollout`).
+@njit(cache=True)
+def _sums_of_any_flock(A, terms, work, n, r_a2):
+    """The sums of sheep_step for any flock: every sheep's row counted, the sheep in reach searched on bits
+    when their row is clean, else on floats."""
+    D2 = work.D2
+    for i in range(A.shape[0]):
+        count, close_mask, clean = _distances_from(i, work, r_a2)
+        rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if count > 0 else (0.0, 0.0)
+        sx, sy = 0.0, 0.0
+        if terms[T_REACH, i] > 0.5 and n > 0:
+            sx, sy = _neighbour_sums(A, work, i, n, clean)
+        terms[T_RX, i] = rx
+        terms[T_RY, i] = ry
+        terms[T_SX, i] = sx
+        terms[T_SY, i] = sy
+
+
 @njit(cache=True, inline="always")
 def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     """Move every sheep one step (Strömbom 2014): A, H -> A_out, H_out.
@@ -557,31 +578,46 @@ def sheep_step(A, H, S, w, eps, step, A_out, H_out, work):
     roots are most of a step and are correctly rounded, so done for several sheep at once they are the same
     bits, at a fraction of the cost.
     """
-    N = A.shape[0]
-    n = int(w[W_NN])
+    n, r_a2 = _sheep_terms(A, S, w, work.terms)
+    if A.shape[0] <= MASK_BITS and _bounded(work.terms, A.shape[0]):
+        _sums_by_reach(A, work.terms, work, n, r_a2)
+    else:
+        _sums_of_any_flock(A, work.terms, work, n, r_a2)
+    _sheep_moves(A, H, S, w, eps, step, A_out, H_out, work.terms, n)
+
+
+# numba inlines an inline="always" function afresh at every call site, and the sheep step is most of the
+# rollout's compile: the callers whose speed one call a step does not change use this one, made of parts that
+# the rollout compiles as functions of their own already (the grazing flock's compile: 25 s -> 6 s).
+@njit(cache=True)
+def sheep_step_called(A, H, S, w, eps, step, A_out, H_out, work):
+    """sheep_step with the sums of any flock (_sums_of_any_flock, called, as a flock wider than a mask takes
+    them): the same bits, for the grazing flock and the Gymnasium step. The rollout inlines sheep_step: called,
+    a driving step took 1.04x as long."""
+    n, r_a2 = _sheep_terms(A, S, w, work.terms)
+    _sums_of_any_flock(A, work.terms, work, n, r_a2)
+    _sheep_moves(A, H, S, w, eps, step, A_out, H_out, work.terms, n)
+
+
+@njit(cache=True, inline="always")
+def _sheep_terms(A, S, w, terms):
+    """The first part of sheep_step: the sheep's coordinates in terms' rows and who is within r_s of the
+    shepherd; returns (n, r_a^2)."""
     r_s = w[W_RS]
     # margins of 1e-15 are a few ulps: wider than the rounding of r_s^2, far narrower than any distance
     r_s2_below, r_s2_above = r_s * r_s * (1.0 - 1e-15), r_s * r_s * (1.0 + 1e-15)
-    r_a2 = w[W_RA] * w[W_RA]
-    D2, terms = work.D2, work.terms
-    for j in range(N):
+    for j in range(A.shape[0]):
         terms[T_X, j] = A[j, 0]
         terms[T_Y, j] = A[j, 1]
     _reach(terms, S[0], S[1], r_s, r_s2_below, r_s2_above)
-    bounded = N <= MASK_BITS and _bounded(terms, N)
-    if bounded:
-        _sums_by_reach(A, terms, work, n, r_a2)
-    else:
-        for i in range(N):
-            count, close_mask, clean = _distances_from(i, work, r_a2)
-            rx, ry = _repulsion(A, i, D2, r_a2, close_mask) if count > 0 else (0.0, 0.0)
-            sx, sy = 0.0, 0.0
-            if terms[T_REACH, i] > 0.5 and n > 0:
-                sx, sy = _neighbour_sums(A, work, i, n, clean)
-            terms[T_RX, i] = rx
-            terms[T_RY, i] = ry
-            terms[T_SX, i] = sx
-            terms[T_SY, i] = sy
+    return int(w[W_NN]), w[W_RA] * w[W_RA]
+
+
+@njit(cache=True, inline="always")
+def _sheep_moves(A, H, S, w, eps, step, A_out, H_out, terms, n):
+    """The last part of sheep_step, once every sheep's sums are in terms: the headings (_headings) and the
+    steps along them."""
+    N = A.shape[0]
     for i in range(N):
         terms[T_HX, i] = H[i, 0]
         terms[T_HY, i] = H[i, 1]
@@ -653,8 +689,8 @@ def grazing_flock(sheep0, w, sheep_eps, A_out, H_out):
         A_out[e, 0] = sheep0[e]
         H_out[e, 0] = 0.0
         for t in range(1, A_out.shape[1]):
-            sheep_step(A_out[e, t - 1], H_out[e, t - 1], far, w, sheep_eps[e], t - 1, A_out[e, t], H_out[e, t],
-                       work)
+            sheep_step_called(A_out[e, t - 1], H_out[e, t - 1], far, w, sheep_eps[e], t - 1, A_out[e, t],
+                              H_out[e, t], work)
 
 
 @njit(cache=True, inline="always")

@@ -97,6 +97,32 @@ def test_sheep_step_matches_reference(N, n_frac, spread, seed, shepherd_far, p):
     assert len(set(steps)) == 1
 
 
+@settings(max_examples=40, deadline=None)
+@given(N=st.integers(1, 40), n_frac=st.floats(0, 1), spread=st.sampled_from([3.0, 20.0]),
+       seed=st.integers(0, 2**31), p=st.sampled_from([0.05, 0.5]))
+def test_the_called_sheep_step_is_the_inlined_one(N, n_frac, spread, seed, p):
+    """sheep_step_called (the grazing flock's and the Gymnasium step's, with the sums of any flock) moves the
+    flock as the rollout's inlined sheep_step does, bit for bit, step after step (who was near whom carried
+    over), in reach of the shepherd and out of it."""
+    from sim.world import sheep_scratch, sheep_step_called
+
+    rng = np.random.default_rng(seed)
+    world = WorldSettings(N=N, n=min(N - 1, int(n_frac * N)), p=p, r_s=10.0)
+    A, H, _ = _random_state(rng, N, spread)
+    eps = _eps(np.column_stack([rng.uniform(0, 2 * np.pi, N), rng.uniform(0, 1, N)]))
+    S = rng.uniform(0, spread, 2)
+    states = []
+    for step_fn in (sheep_step, sheep_step_called):
+        a, h, work = A.copy(), H.copy(), sheep_scratch(N)
+        a2, h2, trail = np.empty_like(a), np.empty_like(h), []
+        for _ in range(6):
+            step_fn(a, h, S, world.packed(), eps, 0, a2, h2, work)
+            a, a2, h, h2 = a2, a, h2, h
+            trail.append(np.array([a, h]).tobytes() + work.near.tobytes())
+        states.append(trail)
+    assert states[0] == states[1]
+
+
 def _nearest_sets(A, n):
     """(N, N) int64: row i marks the n sheep nearest to sheep i (itself excluded), lower indices first on ties,
     as a stable argsort chooses."""

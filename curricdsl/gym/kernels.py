@@ -1,6 +1,6 @@
 """The numba kernels of the Gymnasium environments: begin episodes and advance a batch of them by one step.
 
-These are the only call sites of the world's step functions (sim.world.sheep_step, shepherd_step,
+These are the only call sites of the world's step functions (sim.world.sheep_step_called, shepherd_step,
 write_frame) in curricdsl.gym, in the order of sim.rollout.run_episode: sheep step, shepherd step, frame,
 reward, pass test. So an episode stepped here with the actions a rollout's policy would choose is that
 rollout's episode, bit for bit.
@@ -19,7 +19,7 @@ from numba import njit, prange, types
 
 from curricdsl.learn.network import turned
 from sim.kernel_types import OBSERVE_SIG, PASSES_SIG, REWARD_SIG, ObserveFn, PassesFn, RewardFn
-from sim.world import SheepScratch, carry_memory, sheep_step, shepherd_step, write_frame
+from sim.world import SheepScratch, carry_memory, sheep_step_called, shepherd_step, write_frame
 
 _f1, _f2, _f3, _f4 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1], types.float64[:, :, :, ::1]
 _i1, _i3, _b1 = types.int64[::1], types.int64[:, :, ::1], types.boolean[::1]
@@ -45,7 +45,8 @@ def _advance(observe, reward, rules, passes, w, steps, e, sheep, headings, sheph
     q = 1 - p
     k = t[e]  # steps taken so far: this is step k + 1, moved by the noise drawn for it
     work = SheepScratch(D2[e], D2[e].view(np.int64), buf[e], near[e], R[e])
-    sheep_step(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q], work)
+    sheep_step_called(sheep[e, p], headings[e, p], shepherd[e, p], w, sheep_eps[e], k, sheep[e, q], headings[e, q],
+                      work)
     shepherd_step(shepherd[e, p], heading, speed, shepherd_eps[e], k, w, shepherd[e, q])
     write_frame(sheep[e, q], shepherd[e, q], heading, min(max(speed, 0.0), 1.0), k + 1, steps, w, frames[e, q])
     carry_memory(frames[e, p], frames[e, q])
