@@ -146,11 +146,9 @@ def test_a_ctrl_c_that_numba_turns_into_another_error_is_still_an_interrupt(tmp_
 
     monkeypatch.setattr(loop, "held_out", converted_interrupt())
     previous = signal.getsignal(signal.SIGINT)
-    try:
-        status = main(["train", TUTORIAL, "--skill", "driving", "--runs", "1", "--generations", "2",
-                       "--population", "8", "--out", str(tmp_path / "runs")])
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    status = main(["train", TUTORIAL, "--skill", "driving", "--runs", "1", "--generations", "2",
+                   "--population", "8", "--out", str(tmp_path / "runs")])
+    assert signal.getsignal(signal.SIGINT) is previous  # the command put its own handler back
     err = capsys.readouterr().err
     assert status == 130, err
     assert "interrupted" in err and "--resume" in err and "internal error" not in err

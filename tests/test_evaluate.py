@@ -86,11 +86,9 @@ def test_a_ctrl_c_that_numba_turns_into_another_error_stops_the_evaluation(tmp_p
     monkeypatch.setattr(runs, "train", converted_interrupt(calls))
     out = tmp_path / "tutorial"
     previous = signal.getsignal(signal.SIGINT)
-    try:
-        status = main(["evaluate", str(ROOT / "curricula" / "tutorial.curric"), "--preset", "smoke", "--workers",
-                       "1", "--formative", "--out", str(out)])
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    status = main(["evaluate", str(ROOT / "curricula" / "tutorial.curric"), "--preset", "smoke", "--workers",
+                   "1", "--formative", "--out", str(out)])
+    assert signal.getsignal(signal.SIGINT) is previous  # the command put its own handler back
     err = capsys.readouterr().err
     assert status == 130, err
     assert "interrupted" in err and "internal error" not in err
