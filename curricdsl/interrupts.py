@@ -7,9 +7,11 @@ catches a run's errors can tell the interrupt from a failure of the run, and kee
 resume instead of recording the run as failed.
 
 A command notes them for as long as it runs (noting_interrupts, which puts the handler before it back); a pool
-worker, which only ever runs jobs, for its whole life (note_interrupts). A note counts only while the handler
-is installed, so that one left by an earlier piece of work in the same process (a test, a notebook) cannot turn
-a later run's real error into an interrupt.
+worker for as long as it runs a job (noting_interrupts around the job), and ignores them in between: the
+command that started it stops the pool, and a KeyboardInterrupt raised in an idle worker (or in one still
+starting, hence spawned_ignoring_interrupts) would only print a traceback. A note counts only while the
+handler is installed, so that one left by an earlier piece of work in the same process (a test, a notebook)
+cannot turn a later run's real error into an interrupt.
 """
 
 from __future__ import annotations
@@ -45,6 +47,27 @@ def noting_interrupts() -> Iterator[None]:
     finally:
         signal.signal(signal.SIGINT, previous)
         _noted = False
+
+
+@contextmanager
+def spawned_ignoring_interrupts() -> Iterator[None]:
+    """Processes started inside the block begin with SIGINT ignored (an ignored signal stays ignored across
+    exec, and Python then leaves it so), until their own code installs a handler; this process ignores a
+    Ctrl-C for as long as the block lasts, the few milliseconds of a spawn."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def ignore_interrupts() -> None:
+    """From now on ignore SIGINT in this process (an idle pool worker: its parent stops it)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def interrupted() -> bool:

@@ -111,3 +111,28 @@ def test_wilson_interval_holds_the_rate_exactly():
             lo, hi = wilson(k, n)
             assert 0.0 <= lo <= k / n <= hi <= 1.0, (k, n, lo, hi)
     assert wilson(10, 10)[1] == 1.0
+
+
+def test_a_ctrl_c_of_an_evaluation_on_two_workers_ends_as_an_interrupt(tmp_path):
+    """A Ctrl-C that reaches the command while its two workers train (SIGINT to it alone, as `timeout -s INT`
+    sends it): exit 130 and the resume line, not an internal error from stopping the pool."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "tutorial"
+    proc = subprocess.Popen([sys.executable, "-m", "curricdsl", "evaluate", str(ROOT / "curricula" / "tutorial.curric"),
+                             "--preset", "quick", "--runs", "2", "--workers", "2", "--formative", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if any(len(h.read_text().splitlines()) >= 2 for h in out.rglob("history.jsonl")):
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the evaluation ended before a run had trained two generations"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "internal error" not in err and "Traceback" not in err
+    assert "run the same command again to resume" in err

@@ -84,3 +84,41 @@ def test_outside_a_command_the_converted_error_is_the_runs_error(tmp_path, monke
     monkeypatch.setattr(loop, "evaluate", lambda *a, **k: (_ for _ in ()).throw(TypeError("broken")))
     with pytest.raises(TypeError, match="broken"):
         loop.train(reach_goal_problem(), TrainSettings(**SMALL), out=tmp_path / "run")
+
+
+def test_a_process_spawned_in_the_window_starts_with_ctrl_c_ignored():
+    """Pool workers are spawned with SIGINT ignored, so that one that is hit while it starts prints no traceback;
+    the handler of this process is back after the window."""
+    import subprocess
+    import sys
+
+    from curricdsl.interrupts import spawned_ignoring_interrupts
+
+    probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"]
+    before = signal.getsignal(signal.SIGINT)
+    with spawned_ignoring_interrupts():
+        inside = subprocess.run(probe, capture_output=True, text=True).stdout.strip()
+    assert signal.getsignal(signal.SIGINT) is before
+    outside = subprocess.run(probe, capture_output=True, text=True).stdout.strip()
+    assert (inside, outside) == ("True", "False")
+
+
+def test_a_pool_worker_notes_ctrl_c_only_while_it_runs_a_job(monkeypatch):
+    """Idle, a worker ignores SIGINT (its parent stops the pool); during a job it notes it, so that the run
+    checkpoints and an interrupt that numba converts is still an interrupt."""
+    import curricdsl.evaluate.runs as runs
+    from curricdsl.evaluate.threads import start_worker, worker_job
+    from curricdsl.interrupts import _note
+
+    import numba
+
+    before, threads, seen = signal.getsignal(signal.SIGINT), numba.get_num_threads(), []
+    monkeypatch.setattr(runs, "run_job", lambda job: seen.append(signal.getsignal(signal.SIGINT) is _note) or job)
+    try:
+        start_worker(1)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        assert worker_job("job") == "job" and seen == [True]
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
+        numba.set_num_threads(threads)

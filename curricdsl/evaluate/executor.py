@@ -7,7 +7,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
 from curricdsl.evaluate.runs import run_job
-from curricdsl.evaluate.threads import cores, start_worker
+from curricdsl.evaluate.threads import cores, start_worker, worker_job
+from curricdsl.interrupts import spawned_ignoring_interrupts
 
 
 def default_workers() -> int:
@@ -60,14 +61,16 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
             pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=start_worker,
                                        initargs=(threads,))
             try:
-                futures = {pool.submit(run_job, jobs[k]): k for k in _longest_first(jobs, remaining)}
+                with spawned_ignoring_interrupts():  # the workers start with submit: no traceback if they are hit
+                    futures = {pool.submit(worker_job, jobs[k]): k for k in _longest_first(jobs, remaining)}
                 for future in as_completed(futures):
                     outcomes[futures[future]] = future.result()
                     tick(outcomes[futures[future]], log)
             except KeyboardInterrupt:
                 # the runs keep checkpoints (curricdsl.learn.loop): drop the queue, stop the workers, resume later
+                processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
                 pool.shutdown(wait=False, cancel_futures=True)
-                for process in list(getattr(pool, "_processes", {}).values()):
+                for process in processes:
                     process.terminate()
                 raise
             pool.shutdown(wait=True)
