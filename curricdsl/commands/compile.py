@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
         "typed IR, the AST as JSON, or a JSON summary of the kernels); exit 1 on curriculum errors (shown as "
         "`curricc check` shows them), 2 when the file cannot be read or the output cannot be written.")
     parser.add_argument("file", metavar=FILE, help="a .curric file")
-    parser.add_argument("-o", "--output", metavar=FILE, default=None, help="write to this file instead of stdout")
+    parser.add_argument("-o", "--output", metavar=FILE, default=None, help="write to this file instead of stdout (- is stdout)")
     parser.add_argument("--emit", choices=("python", "ir", "ast", "json"), default="python",
                         help="python: the generated module (default); ir: the typed IR of every kernel; "
                              "ast: the checked AST as JSON; json: a summary of kernels, rules and settings")
@@ -33,8 +33,10 @@ def run(args) -> int:
     from curricdsl.files import write_atomic
 
     data = read(args.file)
+    if args.output == "-":  # the usual spelling of stdout
+        args.output = None
     if args.output is not None:
-        output_file(args.output)
+        output_file(args.output, inputs=(args.file,))
     try:
         g = api.generate(data, args.file)
     except WorkError as err:

@@ -74,9 +74,24 @@ def output_directory(path: str | Path) -> Path:
     return p
 
 
-def output_file(path: str | Path) -> Path:
-    """`path` as a file that can be written (a directory in its place is a usage error)."""
+def output_file(path: str | Path, inputs=()) -> Path:
+    """`path` as a file that can be written, checked before any work: refused are a directory in its place, a
+    file among its ancestors, an ancestor that cannot be written, one of the command's `inputs`, and a
+    curriculum (nothing a command writes is one: `-o` there is a slip that would lose the user's file)."""
     p = Path(path)
     if p.is_dir():
         raise UsageError(f"{path}: is a directory, not a file", hint="name a file to write")
+    for given in inputs:
+        if p.exists() and Path(given).exists() and os.path.samefile(p, given):
+            raise UsageError(f"{path}: is the input {given}; writing there would replace it",
+                             hint="name another file to write")
+    if p.suffix == ".curric" and p.exists():
+        raise UsageError(f"{path}: is a curriculum; writing there would replace it", hint="name another file to write")
+    ancestor = p.parent
+    while not ancestor.exists() and ancestor.parent != ancestor:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UsageError(f"{path}: cannot write it: {ancestor} is a file, not a directory")
+    if not p.exists() and not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UsageError(f"{path}: cannot write it: {ancestor} is not writable")
     return p

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -31,9 +32,28 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
+def report_file(args, directory: Path) -> Path | None:
+    """The -o of a report, checked before any work (`run` checks it before it trains): a file that can be
+    written, not `-` (the page's figures are written beside it), and not one of the evaluation's own files."""
+    from curricdsl.commands.paths import output_file
+    from curricdsl.errors import UsageError
+
+    if not args.output:
+        return None
+    if args.output == "-":
+        raise UsageError("-o -: the report cannot go to stdout: its figures are written beside the page",
+                         hint="name an HTML file, or leave -o out for DIR/report/report.html")
+    html = output_file(args.output)
+    inside = Path(os.path.abspath(html)).parent
+    evaluation, pages = Path(os.path.abspath(directory)), Path(os.path.abspath(directory / "report"))
+    if html.exists() and evaluation in (inside, *inside.parents) and pages not in (inside, *inside.parents):
+        raise UsageError(f"{args.output}: is a file of the evaluation {directory}; writing there would replace it",
+                         hint="name a file outside it, or leave -o out for DIR/report/report.html")
+    return html
+
+
 def write_report(args, directory: Path):
     """Build the report of `directory` as the flags ask (progress lines on stderr unless -q)."""
-    from curricdsl.commands.paths import output_file
     from curricdsl.report.build import report
 
     def log(message: str) -> None:
@@ -45,7 +65,7 @@ def write_report(args, directory: Path):
     workers = getattr(args, "workers", None)  # `run` shares its training's --workers
     if workers is not None and workers < 1:
         raise UsageError(f"--workers must be >= 1, got {workers}")
-    html = output_file(args.output) if args.output else None
+    html = report_file(args, directory)
     # OSError: a usage error (cli)
     return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
 

@@ -25,7 +25,10 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     path, out = resolve(args)
+    from curricdsl.commands.report import report_file
     from curricdsl.compiler import build
+
+    report_file(args, out)  # a bad -o is refused now, not after the training
     from curricdsl.evaluate.table import print_summary
 
     t0 = time.perf_counter()
