@@ -84,6 +84,7 @@ _WORD_MEANINGS = {
     "nonfinite": "a non-finite reward stops the run (error) or scores the network worst (worst)",
 }
 MAX_SEED = TrainSettings.model_fields["seed"].metadata[-1].le  # the last run's seed is seed + runs - 1
+MAX_RUNS = 1000  # runs per row: a strategy's `runs`, and `train --runs` and `evaluate --runs`
 
 
 def _default_word(setting: str) -> str:
@@ -121,7 +122,7 @@ class _StrategyRules(BaseModel):
 
 
 def _strategy_fields() -> dict:
-    fields: dict = {"runs": (int, Field(10, ge=1, le=1000, description="independent runs per skill, with seeds "
+    fields: dict = {"runs": (int, Field(10, ge=1, le=MAX_RUNS, description="independent runs per skill, with seeds "
                                                                      "seed, seed + 1, ..."))}
     for name in NUMBERS:
         field = TrainSettings.model_fields[name]

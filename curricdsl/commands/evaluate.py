@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from curricdsl.commands.options import DIR, FILE, add_command
+from curricdsl.commands.options import DIR, FILE, add_command, check_runs
 from curricdsl.errors import EXIT_INTERRUPTED, UsageError
 
 HELP = "formative and summative evaluation of a curriculum"
@@ -52,8 +52,8 @@ def resolve(args) -> tuple[Path, Path]:
     from curricdsl.commands.paths import curriculum_file, existing_directory, output_directory
 
     path = curriculum_file(args.file)
-    if args.runs is not None and args.runs < 1:
-        raise UsageError(f"--runs must be >= 1, got {args.runs}")
+    if args.runs is not None:
+        check_runs(args.runs)  # its last seed is checked once the strategy is read (evaluation.evaluate)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.scheduler and args.executor != "dask":

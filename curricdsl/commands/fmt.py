@@ -51,7 +51,8 @@ def _one(args, path: str) -> int:
 
     data = read(path)
     try:
-        text, canonical = data.decode("utf-8"), formatted(data, path)
+        canonical = formatted(data, path)  # first: it refuses what is not UTF-8 text with E009 and its place
+        text = data.decode("utf-8")
     except CurricSyntaxError as exc:
         print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}, colour=use_colour(args)))
         return EXIT_FAILURE

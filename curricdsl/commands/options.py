@@ -63,3 +63,17 @@ def status(args, message: str, stream=None) -> None:
     """A progress or status line (on stderr unless `stream` says otherwise), unless -q."""
     if not getattr(args, "quiet", False):
         print(message, file=stream if stream is not None else sys.stderr, flush=True)
+
+
+def check_runs(runs: int, seed: int | None = None) -> int:
+    """A --runs flag within what a strategy may ask for (curricdsl.schema.MAX_RUNS), its last seed too."""
+    from curricdsl.errors import UsageError
+    from curricdsl.schema import MAX_RUNS, MAX_SEED
+
+    if runs < 1 or runs > MAX_RUNS:
+        raise UsageError(f"--runs must be from 1 to {MAX_RUNS}, got {runs}",
+                         hint="runs are independent repetitions; 10 is the paper's")
+    if seed is not None and seed + runs - 1 > MAX_SEED:
+        raise UsageError(f"--runs {runs}: the last run would have seed {seed + runs - 1}, above {MAX_SEED}",
+                         hint="ask for fewer runs, or lower the strategy's `seed`")
+    return runs

@@ -57,6 +57,8 @@ def run(args) -> int:
         raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
     if args.steps < 1:
         raise UsageError(f"--steps must be >= 1, got {args.steps}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}", hint="episode k uses seed + k: start from 0 or above")
     if args.sweep:
         return _sweep(args)
     world = _world(args)

@@ -35,6 +35,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from curricdsl.commands.options import check_runs
     from curricdsl.commands.paths import curriculum_file, output_directory
 
     source = curriculum_file(args.file)
@@ -46,9 +47,7 @@ def run(args) -> int:
     line = _line(compiled, args, formative_line)
     skill, instruction, assessment = line.skill, line.instruction, line.assessment
     base = _settings(strategy_settings, compiled, args, dict(line.settings))
-    runs = args.runs if args.runs is not None else int(compiled.strategy.get("runs", 1))
-    if runs < 1:
-        raise UsageError(f"--runs must be >= 1, got {runs}")
+    runs = check_runs(args.runs, base.seed) if args.runs is not None else int(compiled.strategy.get("runs", 1))
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     with noting_interrupts():
@@ -99,6 +98,17 @@ def _train_runs(prob, base, runs: int, out: Path, args) -> int:
     return 0
 
 
+def _agrees(line, args) -> None:
+    """--skill and --instruction beside --line must name that line's own: a flag silently ignored trains
+    something else than the user asked for."""
+    if args.skill is not None and line.skill != args.skill and not line.skill.endswith("." + args.skill):
+        raise UsageError(f"--line {line.name} trains skill {line.skill!r}, not --skill {args.skill}",
+                         hint="give --line alone, or --skill (with --instruction) alone")
+    if args.instruction is not None and line.instruction != args.instruction:
+        raise UsageError(f"--line {line.name} trains with instruction {line.instruction!r}, not --instruction "
+                         f"{args.instruction}", hint="give --line alone, or --skill with --instruction")
+
+
 def _line(compiled, args, formative_line):
     """The formative line to train: named by --line, else the first line of --skill (with --instruction). A
     stage of a chain or a line on hand-over starts needs other lines' runs first, which `curricc evaluate`
@@ -112,6 +122,7 @@ def _line(compiled, args, formative_line):
             raise UsageError(f"the formative plan has no line named {args.line!r}",
                              hint=f"its lines: {', '.join(x.name for x in lines) or '(none)'}")
         line = found[0]
+        _agrees(line, args)
     else:
         wanted = formative_line(compiled, args.skill, args.instruction)
         line = next(x for x in lines if (x.skill, x.instruction, x.assessment) == tuple(wanted))
@@ -132,9 +143,31 @@ def _settings(strategy_settings, compiled, args, line):
         return strategy_settings(compiled, line, generations=args.generations, population=args.population,
                                  episodes=args.episodes, seed=args.seed)
     except ValidationError as err:
-        first = err.errors()[0]
-        field = ".".join(str(x) for x in first["loc"]) or "strategy"
-        raise UsageError(f"invalid strategy setting {field}: {first['msg']}") from None
+        raise _setting_error(err.errors()[0], args) from None
+
+
+_FLAGS = ("generations", "population", "episodes", "seed")
+
+
+def _setting_error(first: dict, args) -> UsageError:
+    """A refused setting in the user's terms: the flag that gave it, the bound it breaks, what to change."""
+    field = ".".join(str(x) for x in first["loc"]) or "strategy"
+    bounds = first.get("ctx") or {}
+    if first["type"] == "greater_than_equal":
+        why = f"must be at least {bounds['ge']}"
+    elif first["type"] == "less_than_equal":
+        why = f"must be at most {bounds['le']}"
+    else:
+        why = first["msg"].removeprefix("Value error, ")
+    given = {f for f in _FLAGS if getattr(args, f, None) is not None}
+    if "parents" in why and "population" in why:
+        hint = ("the strategy keeps `parents` survivors a generation: give a --population above them, or lower "
+                "`parents` in the curriculum's strategy")
+        where = "--population" if "population" in given else "the strategy"
+        return UsageError(f"{where}: {why}", hint=hint)
+    if field in given:
+        return UsageError(f"--{field} {getattr(args, field)}: {why}")
+    return UsageError(f"invalid strategy setting {field}: {why}", hint="change it in the curriculum's strategy")
 
 
 def _train_with_progress(train, prob, settings, run_dir, args, r, runs):

@@ -12,6 +12,7 @@ from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
 from curricdsl.files import write_atomic
+from curricdsl.schema import MAX_SEED
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
@@ -29,6 +30,9 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     compiled = compiled_for(str(path))
     runs = runs or p.runs or int(compiled.strategy.get("runs", 1))
     seed0 = int(compiled.strategy.get("seed", 0))
+    if seed0 + runs - 1 > MAX_SEED:
+        raise UsageError(f"--runs {runs}: the last run would have seed {seed0 + runs - 1}, above {MAX_SEED}",
+                         hint="ask for fewer runs, or lower the strategy's `seed`")
     seeds = list(range(seed0, seed0 + runs))
     reuse = _reuse_dirs(reuse, out)
     rows, train_jobs, summative_jobs = plan.jobs(compiled, path, out, seeds, p.train_overrides(), p.held_out,

@@ -1,0 +1,63 @@
+"""Flags a new user gets wrong: each refused before any work, in the user's terms, with exit 2 and no
+traceback, and a flag that would be ignored is refused too."""
+
+from __future__ import annotations
+
+import pytest
+
+from conftest import ROOT
+
+SHIPPED = str(ROOT / "curricula" / "shepherding.curric")
+TUTORIAL = str(ROOT / "curricula" / "tutorial.curric")
+
+
+def _refused(res, *words):
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr and "internal error" not in res.stderr
+    for word in words:
+        assert word in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("command", ["train", "evaluate"])
+@pytest.mark.parametrize("runs", ["0", "1001", "100000000"])
+def test_runs_beyond_what_a_strategy_may_ask_are_refused(tmp_path, cli, command, runs):
+    extra = ["--skill", "driving"] if command == "train" else []
+    res = cli(command, TUTORIAL, *extra, "--runs", runs, "--out", str(tmp_path / "out"))
+    _refused(res, "--runs must be from 1 to 1000", runs)
+    assert not (tmp_path / "out").exists()
+
+
+def test_runs_whose_last_seed_is_beyond_the_limit_are_refused(tmp_path, cli):
+    res = cli("train", TUTORIAL, "--skill", "driving", "--seed", "2147483000", "--runs", "1000",
+              "--out", str(tmp_path / "out"))
+    _refused(res, "the last run would have seed")
+
+
+def test_a_negative_seed_of_simulate_is_refused(cli):
+    _refused(cli("simulate", "--seed", "-1"), "--seed must be >= 0")
+
+
+@pytest.mark.parametrize("flags, words", [
+    (["--skill", "collecting", "--line", "drive"], ["--line drive", "--skill collecting"]),
+    (["--line", "drive", "--instruction", "collect"], ["--line drive", "--instruction collect"]),
+])
+def test_a_flag_that_contradicts_the_line_is_refused(tmp_path, cli, flags, words):
+    _refused(cli("train", SHIPPED, *flags, "--out", str(tmp_path / "out")), *words)
+
+
+@pytest.mark.parametrize("flags, words", [
+    (["--population", "8"], ["--population", "parents (8)", "hint", "above"]),
+    (["--population", "2"], ["--population 2: must be at least 4"]),
+    (["--generations", "0"], ["--generations 0: must be at least 1"]),
+])
+def test_a_refused_setting_names_its_flag(tmp_path, cli, flags, words):
+    _refused(cli("train", SHIPPED, "--skill", "collecting", *flags, "--out", str(tmp_path / "out")), *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_fmt_reports_a_file_that_is_not_utf8_and_formats_the_others(tmp_path, cli):
+    (tmp_path / "latin1.curric").write_bytes('goal:\n    "caf\xe9"\n'.encode("latin-1"))
+    (tmp_path / "ugly.curric").write_text('curriculum   x "y"\n')
+    res = cli("fmt", str(tmp_path / "latin1.curric"), str(tmp_path / "ugly.curric"))
+    assert res.returncode == 1 and "E009" in res.stdout + res.stderr and "Traceback" not in res.stderr
+    assert (tmp_path / "ugly.curric").read_text() == 'curriculum x "y"\n'
