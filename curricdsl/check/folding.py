@@ -89,6 +89,8 @@ class Folder:
         if any(p is None for p in parts):
             return None
         value = _apply(node, parts)
+        if value is None:
+            return None
         if at_site and not finite(value) and all(finite(p) for p in parts):
             self._problem(node, f"`{_text(node, parts)}` is {shown(value)}")
         return value
@@ -120,8 +122,8 @@ class Folder:
         elif func == "prev":
             value = args[0] if len(args) == 1 else None
         elif func == "change":  # x - prev(x), both known: the same value
-            value = None if len(args) != 1 or args[0] is None else prelude.arith("-", args[0], args[0],
-                                                                                 *_types(args * 2))
+            value = None if len(args) != 1 or _type(args[0]) not in (SCALAR, VECTOR) else \
+                prelude.arith("-", args[0], args[0], _type(args[0]), _type(args[0]))
         elif func == "potential":  # gamma * x - prev(x) as the compiler lowers it (x - prev(x) for gamma 1)
             value = potential_value(args)
         elif func in FUNCTIONS and None not in args and _takes(FUNCTIONS[func], args):
@@ -135,8 +137,8 @@ class Folder:
 
     def _inline(self, node: A.Call, args: list, at_site: bool):
         d = self.ctx.defs[node.func]
-        if len(args) != len(d.params):
-            return None
+        if len(args) != len(d.params) or any(_type(a) != SCALAR for a in args if a is not None):
+            return None  # a def's parameters are scalars (else a type error, reported)
         key = (d.name, *args)
         if key not in self.memo:  # (its value, the quantity of the run its body reads, if any)
             outer, self.read = self.read, None
@@ -176,8 +178,11 @@ def _operands(node):
     return ()
 
 
-def _type(value) -> str:
-    return VECTOR if isinstance(value, tuple) else BOOLEAN if isinstance(value, bool) else SCALAR
+def _type(value) -> str | None:
+    """The type of a folded value (None: not a value of the language, e.g. a vector of vectors)."""
+    if isinstance(value, tuple):
+        return VECTOR if all(_type(part) == SCALAR for part in value) else None
+    return BOOLEAN if isinstance(value, bool) else SCALAR if isinstance(value, (int, float)) else None
 
 
 def _takes(fn, args) -> bool:
@@ -188,26 +193,25 @@ def _takes(fn, args) -> bool:
     return len(args) == len(wanted) and all(_type(a) == w for a, w in zip(args, wanted))
 
 
-def _types(values) -> tuple[str, str]:
-    return tuple(VECTOR if isinstance(v, tuple) else SCALAR for v in values[:2])
-
-
 def _apply(node, parts):
+    """The value of an operation on folded operands, or None when the operands are not of the types it takes
+    (the types pass reports that, as for `norm(((1, 2), 3))`: folding it would compute nonsense or raise)."""
+    types = tuple(_type(p) for p in parts)
     if isinstance(node, A.Binary):
-        left, right = _types(parts)
-        if (node.op, left, right) not in prelude.ARITHMETIC:
-            return None  # a type error (reported by the types pass)
-        return prelude.arith(node.op, parts[0], parts[1], left, right)
+        if (node.op, *types) not in prelude.ARITHMETIC:
+            return None
+        return prelude.arith(node.op, parts[0], parts[1], *types)
     if isinstance(node, A.Unary):
-        return prelude.negate(parts[0], _types(parts)[0])
+        return prelude.negate(parts[0], types[0]) if types[0] in (SCALAR, VECTOR) else None
     if isinstance(node, A.Compare):
-        return prelude.compare(node.op, parts[0], parts[1])
+        ok = types == (SCALAR, SCALAR) or (node.op in ("==", "!=") and types == (BOOLEAN, BOOLEAN))
+        return prelude.compare(node.op, parts[0], parts[1]) if ok else None
     if isinstance(node, A.Logic):
-        return prelude.logic(node.op, parts[0], parts[1])
+        return prelude.logic(node.op, parts[0], parts[1]) if types == (BOOLEAN, BOOLEAN) else None
     if isinstance(node, A.Not):
-        return not parts[0]
+        return (not parts[0]) if types[0] == BOOLEAN else None
     if isinstance(node, A.Vector):
-        return (parts[0], parts[1])
+        return (parts[0], parts[1]) if types == (SCALAR, SCALAR) else None
     return None
 
 

@@ -6,6 +6,7 @@ import bisect
 from dataclasses import dataclass
 from typing import Iterator
 
+from curricdsl.schema import WORDS, Strategy
 from curricdsl.prelude import BIAS, BOOLEAN, CONSTANTS, FUNCTIONS, SCALAR, VECTOR  # noqa: F401 (the passes' names)
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
@@ -182,7 +183,20 @@ def _placement_exprs(p: A.Placement):
 
 
 def _strategy(ctx, s: A.Strategy):
-    return iter(())  # strategy values are words or numbers; curricdsl.check.values checks them
+    return _setting_sites(s.settings, "the strategy")
+
+
+def _formative(ctx, f: A.Formative):
+    for train in f.trains:
+        yield from _setting_sites(train.settings, f"the line `{train.line_name}`")
+
+
+def _setting_sites(settings, where: str):
+    """The numbers of settings, known before the run. Words (`resample fixed`) and single names, which may be
+    words mistaken for numbers, are curricdsl.check.strategy's (E052, E056)."""
+    for s in settings:
+        if s.name in Strategy.model_fields and s.name not in WORDS and not isinstance(s.value, A.Name):
+            yield Site(s.value, Scope(f"the setting `{s.name}` of {where}", static=True), (SCALAR,), "a setting")
 
 
 def _const(ctx, const: A.Const):
@@ -230,7 +244,7 @@ def _nothing(ctx, node):
 
 _SECTION_SITES = {
     "goal": _goal, "analysis": _analysis, "entry": _entry, "objective": _nothing, "assessment": _assessment,
-    "strategy": _strategy, "const": _const, "def": _def, "instruction": _nothing, "formative": _nothing,
+    "strategy": _strategy, "const": _const, "def": _def, "instruction": _nothing, "formative": _formative,
     "revision": _nothing, "summative": _summative,
 }
 
