@@ -273,3 +273,45 @@ summative on e, f:
     hierarchy: collecting when furthest_dist > f_N else driving
 """
     assert format_source(out) == out and to_data(parse(out)) == to_data(parse(messy))
+
+
+def test_a_repeated_statement_is_printed_where_it_was_not_dropped():
+    """A statement given twice is an error the checker reports (E050); the printer keeps it, so the file
+    formatted is refused as before, and the second learner line keeps its own learner."""
+    from curricdsl.check import check
+
+    messy = """curriculum x "t"
+assessment a:
+    start sheep clustered in disc(100, 100, 5); shepherd at (115, 115)
+    steps  400  # the first
+    pass when t>1
+    episodes 3
+    steps 300  # the second
+    pass rate 0.5
+    pass when t>2
+    episodes 4
+    pass rate 0.6
+strategy:
+    learner spann_r runs 2
+    learner other  population 10
+"""
+    out = format_source(messy)
+    assert out == """curriculum x "t"
+assessment a:
+    start sheep clustered in disc(100, 100, 5); shepherd at (115, 115)
+    steps 400  # the first
+    pass when t > 1
+    episodes 3
+    steps 300  # the second
+    pass rate 0.5
+    pass when t > 2
+    episodes 4
+    pass rate 0.6
+strategy:
+    learner spann_r runs 2
+    learner other population 10
+"""
+    assert format_source(out) == out and to_data(parse(out)) == to_data(parse(messy))
+    refused = [(d.code, d.span.line) for d in check(parse(out)) if d.code == "E050"]
+    assert refused == [
+        ("E050", 7), ("E050", 9), ("E050", 10), ("E050", 11), ("E050", 14)]

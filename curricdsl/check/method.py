@@ -107,7 +107,7 @@ def _entry(ctx: Context) -> None:
 
 
 def _assessment(ctx: Context, a: A.Assessment) -> None:
-    for what, span in a.repeated:
+    for what, span, _ in a.repeated:
         ctx.report(error("E050", f"assessment `{a.name}` gives `{_statement(what)}` twice", span,
                          "keep one of them"))
     for field, words in (("starts", "start"), ("steps", "steps"), ("passes", "pass when")):
@@ -160,8 +160,9 @@ def _strategy(ctx: Context) -> None:
         return
     if s.learner is None:
         ctx.report(error("E049", "the strategy names no learner", s.span, "add `learner spann_r`"))
-    if s.learners > 1:
-        ctx.report(error("E050", "the strategy has more than one `learner` line", s.span, "keep one"))
+    for _, span in s.repeated:
+        ctx.report(error("E050", "the strategy has more than one `learner` line", span, "keep one",
+                         related=[("the first one", s.learner_span)]))
 
 
 def _formative(ctx: Context) -> None:

@@ -341,7 +341,8 @@ class Assessment(Node):
     episodes: Expr | None = None
     pass_rate: Expr | None = None
     order: tuple[str, ...] = ()  # the statements in source order, for the printer
-    repeated: tuple[tuple[str, Span], ...] = ()  # a statement given twice: (statement, where), for the checker
+    # a statement given again: (statement, where, its value), reported by the checker, kept for the printer
+    repeated: tuple[tuple[str, Span, "Expr"], ...] = ()
 
     @property
     def start(self) -> tuple[Placement, ...]:
@@ -368,6 +369,7 @@ class Strategy(Node):
     settings: tuple[Setting, ...] = ()
     lines: tuple[int, ...] = ()  # per source line, its settings: k on a settings line, -1-k on a learner line
     learners: int = 0  # number of learner lines (more than one is an error)
+    repeated: tuple[tuple[str, Span], ...] = ()  # the learner lines after the first: (learner, where), an error
 
 
 class Const(Node):
@@ -587,8 +589,8 @@ def to_data(node, spans: bool = False):
                 continue
             out[name] = to_data(node.__dict__[name], spans)
         return out
-    if isinstance(node, Span):
-        return [node.line, node.column, node.end_line, node.end_column]
+    if isinstance(node, Span):  # one inside a field's data (a repeated statement's place)
+        return [node.line, node.column, node.end_line, node.end_column] if spans else None
     if isinstance(node, tuple):
         return [to_data(item, spans) for item in node]
     return node

@@ -159,35 +159,33 @@ class Printer:
     # 5
     def _assessment(self, a: A.Assessment, d: int) -> None:
         self.emit(d, f"assessment {a.name}:", a)
-        done, starts = set(), iter(a.starts)
+        # every statement in source order, a repeated one too (an error the checker reports: printed, not dropped)
+        given = {"start_stmt": list(a.starts), "steps": [a.steps], "pass_when": [a.passes],
+                 "episodes": [a.episodes], "pass_rate": [a.pass_rate]}
+        for tag, _, value in a.repeated:
+            given[tag].append(value)
+        words = {"steps": "steps", "pass_when": "pass when", "episodes": "episodes", "pass_rate": "pass rate"}
         for tag in a.order:
+            node = given[tag].pop(0) if given[tag] else None
+            if node is None:
+                continue
             if tag == "start_stmt":  # every start line, in order: the layouts
-                start = next(starts, None)
-                if start is not None:
-                    self.emit(d + 1, f"start {start_line(start)}", start)
-                continue
-            if tag in done:
-                continue
-            done.add(tag)
-            if tag == "steps" and a.steps is not None:
-                self.emit(d + 1, f"steps {expr(a.steps)}", a.steps)
-            elif tag == "pass_when" and a.passes is not None:
-                self.emit(d + 1, f"pass when {expr(a.passes)}", a.passes)
-            elif tag == "episodes" and a.episodes is not None:
-                self.emit(d + 1, f"episodes {expr(a.episodes)}", a.episodes)
-            elif tag == "pass_rate" and a.pass_rate is not None:
-                self.emit(d + 1, f"pass rate {expr(a.pass_rate)}", a.pass_rate)
+                self.emit(d + 1, f"start {start_line(node)}", node)
+            else:
+                self.emit(d + 1, f"{words[tag]} {expr(node)}", node)
 
     # 6
     def _strategy(self, s: A.Strategy, d: int) -> None:
         self.emit(d, "strategy:", s)
         settings = list(s.settings)
+        learners = [(s.learner, s.learner_span), *s.repeated]  # a second learner line is an error, kept as written
         for count in s.lines:
-            if count < 0:  # a learner line and its settings (a second learner line is an error: shown as the first)
+            if count < 0:  # a learner line and its settings
                 n = -1 - count
                 taken, settings = settings[:n], settings[n:]
-                text = " ".join([f"learner {s.learner}"] + [_setting(x) for x in taken])
-                self.emit(d + 1, text, s.learner_span.line)
+                learner, span = learners.pop(0)
+                text = " ".join([f"learner {learner}"] + [_setting(x) for x in taken])
+                self.emit(d + 1, text, span.line)
             else:
                 taken, settings = settings[:count], settings[count:]
                 self.emit(d + 1, " ".join(_setting(x) for x in taken), taken[0])

@@ -357,7 +357,7 @@ class ToAst:
                 starts.append(item.value)
                 continue
             if key in fields:
-                repeated.append((item.tag, item.span))
+                repeated.append((item.tag, item.span, item.value))
                 continue
             fields[key] = item.value
         return make(A.Assessment,
@@ -424,16 +424,18 @@ class ToAst:
 
     # ------------------------------------------------------------ 6. strategy
     def strategy(self, children):
-        learner, learner_span, settings, lines, learners = None, A.NOWHERE, [], [], 0
+        learner, learner_span, settings, lines, learners, repeated = None, A.NOWHERE, [], [], 0, []
         for item in children[1:]:
             if item.tag == "learner":
                 learners += 1
                 if learner is None:
                     learner, learner_span = item.value[0], item.span
+                else:
+                    repeated.append((item.value[0], item.span))
             settings.extend(item.value[1])
             lines.append(len(item.value[1]) if item.tag == "settings_line" else -1 - len(item.value[1]))
         return make(A.Strategy, learner=learner, learner_span=learner_span, settings=tuple(settings),
-                                          lines=tuple(lines), learners=learners, span=self.sp(children))
+                    lines=tuple(lines), learners=learners, repeated=tuple(repeated), span=self.sp(children))
 
     def learner(self, children):
         _, name, *settings = children
