@@ -80,3 +80,15 @@ def test_revision_cycles_are_reported_not_followed_forever():
                          "revise r1 as r3:\n    remove 1\n"
     found = codes(text)
     assert "E022" in found
+
+
+def test_a_network_limit_given_twice_is_refused_whichever_is_larger():
+    """The first limit used to win silently when it was the larger one (the reverse order gave E060)."""
+    for limits in ("    network hidden <= 10\n    network hidden <= 9\n", "    network hidden <= 10, hidden <= 9\n",
+                   "    network hidden <= 9\n    network hidden <= 10\n"):
+        found = [d for d in check(parse(TUTORIAL.replace("    network hidden <= 10\n", limits), "t.curric"))
+                 if d.is_error]
+        assert [d.code for d in found if d.code != "E060"] == ["E024"]
+        twice = next(d for d in found if d.code == "E024")
+        assert "given twice" in twice.message and twice.span.line == (17 if limits.count("network") == 2 else 16)
+        assert twice.related[0][1].line == 16

@@ -315,3 +315,27 @@ strategy:
     refused = [(d.code, d.span.line) for d in check(parse(out)) if d.code == "E050"]
     assert refused == [
         ("E050", 7), ("E050", 9), ("E050", 10), ("E050", 11), ("E050", 14)]
+
+
+def test_entry_lines_are_printed_as_written_not_merged():
+    """Two sense, act or network lines stay two, in their order, each with its own comment."""
+    messy = """curriculum x "t"
+entry:
+    network hidden <= 10  # a
+    network hidden<=9  # b
+    sense gcm-goal, bias  # c
+    act heading in [0, 2*pi]
+    sense t
+    act speed in [0, 1]  # d
+"""
+    out = format_source(messy)
+    assert out == """curriculum x "t"
+entry:
+    network hidden <= 10    # a
+    network hidden <= 9     # b
+    sense gcm - goal, bias  # c
+    act heading in [0, 2 * pi]
+    sense t
+    act speed in [0, 1]  # d
+"""
+    assert format_source(out) == out and to_data(parse(out)) == to_data(parse(messy))

@@ -100,10 +100,16 @@ def _entry(ctx: Context) -> None:
         ctx.report(error("E047", f"the entry does not act on {' and '.join(f'`{m}`' for m in missing)}: the learner "
                                  "spann_r always sets the shepherd's heading and speed", entry.actions[0].span,
                          "write `act " + ", ".join(f"{n} in {r[2]}" for n, r in ACTIONS.items()) + "`"))
+    limits = {}
     for limit in entry.limits:
         if limit.name not in LIMITS:
             ctx.report(error("E047", f"unknown network limit `{limit.name}`", limit.name_span,
                              did_you_mean(limit.name, LIMITS) or "the limits are: " + ", ".join(LIMITS)))
+        elif limit.name in limits:
+            ctx.report(error("E024", f"network limit `{limit.name}` is given twice", limit.name_span,
+                             "keep one of them", related=[("the first one", limits[limit.name].name_span)]))
+        else:
+            limits[limit.name] = limit
 
 
 def _assessment(ctx: Context, a: A.Assessment) -> None:

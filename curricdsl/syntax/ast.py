@@ -275,6 +275,7 @@ class Entry(Node):
     frames: tuple[Expr, ...] = ()  # the learner's frame of reference: one angle (more is E050)
     actions: tuple[Action, ...] = ()
     limits: tuple[Limit, ...] = ()
+    lines: tuple[tuple[str, int], ...] = ()  # its lines in source order: (sense|frame|act|network, items), for the printer
 
 
 class Objective(Node):

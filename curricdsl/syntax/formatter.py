@@ -94,6 +94,14 @@ def string(text: str) -> str:
 # ---------------------------------------------------------------- statements
 
 
+def _entry_item(tag: str, node) -> str:
+    if tag == "act":
+        return f"{node.name} in [{expr(node.low)}, {expr(node.high)}]"
+    if tag == "network":
+        return f"{node.name} <= {expr(node.value)}"
+    return expr(node)
+
+
 class Printer:
     """Collects output lines, each tied to the source line it stands for."""
 
@@ -142,15 +150,15 @@ class Printer:
     # 3
     def _entry(self, e: A.Entry, d: int) -> None:
         self.emit(d, "entry:", e)
-        if e.senses:
-            self.emit(d + 1, "sense " + ", ".join(expr(x) for x in e.senses), e.senses[0])
-        for f in e.frames:
-            self.emit(d + 1, "frame " + expr(f), f)
-        if e.actions:
-            acts = ", ".join(f"{a.name} in [{expr(a.low)}, {expr(a.high)}]" for a in e.actions)
-            self.emit(d + 1, "act " + acts, e.actions[0])
-        if e.limits:
-            self.emit(d + 1, "network " + ", ".join(f"{x.name} <= {expr(x.value)}" for x in e.limits), e.limits[0])
+        items = {"sense": list(e.senses), "frame": list(e.frames), "act": list(e.actions), "network": list(e.limits)}
+        # each line as written, in source order (two sense lines stay two); an entry made without source: one
+        # line of each statement, and one per frame
+        lines = e.lines or (("sense", len(e.senses)), *(("frame", 1) for _ in e.frames), ("act", len(e.actions)),
+                            ("network", len(e.limits)))
+        for tag, count in lines:
+            taken, items[tag] = items[tag][:count], items[tag][count:]
+            if taken:
+                self.emit(d + 1, f"{tag} " + ", ".join(_entry_item(tag, x) for x in taken), taken[0])
 
     # 4
     def _objective(self, o: A.Objective, d: int) -> None:

@@ -311,11 +311,12 @@ class ToAst:
 
     # ------------------------------------------------------------ 3. entry
     def entry(self, children):
-        senses, frames, actions, limits = [], [], [], []
+        senses, frames, actions, limits, lines = [], [], [], [], []
         for item in children[1:]:
             {"sense": senses, "frame": frames, "act": actions, "network": limits}[item.tag].extend(item.value)
+            lines.append((item.tag, len(item.value)))
         return make(A.Entry, senses=tuple(senses), frames=tuple(frames), actions=tuple(actions),
-                    limits=tuple(limits), span=self.sp(children))
+                    limits=tuple(limits), lines=tuple(lines), span=self.sp(children))
 
     def sense(self, children):
         return Item("sense", children[1:], self.sp(children))
