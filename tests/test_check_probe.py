@@ -70,3 +70,27 @@ def test_a_setting_that_is_no_number_is_refused_not_left_out(value, code, where,
     found = errors((old, new))
     assert code in [d.code for d in found]
     assert found[0].span.line == (29 if where == "strategy" else 41)
+
+
+# ------------------------------------------------------------ values printed exactly
+
+
+@pytest.mark.parametrize("edit, code, text", [
+    (("pass rate 0.5", "pass rate 1.0000001"), "E060", "= 1.0000001 is out of range: it must be in (0, 1]"),
+    (("steps 400", "steps 400.0000000001"), "E061", "must be a whole number, not 400.0000000001"),
+    (("approach: award approach", "approach: award potential(t, 1 + 1e-15)"), "E060",
+     "the discount of `potential` is 1.000000000000001"),
+    (("hidden 10 episodes 4", "hidden 10 episodes 4 seed 2147483647.6"), "E061", "not 2147483647.6"),
+    (("hidden 10 episodes 4", "hidden 10.000001 episodes 4"), "E060", "`hidden` = 10.000001 is out of range"),
+    (("    expert strombom", '    expert strombom\n    reproduces "p" success drive = 1.0000001'), "E081",
+     "is 1.0000001: a success rate"),
+    (("award approach", "award (-8) ** (1 / 3)"), "E062", "`(-8) ** 0.3333333333333333` is nan"),
+])
+def test_a_value_in_a_message_is_printed_exactly(edit, code, text):
+    found = [d for d in errors(edit) if d.code == code]
+    assert found and text in found[0].message, [d.message for d in found]
+
+
+def test_a_share_suggested_for_a_percentage_is_exact():
+    found = errors(("    expert strombom", '    expert strombom\n    reproduces "p" success drive = 1.0000001'))
+    assert "drive = 0.010000001 for 1.0000001%" in found[0].hints[0]

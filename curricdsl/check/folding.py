@@ -34,16 +34,18 @@ def finite(value) -> bool:
 
 
 def shown(value) -> str:
-    """A value for a message: whole numbers in full, others short."""
+    """A value for a message, exactly: whole numbers in full, others as the shortest text that reads back as
+    the same float (`1.0000001`, not `1`: a rounded value could contradict the rule it breaks)."""
     if isinstance(value, tuple):
         return f"({shown(value[0])}, {shown(value[1])})"
     if isinstance(value, bool):
         return "true" if value else "false"
-    return str(int(value)) if math.isfinite(value) and value == int(value) and abs(value) < 1e15 else f"{value:g}"
+    value = float(value)
+    return str(int(value)) if math.isfinite(value) and value == int(value) and abs(value) < 1e15 else repr(value)
 
 
 def operand(value) -> str:
-    """A value as an operand in a message: a negative one in brackets, `(-8) ** 0.333333`, as the printer
+    """A value as an operand in a message: a negative one in brackets, `(-8) ** 0.5`, as the printer
     writes it (`-8 ** 0.333333` would read as -(8 ** 0.333333))."""
     text = shown(value)
     return f"({text})" if text.startswith("-") else text

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from decimal import Decimal
+
 from curricdsl.check.context import Context
+from curricdsl.check.folding import shown
 from curricdsl.diagnostics import did_you_mean, error
 
 
@@ -34,6 +37,6 @@ def reproduction(ctx: Context) -> None:
                              "keep one", related=(("given first here", seen[rate.row]),)))
         seen.setdefault(rate.row, rate.row_span)
         if not 0.0 <= rate.rate <= 1.0:
-            ctx.report(error("E081", f"the paper's rate of `{rate.row}` is {rate.rate:g}: a success rate is from 0 "
-                             "to 1", rate.span, f"write a share: {rate.row} = {rate.rate / 100:g} for "
-                             f"{rate.rate:g}%" if 1 < rate.rate <= 100 else "write a share from 0 to 1"))
+            ctx.report(error("E081", f"the paper's rate of `{rate.row}` is {shown(rate.rate)}: a success rate is from 0 "
+                             "to 1", rate.span, f"write a share: {rate.row} = {shown(float(Decimal(repr(rate.rate)) / 100))} for "
+                             f"{shown(rate.rate)}%" if 1 < rate.rate <= 100 else "write a share from 0 to 1"))

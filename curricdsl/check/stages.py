@@ -11,6 +11,7 @@ runs before the hand-over: the hierarchy lines of its other skills.
 from __future__ import annotations
 
 from curricdsl.check.context import Context
+from curricdsl.check.folding import shown
 from curricdsl.check.scope import cycle_text, dependency_order
 from curricdsl.check.strategy import hidden_limit, written_settings
 from curricdsl.diagnostics import error
@@ -151,13 +152,13 @@ def _continues(ctx: Context, train: A.Train, before: A.Train) -> None:
     mine, theirs = network_settings(ctx, train), network_settings(ctx, before)
     for setting in SHAPE:
         if mine[setting] != theirs[setting]:
-            ctx.report(error("E072", f"line `{name}` has {setting} {mine[setting]:g}, but the line it continues, "
-                                     f"`{first}`, has {setting} {theirs[setting]:g}", train.after_span,
+            ctx.report(error("E072", f"line `{name}` has {setting} {shown(mine[setting])}, but the line it continues, "
+                                     f"`{first}`, has {setting} {shown(theirs[setting])}", train.after_span,
                              f"a stage starts from the networks of the line before: give both the same {setting}",
                              related=[(f"line `{first}`", before.span)]))
     if mine["runs"] > theirs["runs"]:
-        ctx.report(error("E072", f"line `{name}` has {mine['runs']:g} runs, but the line it continues, `{first}`, "
-                                 f"only {theirs['runs']:g}", train.after_span,
+        ctx.report(error("E072", f"line `{name}` has {shown(mine['runs'])} runs, but the line it continues, `{first}`, "
+                                 f"only {shown(theirs['runs'])}", train.after_span,
                          "run k of a stage starts from run k of the line before: give it as many runs or fewer",
                          related=[(f"line `{first}`", before.span)]))
 

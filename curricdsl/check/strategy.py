@@ -6,7 +6,7 @@ for fit the entry's `network hidden <= H`."""
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.folding import Folder
+from curricdsl.check.folding import Folder, shown
 from curricdsl.check.values import known, validated
 from curricdsl.diagnostics import did_you_mean, error
 from curricdsl.schema import WORDS, Strategy
@@ -98,6 +98,7 @@ def _fits(ctx: Context, written: dict, spans: dict, limit: float | None) -> None
     if limit is not None and isinstance(hidden, float) and hidden > limit:
         entry = ctx.curriculum.entry
         line = next(x for x in entry.limits if x.name == "hidden")
-        ctx.report(error("E060", f"`hidden` = {hidden:g} is out of range: the entry allows at most {limit:g} hidden "
-                                 "units", spans["hidden"][1].span, f"valid range: [1, {limit:g}]",
+        ctx.report(error("E060", f"`hidden` = {shown(hidden)} is out of range: the entry allows at most "
+                                 f"{shown(limit)} hidden units", spans["hidden"][1].span,
+                         f"valid range: [1, {shown(limit)}]",
                          related=[("the entry's limit", line.span)]))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from curricdsl.check.folding import shown
 from curricdsl.diagnostics import Diagnostic
 from curricdsl.span import Span
 from curricdsl.syntax import ast as A
@@ -145,9 +146,9 @@ class _Indexer:
             self._declare(self.assessments, a.name, "assessment", a.name, _name_span(a), self._assessment_hover(a))
         for const in c.consts:
             value = ctx.static.get(const.name)
-            shown = f" = {_number(value)}" if isinstance(value, (int, float)) else ""
+            value_text = f" = {shown(value)}" if isinstance(value, (int, float)) else ""
             self._declare(self.consts, const.name, "const", const.name, _name_span(const),
-                          f"**const** `{const.name}`{shown}\n\n`{self.doc.source(const.value.span)}`")
+                          f"**const** `{const.name}`{value_text}\n\n`{self.doc.source(const.value.span)}`")
         for d in c.defs:
             self._declare(self.defs, d.name, "def", d.name, _name_span(d),
                           f"**def** `{d.name}({', '.join(d.params)}) = {self.doc.source(d.body.span)}`")
@@ -265,7 +266,3 @@ class _Indexer:
 def _name_span(node) -> Span:
     span = getattr(node, "name_span", None)
     return span if span is not None and span.line > 0 else node.span
-
-
-def _number(value: float) -> str:
-    return str(int(value)) if float(value).is_integer() and abs(value) < 1e15 else f"{value:.6g}"
