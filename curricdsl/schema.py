@@ -160,3 +160,13 @@ ACTIONS: dict[str, tuple[float, float, str, str]] = {  # name -> (low, high, as 
     "heading": (0.0, 2.0 * math.pi, "[0, 2 * pi]", "the shepherd's heading, radians"),
     "speed": (0.0, 1.0, "[0, 1]", "the shepherd's speed, a fraction of delta_s"),
 }
+
+
+def example(setting: str) -> str:
+    """A value of a setting as a curriculum writes it, for a hint: its default, else (`until`, off by default)
+    the top of its range."""
+    field = Strategy.model_fields[setting]
+    if field.default is not None:
+        return str(field.default)
+    top = next((m.le for m in field.metadata if getattr(m, "le", None) is not None), 1)
+    return str(int(top)) if float(top).is_integer() else str(top)

@@ -94,3 +94,8 @@ def test_a_value_in_a_message_is_printed_exactly(edit, code, text):
 def test_a_share_suggested_for_a_percentage_is_exact():
     found = errors(("    expert strombom", '    expert strombom\n    reproduces "p" success drive = 1.0000001'))
     assert "drive = 0.010000001 for 1.0000001%" in found[0].hints[0]
+
+
+def test_a_number_setting_given_a_word_is_shown_a_number_even_without_a_default():
+    found = errors(("on drive_env", "on drive_env until soon"))
+    assert found[0].code == "E056" and found[0].hints[0] == "write for example `until 1`"

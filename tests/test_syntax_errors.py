@@ -69,3 +69,15 @@ def test_bytes_that_are_not_text():
     with pytest.raises(CurricSyntaxError) as info:
         parse_bytes(b"\x7fELF\x02\x01\x00\x00", "b.curric")
     assert info.value.diagnostics[0].code == "E009"
+
+
+@pytest.mark.parametrize("line, hint", [
+    ("learner spann_r nonfinite = worst", "write `nonfinite worst`"),
+    ("learner spann_r population=30", "write `population 30`"),
+    ("hidden 10 until =", "write `until 1`"),
+])
+def test_a_setting_written_with_an_equals_sign_gets_its_spelling(line, hint):
+    """A train hint once taught `nonfinite = worst`; settings are `name value` pairs."""
+    d = failure(HEAD + "strategy:\n    " + line + "\n")
+    assert d.code == "E001" and "without `=`" in d.message and d.span.line == 3
+    assert d.hints[0] == hint

@@ -9,7 +9,7 @@ from curricdsl.check.context import Context
 from curricdsl.check.folding import Folder, shown
 from curricdsl.check.values import known, validated
 from curricdsl.diagnostics import did_you_mean, error
-from curricdsl.schema import WORDS, Strategy
+from curricdsl.schema import WORDS, Strategy, example
 from curricdsl.syntax import ast as A
 
 
@@ -87,7 +87,7 @@ def _number(ctx: Context, s: A.Setting, folder: Folder, report: bool):
     if isinstance(s.value, A.Name) and s.value.id not in ctx.consts and folder.site(s.value) is None:
         if report:
             ctx.report(error("E056", f"`{s.name}` takes a number, not the word `{s.value.id}`", s.value.span,
-                             f"write for example `{s.name} {Strategy.model_fields[s.name].default}`"))
+                             f"write for example `{s.name} {example(s.name)}`"))
         return None
     value = known(ctx, s.value, f"`{s.name}`") if report else folder.site(s.value)
     return value if isinstance(value, float) else None

@@ -5,6 +5,7 @@ from __future__ import annotations
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
 from curricdsl.diagnostics import Diagnostic, did_you_mean, error
+from curricdsl.schema import Strategy, example
 from curricdsl.span import source_lines
 from curricdsl.syntax.ast import Span
 from curricdsl.syntax.parser import BadDedent, GluedKeyword, keyword_of, parser
@@ -133,6 +134,11 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
             column, char = found
             return error("E003", f"this `{char}` is never closed", _span_at(file, line, column),
                          f"add `{')' if char == '(' else ']'}`; an expression ends at the end of its line")
+    if kind == "EQUAL" and prev is not None and prev.type == "NAME" and str(prev) in Strategy.model_fields:
+        after = lines[tok.line - 1][tok.end_column - 1:].split() if tok.line <= len(lines) else []
+        value = after[0] if after and after[0][0] not in "#=" else example(str(prev))
+        return error("E001", f"a setting is written `{prev} VALUE`, without `=`", _token_span(file, tok),
+                     f"write `{prev} {value}`")
     if kind == "NAME" and _all_keywords(expected):
         return _unknown_keyword(tok, expected, file)
     if "CURRICULUM" in expected:
