@@ -30,7 +30,7 @@ def failure(text: str):
     (HEAD + "const a = 1 2\n", "E007", 2, 13, "after a complete expression"),
     (HEAD + "objective a: \"open\n", "E008", 2, 14, "not closed"),
     ("const a = 1\n", "E010", 1, 1, "starts with `curriculum"),
-    (HEAD + "analysis:\n", "E013", 2, 1, "ends in the middle"),
+    (HEAD + "analysis:\n", "E013", 2, 1, "the file ends after `analysis:`: the block is empty"),
     (HEAD + "const a = 1 +\n", "E001", 2, 14, "ends too early"),
     (HEAD + "const a = 1 $ 2\n", "E001", 2, 13, "unexpected character `$`"),
     (HEAD + "goal:\n    world strombom\ngoal:\n    expert strombom\n", "E011", 4, 1, "a second `goal`"),
@@ -81,3 +81,22 @@ def test_a_setting_written_with_an_equals_sign_gets_its_spelling(line, hint):
     d = failure(HEAD + "strategy:\n    " + line + "\n")
     assert d.code == "E001" and "without `=`" in d.message and d.span.line == 3
     assert d.hints[0] == hint
+
+
+@pytest.mark.parametrize("text, code, line, column, header", [
+    (HEAD + "goal:\nanalysis:\n    skill a measure 1\n", "E001", 2, 1, "goal:"),
+    (HEAD + "entry:\n    # nothing yet\n\nconst c = 1\n", "E001", 2, 1, "entry:"),
+    (HEAD + "assessment a:\nstrategy:\n    learner spann_r\n", "E001", 2, 1, "assessment a:"),
+    (HEAD + "instruction i teaches s:\nformative:\n", "E001", 2, 1, "instruction i teaches s:"),
+    (HEAD + "revise a as b:\nconst c = 1\n", "E001", 2, 1, "revise a as b:"),
+    (HEAD + "summative on a:\nconst c = 1\n", "E001", 2, 1, "summative on a:"),
+    (HEAD + "analysis:\n    skill top:\n    skill b measure 1\n", "E001", 3, 5, "skill top:"),
+    (HEAD + "analysis:\n    skill top:\nentry:\n", "E001", 3, 5, "skill top:"),
+    (HEAD + "formative:  # later\n", "E013", 2, 1, "formative:"),
+])
+def test_an_empty_block_is_reported_at_its_header(text, code, line, column, header):
+    """Not as `unexpected analysis` at the next section."""
+    d = failure(text)
+    assert (d.code, d.span.line, d.span.column) == (code, line, column)
+    assert f"`{header}`" in d.message and "empty" in d.message
+    assert d.hints[0].startswith("indent its statements under it, e.g. `    ")

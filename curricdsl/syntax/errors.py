@@ -78,6 +78,12 @@ def from_lark(exc: Exception, file: str, source: str) -> Diagnostic:
         return _glued(exc, file)
     if isinstance(exc, UnexpectedCharacters):
         return _unexpected_character(exc, file, lines)
+    if isinstance(exc, (UnexpectedEOF, UnexpectedToken)) and getattr(exc.token if isinstance(exc, UnexpectedToken)
+                                                                    else None, "type", "") != "_INDENT":
+        line = exc.token.line if isinstance(exc, UnexpectedToken) and exc.token.type != "$END" else len(lines) + 1
+        empty = _empty_block(file, lines, line, isinstance(exc, UnexpectedEOF) or exc.token.type == "$END")
+        if empty is not None:
+            return empty
     if isinstance(exc, UnexpectedEOF):
         last = max(len(lines), 1)
         return error("E013", "the file ends in the middle of a statement", _span_at(file, last, 1),
@@ -160,6 +166,37 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
 
 _BLOCK_WORDS = {"goal", "analysis", "entry", "assessment", "strategy", "instruction", "formative", "revise",
                 "summative", "skill"}
+
+
+_FILLINGS = {"goal": "world strombom(N = 20, n = 10)", "analysis": "skill driving measure dist(gcm, goal)",
+             "entry": "sense shepherd - gcm, bias", "assessment": "steps 500", "strategy": "learner spann_r",
+             "instruction": "award 1 when dist(gcm, goal) <= goal_radius",
+             "formative": "train SKILL with INSTRUCTION on ASSESSMENT", "revise": "add award 1 when force",
+             "summative": "expert strombom", "skill": "skill part measure dist(gcm, goal)"}
+
+
+def _empty_block(file: str, lines: list[str], line: int, at_end: bool) -> Diagnostic | None:
+    """A block header (`goal:`, `skill top:`, ...) whose next statement is not indented under it: the block is
+    empty (the parser only sees the next section where it wanted an indented line)."""
+    for number in range(min(line, len(lines) + 1) - 1, 0, -1):
+        text = lines[number - 1].split("#", 1)[0].rstrip()
+        if not text.strip():
+            continue
+        word = text.split()[0].rstrip(":")
+        if word not in _BLOCK_WORDS or not text.endswith(":"):
+            return None
+        indent = len(text) - len(text.lstrip())
+        below = lines[line - 1] if line <= len(lines) else ""
+        if not at_end and len(below) - len(below.lstrip()) > indent:
+            return None
+        header = text.strip()
+        hint = f"indent its statements under it, e.g. `    {_FILLINGS[word]}`" + (
+            ", or drop the `:` and give the skill a `measure`" if word == "skill" else
+            "" if word in ("goal", "analysis", "entry", "strategy") else ", or delete the header")
+        message = f"the file ends after `{header}`: the block is empty" if at_end else f"the block `{header}` is empty"
+        return error("E013" if at_end else "E001", message, _span_at(
+            file, number, indent + 1, len(header)), hint)
+    return None
 
 
 def _header_without_colon(lines: list[str], line: int) -> tuple[int, int] | None:
