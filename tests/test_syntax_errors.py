@@ -100,3 +100,9 @@ def test_an_empty_block_is_reported_at_its_header(text, code, line, column, head
     assert (d.code, d.span.line, d.span.column) == (code, line, column)
     assert f"`{header}`" in d.message and "empty" in d.message
     assert d.hints[0].startswith("indent its statements under it, e.g. `    ")
+
+
+def test_a_non_ascii_letter_is_refused_with_a_hint_that_names_are_ascii():
+    d = failure(HEAD + "const αβ = 1\n")
+    assert (d.code, d.span.line, d.span.column) == ("E001", 2, 7) and "`α`" in d.message
+    assert d.hints[0].startswith("names are ASCII letters (a-z, A-Z), digits and `_`")

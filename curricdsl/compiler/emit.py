@@ -28,7 +28,7 @@ def ident(name: str, prefix: str) -> str:
     """A validated, prefixed Python identifier for a user name; CompileError for anything else."""
     if not isinstance(name, str) or not _IDENT.fullmatch(name):
         raise ir.CompileError(f"`{comment_text(str(name))}` is not a plain ASCII name the compiler can use",
-                              hint="names are letters, digits and _ , starting with a letter or _")
+                              hint="names are ASCII letters (a-z, A-Z), digits and _, starting with a letter or _")
     if not prefix or not _IDENT.fullmatch(prefix) or not prefix.endswith("_"):
         raise ValueError(f"bad prefix {prefix!r}")
     out = prefix + name

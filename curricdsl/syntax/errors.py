@@ -111,7 +111,7 @@ def _unexpected_character(exc: UnexpectedCharacters, file: str, lines: list[str]
                      'close it with `"` on the same line; strings cannot span lines')
     shown = repr(char)[1:-1] if not char.isprintable() else char
     return error("E001", f"unexpected character `{shown}`", span,
-                 "names are letters, digits and `_`; operators are + - * / ** < <= > >= == != and, or, not")
+                 "names are ASCII letters (a-z, A-Z), digits and `_`; operators are + - * / ** < <= > >= == != and, or, not")
 
 
 def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diagnostic:
