@@ -42,3 +42,19 @@ def test_each_documented_code_has_an_example_and_a_fix():
 def test_every_code_has_a_golden_case():
     golden = {p.name[:4] for p in (ROOT / "tests" / "golden" / "diagnostics").glob("*.curric")}
     assert emitted_codes() - golden == set()
+
+
+def test_what_the_language_guide_says_an_assessment_may_leave_out_checks_clean():
+    """docs/language.md said `steps` may be left out (`steps 1000`), which check refuses (E050)."""
+    from curricdsl.check import check
+    from curricdsl.syntax import parse
+
+    guide = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
+    sentence = re.search(r"Left out: (.*?)[;(]", guide.split("### 5. Assessments", 1)[1], re.S).group(1)
+    left_out = re.findall(r"`([a-z ]+?) [0-9.]+`", sentence)
+    assert left_out and set(left_out) <= {"steps", "episodes", "pass rate"}
+    tutorial = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+    for statement in left_out:
+        text = re.sub(rf"\n    {statement} [0-9.]+\n", "\n", tutorial, count=1)
+        assert text != tutorial
+        assert [d.code for d in check(parse(text)) if d.is_error] == [], statement
