@@ -100,14 +100,20 @@ def _entry(ctx: Context) -> None:
         ctx.report(error("E047", f"the entry does not act on {' and '.join(f'`{m}`' for m in missing)}: the learner "
                                  "spann_r always sets the shepherd's heading and speed", entry.actions[0].span,
                          "write `act " + ", ".join(f"{n} in {r[2]}" for n, r in ACTIONS.items()) + "`"))
+    limits = {}
     for limit in entry.limits:
         if limit.name not in LIMITS:
             ctx.report(error("E047", f"unknown network limit `{limit.name}`", limit.name_span,
                              did_you_mean(limit.name, LIMITS) or "the limits are: " + ", ".join(LIMITS)))
+        elif limit.name in limits:
+            ctx.report(error("E024", f"network limit `{limit.name}` is given twice", limit.name_span,
+                             "keep one of them", related=[("the first one", limits[limit.name].name_span)]))
+        else:
+            limits[limit.name] = limit
 
 
 def _assessment(ctx: Context, a: A.Assessment) -> None:
-    for what, span in a.repeated:
+    for what, span, _ in a.repeated:
         ctx.report(error("E050", f"assessment `{a.name}` gives `{_statement(what)}` twice", span,
                          "keep one of them"))
     for field, words in (("starts", "start"), ("steps", "steps"), ("passes", "pass when")):
@@ -160,8 +166,9 @@ def _strategy(ctx: Context) -> None:
         return
     if s.learner is None:
         ctx.report(error("E049", "the strategy names no learner", s.span, "add `learner spann_r`"))
-    if s.learners > 1:
-        ctx.report(error("E050", "the strategy has more than one `learner` line", s.span, "keep one"))
+    for _, span in s.repeated:
+        ctx.report(error("E050", "the strategy has more than one `learner` line", span, "keep one",
+                         related=[("the first one", s.learner_span)]))
 
 
 def _formative(ctx: Context) -> None:

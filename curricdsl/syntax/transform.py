@@ -311,11 +311,12 @@ class ToAst:
 
     # ------------------------------------------------------------ 3. entry
     def entry(self, children):
-        senses, frames, actions, limits = [], [], [], []
+        senses, frames, actions, limits, lines = [], [], [], [], []
         for item in children[1:]:
             {"sense": senses, "frame": frames, "act": actions, "network": limits}[item.tag].extend(item.value)
+            lines.append((item.tag, len(item.value)))
         return make(A.Entry, senses=tuple(senses), frames=tuple(frames), actions=tuple(actions),
-                    limits=tuple(limits), span=self.sp(children))
+                    limits=tuple(limits), lines=tuple(lines), span=self.sp(children))
 
     def sense(self, children):
         return Item("sense", children[1:], self.sp(children))
@@ -357,7 +358,7 @@ class ToAst:
                 starts.append(item.value)
                 continue
             if key in fields:
-                repeated.append((item.tag, item.span))
+                repeated.append((item.tag, item.span, item.value))
                 continue
             fields[key] = item.value
         return make(A.Assessment,
@@ -424,16 +425,18 @@ class ToAst:
 
     # ------------------------------------------------------------ 6. strategy
     def strategy(self, children):
-        learner, learner_span, settings, lines, learners = None, A.NOWHERE, [], [], 0
+        learner, learner_span, settings, lines, learners, repeated = None, A.NOWHERE, [], [], 0, []
         for item in children[1:]:
             if item.tag == "learner":
                 learners += 1
                 if learner is None:
                     learner, learner_span = item.value[0], item.span
+                else:
+                    repeated.append((item.value[0], item.span))
             settings.extend(item.value[1])
             lines.append(len(item.value[1]) if item.tag == "settings_line" else -1 - len(item.value[1]))
         return make(A.Strategy, learner=learner, learner_span=learner_span, settings=tuple(settings),
-                                          lines=tuple(lines), learners=learners, span=self.sp(children))
+                    lines=tuple(lines), learners=learners, repeated=tuple(repeated), span=self.sp(children))
 
     def learner(self, children):
         _, name, *settings = children
