@@ -92,4 +92,9 @@ def run(args) -> int:
     print_summary(summary)
     print(f"wrote {out / 'summary.json'}")
     failed = [o for o in summary["outcomes"] if o["status"] == "failed"]
+    damaged = [o for o in failed if o.get("damaged")]
+    for o in damaged:  # (-q or not: the command's error)
+        print(f"curricc evaluate: error: {o['job']}: {o['error']}", file=sys.stderr)
+    if damaged:
+        return 2
     return 1 if failed else 0

@@ -59,4 +59,6 @@ def run(args) -> int:
     print(f"wrote {written.markdown} and {len(written.files)} figures beside it")
     if written.missing:
         print(f"{written.missing} piece(s) shown as missing (see the report)")
+    for damaged in written.damaged:  # the report is written all the same: these runs are shown as unreadable
+        print(f"curricc report: warning: {damaged}", file=sys.stderr)
     return 0

@@ -39,4 +39,4 @@ def run(args) -> int:
     failed = [o for o in summary["outcomes"] if o["status"] == "failed"]
     if failed:
         print(f"{len(failed)} run(s) failed; the report shows them as missing", flush=True)
-    return 1 if failed else 0
+    return 2 if any(o.get("damaged") for o in failed) else 1 if failed else 0  # a damaged run store: cli.md

@@ -76,6 +76,7 @@ def _train_runs(prob, base, runs: int, out: Path, args) -> int:
         if store.exists() and not args.resume:
             raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
                              "choose another --out")
+        store.committed()  # a run store that lost its checkpoint or run.json is refused, never overwritten
         try:  # the held-out evaluation too: a run is finished once its report is written
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
             report = held_out(prob, result.best, settings.seed)

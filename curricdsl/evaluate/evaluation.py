@@ -12,6 +12,7 @@ from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
 from curricdsl.files import write_atomic
+from curricdsl.learn.runstore import read_json_file
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
@@ -84,7 +85,7 @@ def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
     budget would mix results."""
     meta = out / "evaluation.json"
     if meta.exists():
-        old = json.loads(meta.read_text())
+        old = read_json_file(meta, hint=f"choose another --out, or delete {out} to start afresh")
         if old.get("curriculum", {}).get("hash") not in (None, source_hash):
             raise UsageError(f"{out} holds results of a different version of the curriculum",
                              hint="choose another --out, or delete the directory to start afresh")

@@ -13,6 +13,7 @@ from curricdsl.diagnose.evidence import Recorded, RowEvidence, RunEvidence
 from curricdsl.evaluate.hand_overs import hand_over, training_starts
 from curricdsl.evaluate.replay import HeldOut, Replay, episodes_npz, problem
 from curricdsl.evaluate.rule_rewards import Completion, Rules, rule_totals, rules_of
+from curricdsl.learn.runstore import DamagedRun
 from sim.vocabulary import S_FORCE
 
 @dataclass
@@ -130,6 +131,8 @@ def gather(replay: Replay, summary_rows: list[dict], log=lambda message: None) -
         for seed in replay.seeds:
             try:
                 runs.append(_run(replay, row, seed, tests, rules, completion, out))
+            except DamagedRun as err:
+                out.problems.append(f"{row.key} seed {seed}: {err.message} ({err.hint})")
             except (OSError, KeyError, ValueError, RuntimeError) as err:
                 out.problems.append(f"{row.key} seed {seed}: {type(err).__name__}: {err}")
         runs = [r for r in runs if r is not None]

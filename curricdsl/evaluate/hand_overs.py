@@ -49,6 +49,7 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
     from curricdsl.evaluate.plan import hierarchy_rows
     from curricdsl.learn.loop import training_seeds
     from curricdsl.learn.problem import TrainSettings
+    from curricdsl.learn.runstore import DamagedRun
 
     compiled = replay.compiled
     row = next(r for r in hierarchy_rows(compiled, list(replay.rows.values())) if r.skill == skill)
@@ -58,7 +59,10 @@ def training_starts(replay: Replay, skill: str, seeds: list[int]) -> Starts:
         store = replay.store(row.key, seed)
         if not store.file("settings.json").exists():
             continue
-        settings = TrainSettings(**store.read_json("settings.json")["strategy"])
+        try:
+            settings = TrainSettings(**store.read_json("settings.json")["strategy"])
+        except DamagedRun:  # a figure's starts, not a result: that run's are left out
+            continue
         a = problem(compiled, row, replay.directory, seed).assessment
         batch = a.draw(compiled.world, training_seeds(settings, 0))
         found += [flock_frame(batch.shepherd0[k], batch.sheep0[k].mean(axis=0), goal) for k in range(len(batch.seeds))]

@@ -12,7 +12,7 @@ from curricdsl.evaluate.fingerprint import run_fingerprint
 from curricdsl.evaluate.plan import Job
 from curricdsl.interrupts import interrupted
 from curricdsl.learn.loop import train
-from curricdsl.learn.runstore import RunStore
+from curricdsl.learn.runstore import DamagedRun, RunStore
 
 _COMPILED: dict[str, object] = {}
 
@@ -45,10 +45,12 @@ def run_job(job: Job) -> dict:
         from curricdsl.errors import CurricError
 
         message = err.message if isinstance(err, CurricError) else f"{type(err).__name__}: {err}"
+        damaged = isinstance(err, DamagedRun)  # not retrained over: the user says so by deleting the run
+        message += f"; {err.hint}" if damaged else ""
         target = run_dir(job) if job.row is not None else Path(job.out) / "summative"
         target.mkdir(parents=True, exist_ok=True)
         (target / "failed.json").write_text(json.dumps({"job": job.name, "error": message}) + "\n")
-        return {"job": job.name, "status": "failed", "error": message}
+        return {"job": job.name, "status": "failed", "error": message} | ({"damaged": True} if damaged else {})
 
 
 def job_settings(compiled, job: Job):

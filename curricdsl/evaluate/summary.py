@@ -3,14 +3,13 @@ run's held-out pass rate in seed order; read from the run stores alone (docs/run
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from curricdsl.evaluate.plan import Row
 from curricdsl.evaluate.stats import wilson
-from curricdsl.learn.runstore import RunStore
+from curricdsl.learn.runstore import DamagedRun, RunStore, read_json_file
 
 # 1: pass_rates an object keyed by seed (as text); 2: pass_rates a list in numeric seed order, diagnoses
 SCHEMA_VERSION = 2
@@ -20,11 +19,16 @@ def _trained_row(out: Path, row: Row, seeds: list[int]) -> dict:
     rates, fitness, failed, successes = {}, [], [], 0  # rates: seed -> (pass rate, success)
     for s in seeds:
         store = RunStore(out / row.key / f"seed-{s}")
-        if store.file("failed.json").exists():
-            failed.append({"seed": s} | json.loads(store.file("failed.json").read_text()))
-        if not store.exists():
+        try:
+            if store.file("failed.json").exists():
+                failed.append({"seed": s} | store.read_json("failed.json"))
+            if not store.exists():
+                continue
+            info = store.read_json("run.json")
+        except DamagedRun as err:  # not evaluated: evaluate's job and verify name the file and the way out
+            if not failed or failed[-1]["seed"] != s:  # (the failed job's own failed.json says it already)
+                failed.append({"seed": s, "job": f"{row.key} seed {s}", "error": err.message})
             continue
-        info = store.read_json("run.json")
         if info.get("status") != "finished" or "held_out" not in info:
             continue
         rates[s] = (info["held_out"]["pass_rate"], bool(info["held_out"]["success"]))
@@ -40,7 +44,10 @@ def _summative_row(out: Path, row: Row, seeds: list[int]) -> dict:
         path = out / "summative" / f"seed-{s}.json"
         if not path.exists():
             continue
-        variant = json.loads(path.read_text()).get("variants", {}).get(row.variant)
+        try:
+            variant = read_json_file(path).get("variants", {}).get(row.variant)
+        except DamagedRun:  # not evaluated; verify names the file
+            continue
         if variant is None:
             continue
         rates[s] = (variant["pass_rate"], bool(variant["success"]))

@@ -16,7 +16,7 @@ import numpy as np
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import replay as R
 from curricdsl.learn.loop import TIMING_FIELDS as TIMING
-from curricdsl.learn.runstore import RunStore
+from curricdsl.learn.runstore import DamagedRun, RunStore, read_json_file
 
 
 @dataclass
@@ -72,13 +72,22 @@ def records(name: str, stored: dict, replayed: dict, skip: tuple[str, ...] = (),
     return out
 
 
+def damaged(done: Verified, label: str, err: DamagedRun) -> None:
+    """A file that cannot be read is a difference: what is stored is not what the run made."""
+    done.differ(f"{label}/{err.path.name}: {err.problem} ({err.hint})")
+
+
 def _file(store: RunStore, name: str, made: dict, done: Verified, label: str) -> None:
     """Compare a stored .npz with what the replay made; a run store without it is fine (it is recomputable)."""
     if made is None:
         return
     if store.file(name).exists():
         done.compared += 1
-        for d in arrays(f"{label}/{name}", store.read_npz(name), made):
+        try:
+            stored = store.read_npz(name)
+        except DamagedRun as err:
+            return damaged(done, label, err)
+        for d in arrays(f"{label}/{name}", stored, made):
             done.differ(d)
 
 
@@ -91,23 +100,39 @@ def _runs(replay: R.Replay, summary: dict, done: Verified, log) -> None:
         if row is None or not row.trained:
             continue
         for seed in replay.seeds:
-            store, label = replay.store(row.key, seed), f"{row.key}/seed-{seed}"
-            info = store.read_json("run.json") if store.exists() else {}
-            if info.get("status") != "finished" or "held_out" not in info:
-                done.notes.append(f"{label}: not finished, nothing to verify")
-                continue
-            held = replay.run(row.key, seed)
-            done.replayed += 1
-            done.compared += 1
-            for d in records(f"{label}/run.json held_out", info["held_out"], held.report):
-                done.differ(d)
-            episodes = R.episodes_npz(held)
-            _file(store, "episodes.npz", episodes, done, label)
-            if replay.recorded(seed):
-                _file(store, "generations.npz", replay.generations(row.key, seed), done, label)
-                if row.kind != "concurrent":
-                    _file(store, "attribution.npz", replay.attribution(row.key, seed, episodes), done, label)
+            label = f"{row.key}/seed-{seed}"
+            try:
+                _run(replay, row, seed, label, done)
+            except DamagedRun as err:
+                damaged(done, label, err)
         log(f"replayed {row.key}")
+
+
+def _run(replay: R.Replay, row, seed: int, label: str, done: Verified) -> None:
+    store = replay.store(row.key, seed)
+    if not store.exists() and store.file("settings.json").exists():  # written together, at the run's start
+        store.read_json("run.json")  # DamagedRun: missing
+    info = store.read_json("run.json") if store.exists() else {}
+    if info.get("status") != "finished" or "held_out" not in info:
+        done.notes.append(f"{label}: not finished, nothing to verify")
+        return
+    for read, name in ((store.read_json, "settings.json"), (store.read_npz, "front.npz"),
+                       (lambda _: store.read_history(), "history.jsonl")):  # what the run is, readable
+        try:
+            read(name)
+        except DamagedRun as err:
+            damaged(done, label, err)
+    held = replay.run(row.key, seed)
+    done.replayed += 1
+    done.compared += 1
+    for d in records(f"{label}/run.json held_out", info["held_out"], held.report):
+        done.differ(d)
+    episodes = R.episodes_npz(held)
+    _file(store, "episodes.npz", episodes, done, label)
+    if replay.recorded(seed):
+        _file(store, "generations.npz", replay.generations(row.key, seed), done, label)
+        if row.kind != "concurrent":
+            _file(store, "attribution.npz", replay.attribution(row.key, seed, episodes), done, label)
 
 
 def _summative(replay: R.Replay, done: Verified, log) -> None:
@@ -118,9 +143,12 @@ def _summative(replay: R.Replay, done: Verified, log) -> None:
         if not path.exists():
             done.notes.append(f"summative/seed-{seed}.json: missing, nothing to verify")
             continue
-        stored = json.loads(path.read_text(encoding="utf-8")).get("variants", {})
         try:
+            stored = read_json_file(path).get("variants", {})
             variants = replay.summative(seed)
+        except DamagedRun as err:  # summative/seed-S.json, or a network the comparison replays
+            done.differ(f"summative/seed-{seed}.json: cannot be replayed: {err.message} ({err.hint})")
+            continue
         except RuntimeError as err:  # a trained network the comparison needs is missing
             done.differ(f"summative/seed-{seed}.json: cannot be replayed: {err}")
             continue
@@ -182,9 +210,7 @@ def _retrain(replay: R.Replay, summary: dict, count: int, sample_seed: int, done
     from curricdsl.evaluate.runs import run_job
 
     candidates = [(row.key, seed) for e in summary["rows"] if (row := replay.rows.get(e["key"])) and row.trained
-                  for seed in replay.seeds if (replay.store(row.key, seed).exists()
-                                               and replay.store(row.key, seed).read_json("run.json").get("status")
-                                               == "finished")]
+                  for seed in replay.seeds if _finished(replay.store(row.key, seed))]
     chosen = sorted(random.Random(sample_seed).sample(candidates, min(count, len(candidates))))
     preset = Preset(**(replay.plan.get("preset") or {"name": "?"}))
     path = R.curriculum_path(replay.directory)
@@ -201,7 +227,18 @@ def _retrain(replay: R.Replay, summary: dict, count: int, sample_seed: int, done
                 done.differ(f"{label}: retraining {outcome['status']}: {outcome.get('error', '')}")
                 continue
             done.retrained.append(label)
-            _same_run(replay.store(key, seed), RunStore(Path(scratch) / key / f"seed-{seed}"), label, done)
+            try:
+                _same_run(replay.store(key, seed), RunStore(Path(scratch) / key / f"seed-{seed}"), label, done)
+            except DamagedRun as err:
+                damaged(done, label, err)
+
+
+def _finished(store: RunStore) -> bool:
+    """A finished run, to sample for retraining (a damaged run.json is a difference _runs names)."""
+    try:
+        return store.exists() and store.read_json("run.json").get("status") == "finished"
+    except DamagedRun:
+        return False
 
 
 def _upstream(replay: R.Replay, job, jobs, scratch: Path, log) -> None:

@@ -28,7 +28,7 @@ from curricdsl.interrupts import interrupted
 from curricdsl.learn import pde
 from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, policy_key, spann_policy
 from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
-from curricdsl.learn.runstore import RunStore
+from curricdsl.learn.runstore import DamagedRun, RunStore
 from sim.rollout import rollout
 
 WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
@@ -170,7 +170,7 @@ def train(problem: Problem, settings: TrainSettings, out: Path | None = None, re
     history: list[dict] = []
     kept: dict[str, np.ndarray] = {}
     if store is not None:
-        if resume and store.file("checkpoint.npz").exists():
+        if resume and store.committed():
             state, history, kept = _load_checkpoint(store, rng, genome, pde_settings(settings), settings)
         else:
             _start_store(store, problem, settings, layout)
@@ -317,15 +317,19 @@ def _checkpoint(store: RunStore, state, rng_state: dict, kept) -> None:
 
 def _load_checkpoint(store: RunStore, rng, genome, pde_cfg, settings: TrainSettings):
     arrays = store.read_npz("checkpoint.npz")
-    state = pde.state_from_arrays(arrays, genome, pde_cfg)
-    rng.bit_generator.state = json.loads(str(arrays["rng_state"]))
+    try:
+        state = pde.state_from_arrays(arrays, genome, pde_cfg)
+        rng.bit_generator.state = json.loads(str(arrays["rng_state"]))
+    except (KeyError, ValueError, TypeError) as err:
+        raise DamagedRun(store.file("checkpoint.npz"), f"not a checkpoint of this run ({type(err).__name__}: "
+                         f"{err})") from None
     history = store.read_history()[: state.generation]
-    store.write_history(history)  # drop the rows a killed run wrote after its last checkpoint
-    kept = store.read_npz("best_networks.npz") if store.file("best_networks.npz").exists() else {}
+    kept = store.read_npz("best_networks.npz")  # written before every checkpoint
     kept = {k: v for k, v in kept.items() if k.startswith("gen_") and int(k[4:]) < state.generation}
     if len(history) != state.generation:
-        raise WorkError(f"the checkpoint in {store.path} is at generation {state.generation} but its history "
-                        f"holds {len(history)} rows; delete the directory to start afresh")
+        raise DamagedRun(store.file("history.jsonl"), f"holds {len(history)} rows, but the checkpoint is at "
+                         f"generation {state.generation}; nothing was trained, history.jsonl is kept as it is")
+    store.write_history(history)  # drop the rows a killed run wrote after its last checkpoint
     return state, history, kept
 
 

@@ -17,6 +17,7 @@ class Written:
     markdown: Path
     files: tuple[Path, ...]  # the figures beside report.md
     missing: int  # pieces shown as missing
+    damaged: tuple[str, ...] = ()  # files of run stores that could not be read: path, what is wrong, the way out
 
 
 def report(directory: Path, html_path: Path | None = None, log=lambda message: None, animate: bool = True,
@@ -24,6 +25,7 @@ def report(directory: Path, html_path: Path | None = None, log=lambda message: N
     """Build the report of the evaluation in `directory`; UsageError when it is not one. Without `animate`,
     the recorded generations are a still figure only (faster). The rows' sections are built by `workers`
     processes (one per core by default, sections.build); the report is the same whatever their number."""
+    from curricdsl.learn.runstore import way_out
     from curricdsl.report.document import Missing
 
     evaluation = load(Path(directory))
@@ -37,4 +39,6 @@ def report(directory: Path, html_path: Path | None = None, log=lambda message: N
     md_path = out_dir / "report.md"
     write_atomic(md_path, markdown.render(doc))
     write_atomic(html_path, html.render(doc))
-    return Written(html_path, md_path, tuple(written), sum(isinstance(b, Missing) for b in doc.blocks))
+    damaged = tuple(f"{run.path / problem}\n  hint: {way_out(run.path)}" for row in evaluation.rows
+                    for run in row.runs for problem in run.problems)
+    return Written(html_path, md_path, tuple(written), sum(isinstance(b, Missing) for b in doc.blocks), damaged)

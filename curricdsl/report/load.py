@@ -7,10 +7,9 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from curricdsl.errors import UsageError
 from curricdsl.evaluate.summary import pass_rates
+from curricdsl.learn.runstore import DamagedRun, read_json_file, read_npz_file
 
 
 @dataclass
@@ -104,33 +103,37 @@ def _json(path: Path, problems: list[str]):
     if not path.exists():
         return None
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
+        return read_json_file(path)
+    except DamagedRun as err:
+        problems.append(f"{path.name}: {err.problem}")
+    except OSError as err:
         problems.append(f"{path.name}: {err}")
-        return None
+    return None
 
 
 def _npz(path: Path, problems: list[str]) -> dict | None:
     if not path.exists():
         return None
     try:
-        with np.load(path) as data:
-            return {k: data[k] for k in data.files}
-    except Exception as err:  # a torn or foreign file: shown as missing
+        return read_npz_file(path)
+    except DamagedRun as err:  # a torn or foreign file: shown as missing
+        problems.append(f"{path.name}: {err.problem}")
+    except Exception as err:
         problems.append(f"{path.name}: {type(err).__name__}: {err}")
-        return None
+    return None
 
 
 def _history(path: Path, problems: list[str]) -> list[dict]:
+    """The rows that read; each line that does not (not UTF-8, not JSON) is a problem."""
     if not path.exists():
         return []
     rows = []
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+    for number, line in enumerate(path.read_bytes().splitlines(), 1):
         if line.strip():
             try:
-                rows.append(json.loads(line))
+                rows.append(json.loads(line.decode("utf-8")))
             except ValueError:
-                problems.append(f"history.jsonl line {number} is not JSON")
+                problems.append(f"history.jsonl: line {number} is not a JSON row (garbled or not UTF-8)")
     return rows
 
 

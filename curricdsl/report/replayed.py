@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from curricdsl.learn.runstore import DamagedRun
 from curricdsl.report.load import Evaluation
 
 
@@ -27,6 +28,8 @@ def replay(evaluation: Evaluation, log=lambda message: None) -> Replayed:
     runs = Replay(evaluation.path, seeds=evaluation.seeds)
     try:
         gathered = gather(runs, [r.summary for r in evaluation.rows], log)
+    except DamagedRun as err:
+        return Replayed([], error=f"the runs could not be replayed: {err.message} ({err.hint})")
     except CurricError as err:
         return Replayed([], error=f"the stored curriculum cannot be compiled: {err.message.splitlines()[0]}")
     except Exception as err:  # a compiler or kernels that changed since: the report shows what is stored
@@ -56,6 +59,8 @@ def _first_run(runs, row, problems: list[str]) -> int:
         if run.attribution is None and row.kind != "concurrent":
             run.attribution = runs.attribution(row.key, run.seed, run.episodes)
             filled += run.attribution is not None
+    except DamagedRun as err:
+        problems.append(f"{row.key} seed {run.seed}: {err.message} ({err.hint})")
     except (OSError, KeyError, ValueError, RuntimeError) as err:
         problems.append(f"{row.key} seed {run.seed}: {type(err).__name__}: {err}")
     return filled
