@@ -61,3 +61,13 @@ def test_fmt_reports_a_file_that_is_not_utf8_and_formats_the_others(tmp_path, cl
     res = cli("fmt", str(tmp_path / "latin1.curric"), str(tmp_path / "ugly.curric"))
     assert res.returncode == 1 and "E009" in res.stdout + res.stderr and "Traceback" not in res.stderr
     assert (tmp_path / "ugly.curric").read_text() == 'curriculum x "y"\n'
+
+
+def test_an_evaluation_into_a_directory_of_the_users_own_files_is_refused(tmp_path, cli):
+    (tmp_path / "summary.json").write_text("mine\n")
+    (tmp_path / "curriculum.curric").write_text("# mine\n")
+    res = cli("evaluate", TUTORIAL, "--preset", "smoke", "--out", str(tmp_path))
+    _refused(res, "holds no evaluation", "hint")
+    assert (tmp_path / "summary.json").read_text() == "mine\n"
+    assert (tmp_path / "curriculum.curric").read_text() == "# mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["curriculum.curric", "summary.json"]

@@ -88,6 +88,10 @@ def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
     """A results directory belongs to one curriculum text and preset: resuming with an edited file or another
     budget would mix results."""
     meta = out / "evaluation.json"
+    if not meta.exists() and out.is_dir() and any(out.iterdir()):  # the user's own files, not an evaluation's
+        raise UsageError(f"{out} is not empty and holds no evaluation: writing the evaluation there would replace "
+                         "files of the same names", hint="name a new or empty --out (an evaluation writes "
+                         "evaluation.json, summary.json, curriculum.curric, formative/, summative/ and report/)")
     if meta.exists():
         old = read_json_file(meta, hint=f"choose another --out, or delete {out} to start afresh")
         if old.get("curriculum", {}).get("hash") not in (None, source_hash):
