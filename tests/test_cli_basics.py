@@ -41,8 +41,8 @@ def test_simulate_table_and_random(cli):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["simulate", "--sheep", "0"], "N"),
-        (["simulate", "--sheep", "10", "--neighbours", "10"], "n"),
+        (["simulate", "--sheep", "0"], "--sheep 0: must be at least 1"),
+        (["simulate", "--sheep", "10", "--neighbours", "10"], "--neighbours 10 must be below --sheep 10"),
         (["simulate", "--episodes", "0"], "--episodes"),
         (["simulate", "--controller", "wolf"], "invalid choice"),
         (["simulate", "--sheep", "many"], "invalid int"),
