@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from curricdsl.bench.counts import count
+
 DESCRIPTION = "cold (fresh caches) and warm (cached) compile of a curriculum, each timed in a new process"
 SHIPPED = Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
 
@@ -40,7 +42,7 @@ print(json.dumps({"import_s": t1 - t0, "build_s": t2 - t0, "all_kernels_s": t3 -
 
 def add_arguments(parser) -> None:
     parser.add_argument("--curriculum", default=str(SHIPPED), help="the curriculum (default: the shipped one)")
-    parser.add_argument("--repeat", type=int, default=3, help="warm repeats; the best is kept (default 3)")
+    parser.add_argument("--repeat", type=count(), default=3, help="warm repeats; the best is kept (default 3)")
 
 
 def _child(path: str, env: dict) -> dict:

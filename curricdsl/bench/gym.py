@@ -11,6 +11,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from curricdsl.bench.counts import count
+
 DESCRIPTION = ("steps per second: the Gymnasium env stepped from a Python loop, the vector env (one numba call "
                "per batch step) and the sim's own batch rollout, on the shipped curriculum's driving skill")
 SHIPPED = Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"
@@ -20,9 +22,9 @@ ACTION = (0.75, 1.0)  # heading (radians) and speed: away from the goal, so no e
 def add_arguments(parser) -> None:
     parser.add_argument("--curriculum", default=str(SHIPPED), help="the curriculum (default: the shipped one)")
     parser.add_argument("--skill", default="driving", help="the skill whose formative line is run (default driving)")
-    parser.add_argument("--episodes", type=int, default=16, help="episodes of the vector env and rollout batch")
-    parser.add_argument("--steps", type=int, default=None, help="steps per episode (default: the assessment's)")
-    parser.add_argument("--repeat", type=int, default=3, help="timed repeats; the best is kept (default 3)")
+    parser.add_argument("--episodes", type=count(), default=16, help="episodes of the vector env and rollout batch")
+    parser.add_argument("--steps", type=count(), default=None, help="steps per episode (default: the assessment's)")
+    parser.add_argument("--repeat", type=count(), default=3, help="timed repeats; the best is kept (default 3)")
 
 
 def _best(fn, repeat: int) -> float:

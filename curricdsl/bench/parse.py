@@ -7,13 +7,15 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from curricdsl.bench.counts import count
+
 DESCRIPTION = "parse and check time: the shipped shepherding curriculum and a generated 5,000-line one"
 TARGET_LARGE_S = 0.5  # issue 3: parse + check of the large curriculum
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--lines", type=int, default=5000, help="size of the generated curriculum (default 5000)")
-    parser.add_argument("--repeat", type=int, default=5, help="timed repetitions; the best is reported")
+    parser.add_argument("--lines", type=count(), default=5000, help="size of the generated curriculum (default 5000)")
+    parser.add_argument("--repeat", type=count(), default=5, help="timed repetitions; the best is reported")
     parser.add_argument("--scaling", action="store_true",
                         help="also time n and 4n: a generated curriculum, chained revisions, trailing comments")
 

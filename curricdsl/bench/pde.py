@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 
+from curricdsl.bench.counts import count
 from curricdsl.learn import pde
 from curricdsl.learn.operators import Genome
 from curricdsl.learn.pareto import hypervolume_2d, igd, nondominated_ranks
@@ -98,9 +99,9 @@ def run_nsga2(name: str, seed: int, generations: int) -> np.ndarray | None:
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--seeds", type=int, default=10, help="independent runs per problem (median reported)")
-    parser.add_argument("--generations", type=int, default=250, help="generations per run (population 50)")
-    parser.add_argument("--parents", type=int, default=None,
+    parser.add_argument("--seeds", type=count(), default=10, help="independent runs per problem (median reported)")
+    parser.add_argument("--generations", type=count(), default=250, help="generations per run (population 50)")
+    parser.add_argument("--parents", type=count(3, POPULATION - 1), default=None,
                         help="PDE survivor cap; default: both the paper's 8 and REFERENCE's 40")
     parser.add_argument("--step", choices=("per_child", "per_element", "both"), default="both",
                         help="PDE's N(0,1) step (default: measure both)")

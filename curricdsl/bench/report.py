@@ -8,13 +8,15 @@ import tempfile
 import time
 from pathlib import Path
 
+from curricdsl.bench.counts import count
+
 DESCRIPTION = ("seconds to build the report of an evaluation directory in one process and with N workers "
                "(the rows' sections side by side), the ratio, and whether both pages are the same bytes")
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("dir", metavar="DIR", help="an evaluation directory (written by `curricc evaluate` or `run`)")
-    parser.add_argument("--workers", type=int, default=None, metavar="N",
+    parser.add_argument("--workers", type=count(), default=None, metavar="N",
                         help="workers of the parallel build (default: one per core, at most 4)")
     parser.add_argument("--no-animation", action="store_true", help="build both without the GIFs")
 

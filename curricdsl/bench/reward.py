@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit, types
 
+from curricdsl.bench.counts import count, max_sheep
 from sim.kernel_types import PASSES_SIG, REWARD_SIG, PassesFn, RewardFn
 from sim.vocabulary import (S_COLLECT, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
                             S_GOAL_RADIUS, S_HEADING, S_RA, S_RS, S_SHEPHERD, S_T, S_TMAX)
@@ -28,10 +29,10 @@ SHIPPED = Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curri
 
 def add_arguments(parser) -> None:
     parser.add_argument("--curriculum", default=str(SHIPPED), help="the curriculum (default: the shipped one)")
-    parser.add_argument("--sheep", "-N", type=int, default=40, help="flock size N (default 40)")
-    parser.add_argument("--steps", type=int, default=1000, help="steps per episode (default 1000)")
-    parser.add_argument("--episodes", type=int, default=8, help="episodes per timed rollout (default 8)")
-    parser.add_argument("--repeat", type=int, default=5, help="timed repeats; the best is kept (default 5)")
+    parser.add_argument("--sheep", "-N", type=count(1, max_sheep), default=40, help="flock size N (default 40)")
+    parser.add_argument("--steps", type=count(), default=1000, help="steps per episode (default 1000)")
+    parser.add_argument("--episodes", type=count(), default=8, help="episodes per timed rollout (default 8)")
+    parser.add_argument("--repeat", type=count(), default=5, help="timed repeats; the best is kept (default 5)")
 
 
 # ---------------------------------------------------------------- hand-written kernels (the shipped readings)

@@ -18,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from curricdsl.bench.counts import count
 from curricdsl.bench.train import checkout_python
 
 DESCRIPTION = ("nanoseconds per step of an evaluation's trained rows rolled out on their training starts (one "
@@ -75,8 +76,8 @@ def add_arguments(parser) -> None:
                         help="rows to time (default drive baseline: the ones the sheep step's LCM dominates)")
     parser.add_argument("--results", metavar="DIR", help="the evaluation whose seed-1 runs are rolled out "
                         "(default: this checkout's docs/results)")
-    parser.add_argument("--rounds", type=int, default=3, help="fresh processes per side and row (default 3)")
-    parser.add_argument("--repeat", type=int, default=3, help="rollouts timed in each process, the least kept "
+    parser.add_argument("--rounds", type=count(), default=3, help="fresh processes per side and row (default 3)")
+    parser.add_argument("--repeat", type=count(), default=3, help="rollouts timed in each process, the least kept "
                         "(default 3)")
     parser.add_argument("--against", metavar="DIR", help="also time the checkout in DIR (its .venv/bin/python), "
                         "alternating with this one, and print the ratios")

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import time
 
+from curricdsl.bench.counts import count, max_sheep
+
 DESCRIPTION = ("microseconds per step for N = 10, 20, 50, 100, 200 (n = 0.6 N; N = 20, n = 12 is the shipped "
                "curriculum's size) on one thread, batch throughput on all cores, each against the plain-numpy "
                "reference step measured in the same run")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50, 100, 200], help="flock sizes N")
-    parser.add_argument("--steps", type=int, default=2000, help="steps per timed episode (default 2000)")
-    parser.add_argument("--episodes", type=int, default=16, help="episodes in the batch measurement (default 16)")
+    parser.add_argument("--sizes", type=count(1, max_sheep), nargs="+", default=[10, 20, 50, 100, 200], help="flock sizes N")
+    parser.add_argument("--steps", type=count(), default=2000, help="steps per timed episode (default 2000)")
+    parser.add_argument("--episodes", type=count(), default=16, help="episodes in the batch measurement (default 16)")
 
 
 def neighbours(N: int) -> int:
@@ -71,7 +73,8 @@ def _measure(N: int, steps: int, episodes: int) -> dict:
     run(one, False)  # compile / load from cache outside the timing
     run(many, True)
     single = _timed(lambda: run(one, False)) / steps
-    reference = _reference_step_seconds(world, one, reps=max(2, 2000 // N))
+    # the reference steps through the episode's own noise, so it can time no more steps than the episode has
+    reference = _reference_step_seconds(world, one, reps=min(steps, max(2, 2000 // N)))
     threads = numba.get_num_threads()
     all_cores = _timed(lambda: run(many, True), repeat=2)
     numba.set_num_threads(1)

@@ -19,6 +19,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from curricdsl.bench.counts import count, max_runs, max_seed
+
 DESCRIPTION = ("seconds per generation of the shipped curriculum's rows at the paper strategy (one thread each, "
                "as an evaluation runs them), the shares of rollout, selection and I/O, the projected paper "
                "experiment; --against DIR times an older checkout in the same run and prints the ratios")
@@ -57,10 +59,10 @@ print(json.dumps({"history": history, "best": best, "wall": wall, "population": 
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--generations", type=int, default=20, help="generations timed per row (default 20)")
+    parser.add_argument("--generations", type=count(), default=20, help="generations timed per row (default 20)")
     parser.add_argument("--rows", nargs="+", choices=ROWS, default=list(ROWS), help="rows to time (default all)")
-    parser.add_argument("--seed", type=int, default=1, help="run seed (default 1)")
-    parser.add_argument("--runs", type=int, default=10, help="runs per row in the projection (default 10)")
+    parser.add_argument("--seed", type=count(0, max_seed), default=1, help="run seed (default 1)")
+    parser.add_argument("--runs", type=count(1, max_runs), default=10, help="runs per row in the projection (default 10)")
     parser.add_argument("--curriculum", metavar="FILE", help="curriculum (default: the shipped "
                         "curricula/shepherding.curric of this checkout)")
     parser.add_argument("--against", metavar="DIR", help="also time the checkout in DIR (its .venv/bin/python) "
