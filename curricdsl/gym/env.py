@@ -8,10 +8,10 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from curricdsl.gym import checks
 from curricdsl.gym.batch import Episodes
+from curricdsl.gym.checks import SEED_LIMIT
 from curricdsl.gym.task import Task, load_task
-
-SEED_LIMIT = 2**63 - 1  # episode seeds drawn by an unseeded reset lie in [0, SEED_LIMIT)
 
 
 def observation_space(task: Task) -> spaces.Box:
@@ -41,7 +41,8 @@ class CurriculumEnv(gymnasium.Env):
 
     ## Action
     Box([heading_low, speed_low], [heading_high, speed_high], float64) from the entry's `act` ranges: the
-    heading in radians and the speed as a fraction of delta_s. Actions are clipped into the box.
+    heading in radians and the speed as a fraction of delta_s. Actions are clipped into the box; one that is not
+    two numbers, or holds NaN, is a ValueError.
 
     ## Reward
     The instruction's reward of the step (the sum of its rules on the previous and the current frame);
@@ -71,8 +72,10 @@ class CurriculumEnv(gymnasium.Env):
         self._over = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            seed = checks.episode_seed(seed)
         super().reset(seed=seed)
-        episode_seed = int(seed) if seed is not None else int(self.np_random.integers(0, SEED_LIMIT))
+        episode_seed = seed if seed is not None else int(self.np_random.integers(0, SEED_LIMIT))
         self._episodes.begin([episode_seed])
         self._over = False
         passed = bool(self._episodes.passed[0])
@@ -81,7 +84,7 @@ class CurriculumEnv(gymnasium.Env):
     def step(self, action):
         if self._over:
             raise RuntimeError("the episode has ended: call reset() before stepping again")
-        self._actions[0] = np.clip(np.asarray(action, dtype=np.float64).reshape(2), self._low, self._high)
+        self._actions[:] = checks.actions(action, 1, self._low, self._high)
         episodes = self._episodes
         episodes.step(self._actions, self._active)
         reward = float(episodes.rewards[0])

@@ -9,6 +9,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from curricdsl.gym.batch import Episodes
+from curricdsl.gym import checks
 from curricdsl.gym.env import SEED_LIMIT, action_space, observation_space
 from curricdsl.gym.task import load_task
 
@@ -27,10 +28,8 @@ class CurriculumVectorEnv(VectorEnv):
 
     def __init__(self, curriculum: str | Path, num_envs: int = 8, skill: str | None = None,
                  instruction: str | None = None, assessment: str | None = None, rule_rewards: bool = True):
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.num_envs = checks.environments(num_envs)
         self.task = load_task(curriculum, skill, instruction, assessment)
-        self.num_envs = int(num_envs)
         self.single_observation_space = observation_space(self.task)
         self.single_action_space = action_space(self.task)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -46,13 +45,16 @@ class CurriculumVectorEnv(VectorEnv):
         """Start every episode: seed s gives episode seeds s, s + 1, ...; a list gives each its own seed (the
         same seed for all scores every policy on the same episode); None draws them from the generator."""
         if seed is None or np.ndim(seed) == 0:
+            if seed is not None:
+                seed = checks.last_of_seeds(checks.episode_seed(seed), self.num_envs)
             super().reset(seed=seed)
-            base = int(seed) if seed is not None else int(self.np_random.integers(0, SEED_LIMIT - self.num_envs))
+            base = seed if seed is not None else int(self.np_random.integers(0, SEED_LIMIT - self.num_envs))
             seeds = np.arange(base, base + self.num_envs)
         else:
-            seeds = np.asarray(seed, dtype=np.int64).reshape(-1)
-            if seeds.size != self.num_envs:
-                raise ValueError(f"reset got {seeds.size} seeds for {self.num_envs} environments")
+            given = list(np.asarray(seed, dtype=object).reshape(-1))
+            if len(given) != self.num_envs:
+                raise ValueError(f"reset got {len(given)} seeds for {self.num_envs} environments")
+            seeds = np.array([checks.episode_seed(s) for s in given], dtype=np.int64)
             super().reset(seed=int(seeds[0]))
         self._episodes.begin(seeds)
         self._restart[:] = False
@@ -63,8 +65,7 @@ class CurriculumVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("call reset() before step()")
         episodes = self._episodes
-        self._actions[:] = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2), self._low,
-                                   self._high)
+        self._actions[:] = checks.actions(actions, self.num_envs, self._low, self._high)
         restart = self._restart.copy()
         active = ~restart
         episodes.rewards[restart] = 0.0
