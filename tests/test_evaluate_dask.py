@@ -40,3 +40,21 @@ def test_scheduler_flag_errors_are_usage_errors(cli, tmp_path):
               "--scheduler", "tcp://127.0.0.1:9")
     assert res.returncode == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize("address, words", [
+    ("nonsense", "missing port number"), ("tcp://host", "missing port number"), ("tcp://:abc", "abc"),
+    ("http://host:80", "unknown scheme http://"),
+])
+def test_a_scheduler_address_dask_cannot_parse_is_refused_before_any_work(cli, tmp_path, address, words):
+    res = cli("evaluate", str(SHIPPED), "--out", str(tmp_path / "out"), "--executor", "dask", "--scheduler", address)
+    assert res.returncode == 2, res.stderr
+    assert f"--scheduler {address}: not a Dask scheduler address" in res.stderr and words in res.stderr
+    assert "internal error" not in res.stderr and "evaluating" not in res.stdout
+    assert not (tmp_path / "out").exists()
+
+
+def test_workers_beside_a_scheduler_are_refused(cli, tmp_path):
+    res = cli("run", str(SHIPPED), "--out", str(tmp_path / "out"), "--executor", "dask", "--scheduler",
+              "tcp://127.0.0.1:9", "--workers", "2")
+    assert res.returncode == 2 and "--workers does not apply beside --scheduler" in res.stderr

@@ -58,6 +58,13 @@ def resolve(args) -> tuple[Path, Path]:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.scheduler and args.executor != "dask":
         raise UsageError("--scheduler needs --executor dask", hint="add `--executor dask`")
+    if args.scheduler:
+        from curricdsl.evaluate.dask_executor import check_address
+
+        check_address(args.scheduler)
+        if args.workers is not None:
+            raise UsageError("--workers does not apply beside --scheduler: the scheduler's own workers run the jobs",
+                             hint="leave out --workers, or leave out --scheduler for a local cluster of --workers")
     for old in args.reuse:
         existing_directory(old, "an evaluation directory", "--reuse",
                            hint="name an evaluation directory (the --out of an earlier `curricc evaluate`)")

@@ -22,6 +22,25 @@ def _absolute(job):
                    reuse=tuple(str(Path(d).resolve()) for d in job.reuse))
 
 
+def check_address(scheduler: str) -> None:
+    """Refuse a scheduler address Dask cannot parse, before any work: Client() found it only after the plan was
+    made, as an internal error (`missing port number in address 'host'`, `unknown address scheme 'http'`)."""
+    try:
+        from distributed.comm import registry
+        from distributed.comm.addressing import parse_address, parse_host_port
+    except ImportError:
+        return  # _client says that Dask distributed is missing
+    hint = "give the address the scheduler prints, e.g. tcp://10.0.0.5:8786"
+    try:
+        scheme, location = parse_address(scheduler)
+        if scheme not in registry.backends:
+            raise ValueError(f"unknown scheme {scheme}://; known: {', '.join(sorted(registry.backends))}")
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(location)
+    except ValueError as err:
+        raise UsageError(f"--scheduler {scheduler}: not a Dask scheduler address ({err})", hint=hint) from None
+
+
 def _client(workers: int, scheduler: str | None, threads: int):
     try:
         from distributed import Client, LocalCluster
