@@ -1,4 +1,5 @@
-"""`curricc fmt FILE... [--check]`: rewrite curricula in canonical form (or, with --check, say which are not)."""
+"""`curricc fmt FILE... [--check] [--diff]`: rewrite curricula in canonical form (or, with --check or --diff, say
+which are not); `-` formats standard input to standard output."""
 
 from __future__ import annotations
 
@@ -16,10 +17,13 @@ HELP = "format curricula canonically (idempotent; keeps comments)"
 def add_parser(sub) -> None:
     parser = add_command(sub, "fmt", HELP,
                          "Rewrite .curric files in canonical form. With --check, change nothing and exit 1 if any "
-                         "file is not canonical. Every file is tried; the exit status is the worst of them.")
-    parser.add_argument("files", nargs="+", metavar=FILE, help="a .curric file")
+                         "file is not canonical; --diff also prints what would change. `-` reads standard input "
+                         "and prints the canonical text. Every file is tried; the exit status is the worst of them.")
+    parser.add_argument("files", nargs="+", metavar=FILE, help="a .curric file, or - for standard input")
     parser.add_argument("--check", action="store_true", help="do not write; exit 1 when a file would change")
-    parser.add_argument("--diff", action="store_true", help="with --check: print what would change")
+    # --diff alone used to rewrite the file and print nothing: a preview must not write (black's --diff neither)
+    parser.add_argument("--diff", action="store_true",
+                        help="do not write; print what would change and exit 1 when a file would change")
     parser.set_defaults(run=run)
 
 
@@ -49,17 +53,22 @@ def _one(args, path: str) -> int:
     from curricdsl.files import write_atomic
     from curricdsl.syntax import CurricSyntaxError
 
-    data = read(path)
+    stdin = path == "-"
+    data = sys.stdin.buffer.read() if stdin else read(path)
+    path = "<stdin>" if stdin else path
     try:
         canonical = formatted(data, path)  # first: it refuses what is not UTF-8 text with E009 and its place
         text = data.decode("utf-8")
     except CurricSyntaxError as exc:
         print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}, colour=use_colour(args)))
         return EXIT_FAILURE
+    if stdin and not (args.check or args.diff):
+        sys.stdout.write(canonical)  # a filter, as editors call formatters
+        return EXIT_OK
     if canonical == text:
         return EXIT_OK
-    if args.check:
-        print(f"{path}: not in canonical form (run `curricc fmt {path}`)", file=sys.stderr)
+    if args.check or args.diff:
+        print(f"{path}: not in canonical form (run `curricc fmt {'-' if stdin else path}`)", file=sys.stderr)
         if args.diff:
             sys.stdout.writelines(difflib.unified_diff(text.splitlines(True), canonical.splitlines(True),
                                                        path, path + " (formatted)"))
