@@ -212,6 +212,9 @@ POTENTIAL_GAMMA = 1.0  # the discount of `potential(x)` without one: the shaping
 # take a name of the world's vocabulary either; see curricdsl.check.symbols.)
 RESERVED = frozenset(FUNCTIONS) | frozenset(CONSTANTS) | {BIAS, "and", "or", "not"}
 RESERVED_INSTRUCTIONS = frozenset({"concurrent"})  # its kernel would clash with the summative's reward_concurrent
+# The rows of the summative, by name: no formative line may take one (a row's name, as a `reproduces` line gives
+# it, must mean one row; curricdsl.check.symbols).
+SUMMATIVE_ROWS = ("hierarchy", "concurrent", "baseline", "expert")
 
 
 # ---------------------------------------------------------------- operators

@@ -85,3 +85,94 @@ def test_fmt_prints_the_line_back_to_the_same_ast(rows, rates, paper):
     assert r.paper == paper
     assert [(x.row, x.rate) for x in r.rates] == list(zip(rows, rates))
     assert not [d for d in check(again) if d.code in ("E080", "E081")]
+
+
+# ---------------------------------------------------------------- a name means one row
+
+SHIPPED = (ROOT / "curricula" / "shepherding.curric").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("old, new, name", [
+    ("as drive_around after drive", "as baseline after drive", "baseline"),
+    ("on drive_env\n", "on drive_env as expert\n", "expert"),
+    ("as collect_anywhere after", "as hierarchy after", "hierarchy"),
+    ("as drive_handover after", "as concurrent after", "concurrent"),
+])
+def test_a_formative_line_may_not_take_a_summative_rows_name(old, new, name):
+    text = SHIPPED.replace(old, new, 1)
+    assert text != SHIPPED
+    found = [d for d in check(parse(text, "s.curric")) if d.code == "E024"]
+    line = next(n for n, s in enumerate(text.splitlines(), 1) if f"as {name}" in s)
+    assert [(d.span.line, d.span.column) for d in found] == [(line, text.splitlines()[line - 1].index(
+        f"as {name}") + 4)]
+    assert f"the formative line `{name}` takes the name of a summative row" == found[0].message
+    assert "`as NAME`" in found[0].hints[-1]
+
+
+def test_a_line_called_after_an_instruction_named_like_a_summative_row_is_refused_too():
+    text = SHIPPED.replace("instruction drive teaches", "instruction expert teaches").replace(
+        "train driving with drive on drive_env\n", "train driving with expert on drive_env\n")
+    found = [d for d in check(parse(text, "s.curric")) if d.code == "E024"]
+    assert len(found) == 1 and "a line without `as` is called after its instruction" in found[0].message
+
+
+def _evaluation(tmp_path, source: str, rows: list[tuple[str, str, str]]) -> Path:
+    """An evaluation directory of summary.json and curriculum.curric alone: rows (key, kind, instruction), each
+    with 7 of 10 runs successful."""
+    import json
+
+    summary = {"schema_version": 2, "seeds": list(range(1, 11)), "rows": [
+        {"key": key, "kind": kind, "label": key.replace("/", " "), "instruction": instruction, "evaluated_runs": 10,
+         "successful_runs": 7, "success_rate": 0.7, "ci95": [0.4, 0.9], "runs": 10} for key, kind, instruction in rows]}
+    (tmp_path / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    (tmp_path / "curriculum.curric").write_text(source, encoding="utf-8")
+    return tmp_path
+
+
+def _paper_column(tmp_path, source, rows):
+    """The paper's rate beside each row of the verdict, as the Markdown and the HTML page show it."""
+    import re
+
+    from curricdsl.report import html, markdown, verdict
+    from curricdsl.report.document import Document
+    from curricdsl.report.load import load
+    from curricdsl.report.paper import paper_of
+
+    evaluation = load(_evaluation(tmp_path, source, rows))
+    doc = Document("t", verdict.blocks(evaluation, [], paper_of(evaluation.source)))
+    md = {cells[0]: cells[3] for cells in (
+        [c.strip() for c in line.strip("|").split(" | ")] for line in markdown.render(doc).splitlines()
+        if line.startswith("| [")) if len(cells) == 5}
+    page = {m[0]: m[1] for m in re.findall(r'<tr[^>]*><td><a href="#[^"]+">([^<]+)</a></td><td>[^<]*</td><td>[^<]*'
+                                           r'</td><td>([^<]*)</td>', html.render(doc))}
+    labels = [r.label for r in evaluation.rows]
+    return {label: md.get(next(k for k in md if k.startswith(f"[{label}]"))) for label in labels}, page
+
+
+SHIPPED_ROWS = [("formative/collect", "formative", "collect"), ("formative/drive", "formative", "drive"),
+                ("formative/collect_literal", "formative", "collect_literal"),
+                ("formative/collect_anywhere", "formative", "collect"),
+                ("formative/drive_around", "formative", "drive"), ("formative/drive_handover", "formative", "drive"),
+                ("summative/hierarchy", "hierarchy", ""), ("summative/concurrent", "concurrent", "concurrent"),
+                ("summative/baseline", "baseline", "eq1"), ("summative/expert", "expert", ""),
+                ("summative/concurrent@far_env", "concurrent", "concurrent"),
+                ("summative/baseline@far_env", "baseline", "eq1")]
+
+
+def test_the_report_shows_each_rate_beside_its_own_row_alone(tmp_path):
+    md, page = _paper_column(tmp_path, SHIPPED, SHIPPED_ROWS)
+    expected = {"formative collect": "90%", "formative drive": "80%", "summative concurrent": "50%",
+                "summative baseline": "20%"}
+    assert md == {label: expected.get(label, "not given") for label in md}
+    assert page == md
+
+
+def test_a_rate_of_a_named_line_stands_beside_that_line(tmp_path):
+    source = SHIPPED.replace("success collect = 0.9, drive = 0.8", "success collect_anywhere = 0.9, "
+                             "drive_around = 0.3")
+    assert not [d for d in check(parse(source)) if d.severity == "error"]
+    md, page = _paper_column(tmp_path, source, SHIPPED_ROWS)
+    assert (md["formative drive_around"], md["formative drive"], md["formative drive_handover"]) == \
+        ("30%", "not given", "not given")
+    assert (md["formative collect_anywhere"], md["formative collect"]) == ("90%", "not given")
+    assert page == md

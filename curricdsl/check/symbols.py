@@ -5,7 +5,7 @@ from __future__ import annotations
 from curricdsl.check.context import Context
 from curricdsl.check.revisions import each_body
 from curricdsl.diagnostics import did_you_mean, error
-from curricdsl.prelude import MAX_NAME, RESERVED, RESERVED_INSTRUCTIONS
+from curricdsl.prelude import MAX_NAME, RESERVED, RESERVED_INSTRUCTIONS, SUMMATIVE_ROWS
 from curricdsl.syntax import ast as A
 from sim.vocabulary import BY_NAME
 
@@ -65,15 +65,28 @@ def _declare(ctx: Context, table: dict, name: str, node, what: str, span: A.Span
 def _line(ctx: Context, train: A.Train) -> None:
     """A formative line's name is `as NAME`, else its instruction's: two lines of one name would share a run."""
     name = train.line_name
+    where = train.name_span if train.name is not None else train.instruction_span
+    _summative_name(ctx, train, where)
     first = ctx.lines.get(name)
     if first is None:
         ctx.lines[name] = train
         return
-    where = train.name_span if train.name is not None else train.instruction_span
     ctx.report(error("E024", f"two formative lines are called `{name}`", where,
                      "name this line with `as NAME` (a line without one is called after its instruction)",
                      related=[(f"the first line called `{name}`", first.name_span if first.name is not None
                                else first.instruction_span)]))
+
+
+def _summative_name(ctx: Context, train: A.Train, where: A.Span) -> None:
+    """A line named like a summative row would make that name (a `reproduces` rate's) mean two rows. (A line
+    called after an instruction named `concurrent` is reported once, at the instruction: _clashes.)"""
+    name = train.line_name
+    if name not in SUMMATIVE_ROWS or (train.name is None and name in RESERVED_INSTRUCTIONS):
+        return
+    how = "" if train.name is not None else " (a line without `as` is called after its instruction)"
+    ctx.report(error("E024", f"the formative line `{name}` takes the name of a summative row{how}", where,
+                     f"give the line another name with `as NAME`, e.g. `as {name}_alone`: "
+                     f"{', '.join(SUMMATIVE_ROWS[:-1])} and {SUMMATIVE_ROWS[-1]} name the summative's rows"))
 
 
 def _params(ctx: Context, d: A.Def) -> None:

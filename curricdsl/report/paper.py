@@ -8,12 +8,15 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Paper:
     title: str  # as the curriculum gives it, e.g. "Clayton and Abbass, IEEE CEC 2019, Table 1"
-    rates: dict[str, float]  # row name (an instruction, or a summative variant) -> the paper's success rate
+    rates: dict[str, float]  # row name (a formative line's, or a summative variant's) -> the paper's success rate
 
     def rate(self, row) -> float | None:
-        """The paper's rate of a report row (formative rows by instruction, summative rows by variant)."""
-        name = row.instruction if row.kind == "formative" else row.kind
-        return self.rates.get(name)
+        """The paper's rate of a report row, matched by the row's name, its key without `formative/` or
+        `summative/`: a formative line's `as NAME` (else its instruction's), or a summative variant's on the
+        first summative assessment. So a rate stands beside one row: not beside the other lines of its
+        instruction (the stages of a chain, on other assessments), nor beside the variant on the further
+        assessments (`concurrent@far_env`), which the paper did not run."""
+        return self.rates.get(row.key.partition("/")[2])
 
 
 def paper_of(source: str | None) -> Paper | None:
