@@ -36,6 +36,10 @@ def run(args) -> dict:
 
     source = Path(args.dir)
     if not (source / "summary.json").is_file():
+        from curricdsl.evaluate.unfinished import is_unfinished, unfinished
+
+        if is_unfinished(source):
+            raise unfinished(source, "bench report")
         raise UsageError(f"{source} is not an evaluation directory (no summary.json)",
                          hint="name the --out of a `curricc evaluate` or `run`")
     workers = default_workers() if args.workers is None else args.workers

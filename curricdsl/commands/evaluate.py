@@ -79,6 +79,13 @@ def evaluation(args, path: Path, out: Path) -> dict:
                         scheduler=args.scheduler)
 
 
+def interrupted(out: Path) -> int:
+    """A Ctrl-C of an evaluation (`evaluate` or `run`): what is kept, and how to go on."""
+    print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
+          "command again to resume", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
 def run(args) -> int:
     from curricdsl.evaluate.table import print_summary
 
@@ -86,9 +93,7 @@ def run(args) -> int:
     try:
         summary = evaluation(args, path, out)
     except KeyboardInterrupt:
-        print(f"interrupted: finished runs and every run's last generation are kept in {out}; run the same "
-              "command again to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted(out)
     print_summary(summary)
     print(f"wrote {out / 'summary.json'}")
     failed = [o for o in summary["outcomes"] if o["status"] == "failed"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
-from curricdsl.commands.evaluate import add_common, evaluation, resolve
+from curricdsl.commands.evaluate import add_common, evaluation, interrupted, resolve
 from curricdsl.commands.options import add_command, status
 from curricdsl.commands.report import add_report_flags, write_report
 
@@ -34,7 +34,10 @@ def run(args) -> int:
     t0 = time.perf_counter()
     compiled = build(path)  # errors in the curriculum stop here, before any training
     status(args, f"compiled {path} -> {compiled.module_path} ({time.perf_counter() - t0:.1f} s)", sys.stdout)
-    summary = evaluation(args, path, out)
+    try:
+        summary = evaluation(args, path, out)
+    except KeyboardInterrupt:
+        return interrupted(out)
     print_summary(summary)
     written = write_report(args, out)
     print(f"wrote {out / 'summary.json'}")

@@ -11,6 +11,7 @@ from curricdsl.evaluate.eta import Remaining
 from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
+from curricdsl.evaluate.unfinished import is_unfinished, resume_args
 from curricdsl.files import write_atomic
 from curricdsl.learn.runstore import read_json_file
 from curricdsl.schema import MAX_SEED
@@ -36,6 +37,8 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
                          hint="ask for fewer runs, or lower the strategy's `seed`")
     seeds = list(range(seed0, seed0 + runs))
     reuse = _reuse_dirs(reuse, out)
+    for d in filter(is_unfinished, reuse):
+        log(f"--reuse {d}: an unfinished evaluation (no summary.json): its finished runs stand in all the same")
     rows, train_jobs, summative_jobs = plan.jobs(compiled, path, out, seeds, p.train_overrides(), p.held_out,
                                                  formative, summative, tuple(str(d) for d in reuse))
     if not rows:
@@ -44,6 +47,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     _check_same_curriculum(out, compiled.source_hash, p.model_dump())
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
+    asked_workers = workers
     if workers is None:
         workers = workers_for(list(remaining.left.values())) if executor == "local" else 1
     meta = {"curriculum": {"name": compiled.curriculum.name, "path": str(path), "hash": compiled.source_hash},
@@ -51,7 +55,9 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
             "reuse": [str(d) for d in reuse],
             "rows_planned": [r.__dict__ for r in rows]}
     out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "evaluation.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    # the arguments that resume it: an interrupted evaluation's readers give them (evaluate/unfinished.py)
+    again = resume_args(path, out, preset, runs, formative, summative, reuse, executor, scheduler, asked_workers)
+    write_atomic(out / "evaluation.json", json.dumps(meta | {"resume": again}, indent=2, sort_keys=True) + "\n")
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
         f"{len(summative_jobs)} summative comparisons -> {out}")
@@ -111,5 +117,8 @@ def _reuse_dirs(reuse, out: Path) -> list[Path]:
         if d.resolve() == out.resolve():
             raise UsageError(f"--reuse {d} is the --out directory itself",
                              hint="finished runs there are kept anyway; --reuse names another evaluation")
+        if not (d / "evaluation.json").is_file() and not (d / "summary.json").is_file():
+            raise UsageError(f"--reuse {d}: not an evaluation directory (no evaluation.json or summary.json)",
+                             hint="name the --out of an earlier `curricc evaluate` or `run`")
         dirs.append(d)
     return dirs

@@ -15,6 +15,7 @@ import numpy as np
 
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import replay as R
+from curricdsl.evaluate.unfinished import is_unfinished, unfinished
 from curricdsl.learn.loop import TIMING_FIELDS as TIMING
 from curricdsl.learn.runstore import DamagedRun, RunStore, read_json_file
 
@@ -298,6 +299,8 @@ def verify(directory: Path, retrain: int = 1, sample_seed: int = 0, log=lambda m
     try:
         summary = json.loads((directory / "summary.json").read_text(encoding="utf-8"))
     except FileNotFoundError:
+        if is_unfinished(directory):
+            raise unfinished(directory, "verify") from None
         raise UsageError(f"{directory} is not an evaluation directory (no summary.json)",
                          hint="`curricc evaluate FILE --out DIR` makes one") from None
     except (OSError, ValueError) as err:

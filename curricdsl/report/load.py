@@ -173,6 +173,10 @@ def load(path: Path) -> Evaluation:
     path = Path(path)
     summary_path = path / "summary.json"
     if not summary_path.is_file():
+        from curricdsl.evaluate.unfinished import is_unfinished, unfinished
+
+        if is_unfinished(path):
+            raise unfinished(path, "report")
         raise UsageError(f"{path} is not an evaluation directory (no summary.json; `curricc evaluate FILE "
                          "--out DIR` makes one)")
     try:
