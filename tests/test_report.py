@@ -273,3 +273,21 @@ def test_load_refuses_a_directory_without_summary(tmp_path):
     (tmp_path / "summary.json").write_text("{}")
     with pytest.raises(UsageError):
         load(tmp_path)
+
+
+def test_a_revision_is_set_beside_the_line_of_its_original_on_the_same_task():
+    from types import SimpleNamespace
+
+    from curricdsl.report.load import Evaluation, Row
+
+    def row(key, instruction, assessment, revises="", after="", skill="driving"):
+        return Row({"key": key, "kind": "formative", "instruction": instruction, "skill": skill,
+                    "assessment": assessment, "revises": revises, "after": after}, [])
+
+    # the chain's stage of the original comes first in the plan: matched by instruction alone, it was paired
+    stage = row("formative/drive_around", "drive", "drive_around_env", after="formative/drive")
+    plain = row("formative/drive", "drive", "drive_env")
+    quiet = row("formative/drive_quiet", "drive_quiet", "drive_env", revises="drive")
+    elsewhere = row("formative/quiet_around", "drive_quiet", "far_env", revises="drive")
+    pairs = Evaluation.revision_pairs(SimpleNamespace(rows=[stage, plain, quiet, elsewhere]))
+    assert [(o.key, r.key) for o, r in pairs] == [("formative/drive", "formative/drive_quiet")]

@@ -88,14 +88,21 @@ class Evaluation:
         return next((r for r in self.rows if r.key == key), None)
 
     def revision_pairs(self) -> list[tuple[Row, Row]]:
-        """(original, revision) for every revision row whose original is a row too."""
+        """(original, revision) for every revision row whose original is a row too: the line of the revised
+        instruction that teaches the same skill on the same assessment, from the same start (`after`) when
+        there is one. Matched by instruction alone, a revision was set beside whichever line of the original
+        came first in the plan, a chain's stage on another assessment if that came first."""
         out = []
         for row in self.rows:
             base = row.summary.get("revises")
-            if base:
-                original = next((r for r in self.rows if r.kind == row.kind and r.instruction == base), None)
-                if original is not None:
-                    out.append((original, row))
+            if not base:
+                continue
+            same_task = [r for r in self.rows if r.kind == row.kind and r.instruction == base
+                         and all(r.summary.get(k) == row.summary.get(k) for k in ("skill", "assessment"))]
+            original = next((r for r in same_task if r.summary.get("after") == row.summary.get("after")),
+                            same_task[0] if same_task else None)
+            if original is not None:
+                out.append((original, row))
         return out
 
 
