@@ -96,3 +96,19 @@ def test_a_directory_with_no_evaluation_at_all_is_still_called_so(tmp_path, caps
         assert main([*command, str(tmp_path)]) == 2
         err = capsys.readouterr().err
         assert "not an evaluation directory" in err and "unfinished" not in err
+
+
+def test_a_finished_evaluation_asked_again_with_more_runs_and_interrupted_is_unfinished(tmp_path, monkeypatch,
+                                                                                        capsys):
+    import curricdsl.evaluate.runs as runs
+
+    out = tmp_path / "tutorial"
+    assert main(["evaluate", TUTORIAL, "--preset", "smoke", "--formative", "--out", str(out)]) == 0
+    monkeypatch.setattr(runs, "train", converted_interrupt())
+    assert main(["evaluate", TUTORIAL, "--preset", "smoke", "--formative", "--out", str(out)]) == 0
+    assert (out / "summary.json").is_file()  # the same plan again: nothing to train, its summary is still its own
+    monkeypatch.setattr(runs, "train", converted_interrupt())
+    assert main(["evaluate", TUTORIAL, "--preset", "smoke", "--formative", "--runs", "2", "--out", str(out)]) == 130
+    capsys.readouterr()
+    command = _refused(["report"], out, capsys)  # not the summary of one run, read as the result of two
+    assert "--runs 2" in command

@@ -57,6 +57,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     out.mkdir(parents=True, exist_ok=True)
     # the arguments that resume it: an interrupted evaluation's readers give them (evaluate/unfinished.py)
     again = resume_args(path, out, preset, runs, formative, summative, reuse, executor, scheduler, asked_workers)
+    _drop_stale_summary(out, meta | {"resume": again})
     write_atomic(out / "evaluation.json", json.dumps(meta | {"resume": again}, indent=2, sort_keys=True) + "\n")
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
@@ -70,6 +71,22 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes}, _diagnoses(out, compiled, rows, seeds, log))
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary
+
+
+def _drop_stale_summary(out: Path, meta: dict) -> None:
+    """An evaluation asked for again with another plan (more runs, --formative only...) makes its summary.json
+    stale: interrupted before the new summary was written, the old one was read as this evaluation's result.
+    Without it, readers say the evaluation is unfinished and how to resume it; the runs themselves are kept.
+    The same plan asked again keeps it: its runs are the summary's."""
+    summary, previous = out / "summary.json", out / "evaluation.json"
+    if not summary.exists() or not previous.exists():
+        return
+    try:
+        old = json.loads(previous.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        old = None
+    if not isinstance(old, dict) or any(old.get(k) != meta.get(k) for k in ("rows_planned", "resume")):
+        summary.unlink()
 
 
 def _diagnoses(out: Path, compiled, rows, seeds: list[int], log) -> list[dict]:
