@@ -18,9 +18,10 @@ from sim.vocabulary import BY_NAME, FRAME_SIZE, S_FN, S_FURTHEST_DIST, S_L
 ROOT = Path(__file__).resolve().parent.parent
 SHEPHERDING = ROOT / "curricula" / "shepherding.curric"
 
-# Hostile but valid: keyword and dunder names, a title with quotes, a carriage return, a line separator and
-# a form feed, a literal that overflows to inf, and rules that go non-finite.
-ODD = """curriculum odd "say \\"hi\\"\r__import__('os').system('x')\u2028import os\x0c#"
+# Hostile but valid: keyword and dunder names, a title with quotes, a tab, a line separator and a form feed (a
+# carriage return ends the line, as in any text: it cannot be in a title), a literal that overflows to inf, and
+# rules that go non-finite.
+ODD = """curriculum odd "say \\"hi\\"\t__import__('os').system('x')\u2028import os\x0c#"
 
 goal:
     world strombom(N = 6, n = 3)

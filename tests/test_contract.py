@@ -95,7 +95,7 @@ def test_what_check_accepts_starts_training(tmp_path, monkeypatch, text):
 
 @pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
 def test_the_corpus_keeps_the_contract(path):
-    text = path.read_bytes().decode("utf-8")  # not read_text: it would turn a lone CR into a line end
+    text = path.read_bytes().decode("utf-8")  # not read_text: a lone CR reaches the parser, which ends the line
     kind, found = outcome(text, path.name)
     expected = _EXPECT.search(text)
     assert expected, f"{path.name} names no `# expect:` line"

@@ -239,6 +239,28 @@ def test_a_broken_edit_keeps_navigation_on_the_last_good_text(client):
     assert location["range"]["start"] == position(TUTORIAL, "bonus", 0)
 
 
+def test_diagnostics_and_formatting_of_a_marked_old_mac_document(client):
+    """A document an editor sent with its byte-order mark and lone-CR line ends: the diagnostic is where the
+    editor shows `gmc` (the mark counted on the first line, each CR a line), and formatting keeps the mark."""
+    text = "\ufeff" + BROKEN.replace("\n", "\r")
+    client.notify("textDocument/didChange", {"textDocument": {"uri": URI, "version": 20},
+                                             "contentChanges": [{"text": text}]})
+    published = client.notification("textDocument/publishDiagnostics")
+    unknown = next(d for d in published["diagnostics"] if d["code"] == "E020")
+    assert unknown["range"]["start"] == position(BROKEN, "gmc")
+    ugly = "\ufeff" + TUTORIAL.replace("steps 400", "steps   400").replace("\n", "\r")
+    client.notify("textDocument/didChange", {"textDocument": {"uri": URI, "version": 21},
+                                             "contentChanges": [{"text": ugly}]})
+    client.notification("textDocument/publishDiagnostics")
+    (edit,) = client.request("textDocument/formatting", {"textDocument": {"uri": URI},
+                                                         "options": {"tabSize": 4, "insertSpaces": True}})
+    assert edit["newText"] == "\ufeff" + TUTORIAL
+    assert edit["range"]["end"] == {"line": TUTORIAL.count("\n"), "character": 0}
+    client.notify("textDocument/didChange", {"textDocument": {"uri": URI, "version": 22},
+                                             "contentChanges": [{"text": TUTORIAL}]})
+    client.notification("textDocument/publishDiagnostics")
+
+
 def test_shutdown_and_exit(client):
     client.notify("textDocument/didClose", {"textDocument": {"uri": URI}})
     assert client.notification("textDocument/publishDiagnostics")["diagnostics"] == []
@@ -260,6 +282,28 @@ def test_columns_are_counted_in_utf16_code_units():
     assert units.column(units.position(1, column)) == (1, column)
     assert PositionUnits(text, "utf-8").position(1, column).character == column - 1 + 3 + 1
     assert PositionUnits(text, "utf-32").position(1, column).character == column - 1
+
+
+def test_the_editor_counts_a_byte_order_mark_the_checker_does_not():
+    from curricdsl.lsp.server import PositionUnits
+
+    text = '\ufeffcurriculum 1x "t"\n'
+    (d,) = analyse_text(text, "m.curric").diagnostics
+    assert (d.code, d.span.line, d.span.column) == ("E001", 1, 12)  # `1` is the 12th character after the mark
+    units = PositionUnits(text, "utf-16")
+    assert units.position(1, 12).character == 12  # the editor's line holds the mark: `1` is its 13th unit
+    assert units.column(units.position(1, 12)) == (1, 12)
+    assert units.column(units.position(1, 1)) == (1, 1) and units.position(2, 1).character == 0
+
+
+def test_positions_follow_every_line_ending():
+    from curricdsl.lsp.server import PositionUnits
+
+    for ending in ("\n", "\r\n", "\r"):
+        text = ending.join(["ab", "cdé", "", "fg"]) + ending
+        units = PositionUnits(text, "utf-16")
+        assert (units.position(4, 2).line, units.position(4, 2).character) == (3, 1)
+        assert units.column(units.position(2, 3)) == (2, 3)
 
 
 _LINES = [line + "\n" for line in SHIPPED.splitlines() + TUTORIAL.splitlines()]

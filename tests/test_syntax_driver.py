@@ -1,7 +1,8 @@
 """The parser's own lexer and LALR loop (curricdsl.syntax.parser.Driver) against lark's (`lark_parse`): on
 the shipped curricula, mutated ones and token soup, both give the same AST with the same spans, or the same
-diagnostics. And the one line-splitting rule: characters other editors call line breaks (a lone CR, a form
-feed, U+2028, ...) inside comments and strings change no line number anywhere."""
+diagnostics. And the one line-splitting rule: characters other editors call line breaks (a form feed,
+U+2028, ...) inside comments and strings change no line number anywhere; a lone CR ends a line, as \n and \r\n
+do (tests/test_source_reading.py)."""
 
 from __future__ import annotations
 
@@ -75,7 +76,7 @@ def test_a_token_is_what_the_parser_state_accepts(snippet, monkeypatch):
 
 # ---------------------------------------------------------------- one line-splitting rule
 
-ODD = st.sampled_from(["\x0b", "\x0c", "\r", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"])
+ODD = st.sampled_from(["\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"])
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
@@ -101,7 +102,7 @@ def test_line_separators_inside_comments_and_strings_move_no_line(comment, strin
 def test_the_compiler_quotes_the_rule_from_its_own_line():
     from curricdsl.compiler.api import generate
 
-    text = TEXTS[1].replace("# progress against", "# progress\u2028\r\x0c against")
+    text = TEXTS[1].replace("# progress against", "# progress\u2028\x0c against")
     g = generate(text.encode("utf-8"), "odd.curric")
     texts = [r.text for r in g.plan.instructions[0].rules]
     assert texts == ["approach: award approach", "deliver: award -2 * change(dist(gcm, goal))",
@@ -109,7 +110,7 @@ def test_the_compiler_quotes_the_rule_from_its_own_line():
 
 
 def test_outside_comments_and_strings_a_separator_is_an_unexpected_character():
-    for odd in ("\x0c", "\u2028", "\r"):
+    for odd in ("\x0c", "\u2028"):
         with pytest.raises(CurricSyntaxError) as err:
             parse(TEXTS[1].replace("steps 400", f"steps{odd} 400"), "x.curric")
         (d,) = err.value.diagnostics

@@ -35,6 +35,7 @@ def diagnose(path: str, data: bytes) -> list:
 def run(args) -> int:
     from curricdsl.commands.paths import read
     from curricdsl.diagnostics import render_all, to_json
+    from curricdsl.syntax.decode import shown_text
 
     found, sources, worst = [], {}, EXIT_OK
     for path in args.files:  # an unreadable file is told at once; the others are still checked
@@ -44,7 +45,7 @@ def run(args) -> int:
             print(f"curricc check: error: {err.message}", file=sys.stderr)
             worst = max(worst, err.exit_code)
             continue
-        sources[path] = data.decode("utf-8", errors="replace")
+        sources[path] = shown_text(data)
         found.extend(diagnose(path, data))
     if args.format == "json":
         print(to_json(found))

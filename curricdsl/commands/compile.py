@@ -31,6 +31,7 @@ def run(args) -> int:
     from curricdsl.compiler import api
     from curricdsl.diagnostics import render_all
     from curricdsl.files import write_atomic
+    from curricdsl.syntax.decode import shown_text
 
     data = read(args.file)
     if args.output == "-":  # the usual spelling of stdout
@@ -43,7 +44,7 @@ def run(args) -> int:
         diagnostics = getattr(err, "diagnostics", None)
         if diagnostics is None:
             raise
-        print(render_all(diagnostics, {args.file: data.decode("utf-8", errors="replace")},
+        print(render_all(diagnostics, {args.file: shown_text(data)},
                          colour=use_colour(args, sys.stderr)),
               file=sys.stderr)
         count = len(diagnostics)

@@ -24,12 +24,16 @@ def add_parser(sub) -> None:
 
 
 def formatted(data: bytes, path: str) -> str:
-    """The canonical text of a curriculum's bytes; CurricSyntaxError when it does not parse."""
+    """The canonical text of a curriculum's bytes; CurricSyntaxError when it does not parse (E009 when it is
+    not UTF-8: a file in another encoding is never written back as UTF-8). Lines end in "\\n"; a UTF-8
+    byte-order mark stays, since editors on Windows tell "UTF-8 with BOM" apart from "UTF-8"."""
+    from curricdsl.span import BOM
     from curricdsl.syntax import parse_bytes
     from curricdsl.syntax.formatter import print_curriculum
 
     curriculum = parse_bytes(data, path)
-    return print_curriculum(curriculum, data.decode("utf-8"))
+    text = data.decode("utf-8")
+    return (BOM if text.startswith(BOM) else "") + print_curriculum(curriculum, text)
 
 
 def run(args) -> int:
@@ -48,13 +52,14 @@ def _one(args, path: str) -> int:
     from curricdsl.diagnostics import render_all
     from curricdsl.files import write_atomic
     from curricdsl.syntax import CurricSyntaxError
+    from curricdsl.syntax.decode import shown_text
 
     data = read(path)
     try:
         canonical = formatted(data, path)  # first: it refuses what is not UTF-8 text with E009 and its place
         text = data.decode("utf-8")
     except CurricSyntaxError as exc:
-        print(render_all(exc.diagnostics, {path: data.decode("utf-8", errors="replace")}, colour=use_colour(args)))
+        print(render_all(exc.diagnostics, {path: shown_text(data)}, colour=use_colour(args)))
         return EXIT_FAILURE
     if canonical == text:
         return EXIT_OK

@@ -10,6 +10,7 @@ import re
 from dataclasses import dataclass
 
 from curricdsl.lsp.index import Document
+from curricdsl.span import source_lines
 from curricdsl.lsp.words import SECTION_STATEMENTS, SECTIONS, strategy_settings, world_names
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*")
@@ -24,8 +25,8 @@ class Item:
 
 def completions(text: str, line: int, column: int, doc: Document | None) -> list[Item]:
     """What may be typed at the 1-based (line, column) of `text`; `doc` is its last analysis that parsed."""
-    lines = text.split("\n")
-    current = lines[line - 1].rstrip("\r") if 1 <= line <= len(lines) else ""
+    lines = source_lines(text)  # the checker's lines and columns: the server converted the editor's position
+    current = lines[line - 1] if 1 <= line <= len(lines) else ""
     before = current[:column - 1]
     if "#" in before or before.count('"') % 2:  # in a comment or a string
         return []

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from curricdsl.check.folding import shown
 from curricdsl.diagnostics import Diagnostic
-from curricdsl.span import Span
+from curricdsl.span import Span, source_lines
 from curricdsl.syntax import ast as A
 
 
@@ -59,10 +59,10 @@ class Document:
 
     def source(self, span: Span) -> str:
         """The text a span covers (its first line only, for a span over several)."""
-        lines = self.text.split("\n")
+        lines = source_lines(self.text)
         if not 1 <= span.line <= len(lines):
             return ""
-        line = lines[span.line - 1].rstrip("\r")
+        line = lines[span.line - 1]
         end = span.end_column - 1 if span.end_line == span.line else len(line)
         return line[span.column - 1:end]
 
@@ -165,7 +165,7 @@ class _Indexer:
     def _param_spans(self, d: A.Def) -> list[Span]:
         """Where each parameter is written in `def NAME(p, q)` (the AST keeps their names only)."""
         head = _name_span(d)
-        lines = self.doc.text.split("\n")
+        lines = source_lines(self.doc.text)
         line = lines[head.line - 1] if 1 <= head.line <= len(lines) else ""
         open_at = line.find("(", head.end_column - 1)
         spans, at = [], open_at + 1

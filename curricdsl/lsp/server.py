@@ -8,6 +8,7 @@ encoding negotiated at initialisation (UTF-16 unless the editor offers another).
 
 from __future__ import annotations
 
+import re
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types as T
@@ -17,7 +18,7 @@ from curricdsl import __version__
 from curricdsl.lsp.complete import completions
 from curricdsl.lsp.index import Document, analyse_text
 from curricdsl.lsp.outline import Entry, outline
-from curricdsl.span import Span
+from curricdsl.span import BOM, Span
 
 
 class CurricServer(LanguageServer):
@@ -50,17 +51,29 @@ def _path(uri: str) -> str:
     return unquote(parsed.path) if parsed.scheme == "file" else uri
 
 
+_LINE_END = re.compile(r"\r\n|\r|\n")  # the protocol's line ends, which are the parser's (curricdsl.span)
+
+
 class PositionUnits:
-    """Converts between the checker's columns (characters) and the editor's (code units of `encoding`)."""
+    """Converts between the checker's columns (characters) and the editor's (code units of `encoding`).
+
+    The editor's lines are the document's own, a byte-order mark its editor kept included: the checker does not
+    count the mark (its column 1 is the character after it), the editor does."""
 
     def __init__(self, text: str, encoding: str):
-        self.lines = text.split("\n")
+        self.lines = _LINE_END.split(text)
+        self.mark = 1 if text.startswith(BOM) else 0
         self.size = {"utf-8": lambda ch: len(ch.encode("utf-8", "surrogatepass")),
                      "utf-32": lambda ch: 1}.get(encoding, lambda ch: 2 if ord(ch) > 0xFFFF else 1)
 
+    def _skip(self, line: int) -> int:
+        """The characters of a 1-based line before the checker's column 1: the mark on the first line."""
+        return self.mark if line == 1 else 0
+
     def position(self, line: int, column: int) -> T.Position:
         text = self.lines[line - 1] if 1 <= line <= len(self.lines) else ""
-        return T.Position(line=max(line - 1, 0), character=sum(map(self.size, text[:max(column - 1, 0)])))
+        end = self._skip(line) + max(column - 1, 0)
+        return T.Position(line=max(line - 1, 0), character=sum(map(self.size, text[:end])))
 
     def range(self, span: Span) -> T.Range:
         return T.Range(start=self.position(span.line, span.column), end=self.position(span.end_line, span.end_column))
@@ -72,7 +85,7 @@ class PositionUnits:
         while k < len(text) and units < position.character:
             units += self.size(text[k])
             k += 1
-        return position.line + 1, k + 1
+        return position.line + 1, max(k - self._skip(position.line + 1), 0) + 1
 
 
 server = CurricServer()
@@ -176,14 +189,14 @@ def formatting(ls: CurricServer, params: T.DocumentFormattingParams):
     latest, _ = ls.analysis(uri)
     if latest.curriculum is None:
         return []
-    try:
-        text = print_curriculum(latest.curriculum, latest.text)
+    try:  # a byte-order mark stays, as `curricc fmt` keeps it
+        text = (BOM if latest.text.startswith(BOM) else "") + print_curriculum(latest.curriculum, latest.text)
     except CurricSyntaxError:
         return []
     if text == latest.text:
         return []
-    lines = latest.text.split("\n")
-    end = T.Position(line=len(lines) - 1, character=sum(map(ls.units(latest).size, lines[-1])))
+    units = ls.units(latest)
+    end = T.Position(line=len(units.lines) - 1, character=sum(map(units.size, units.lines[-1])))
     return [T.TextEdit(range=T.Range(start=T.Position(line=0, character=0), end=end), new_text=text)]
 
 

@@ -9,7 +9,8 @@ from lark.exceptions import LarkError
 from curricdsl.diagnostics import Diagnostic, error
 from curricdsl.syntax import ast
 from curricdsl.syntax.ast import Curriculum, Span
-from curricdsl.span import source_lines
+from curricdsl.span import normalised, source_lines
+from curricdsl.syntax.decode import decode
 from curricdsl.syntax.errors import from_lark
 from curricdsl.syntax.parser import parse_tokens
 from curricdsl.syntax.transform import MAX_DEPTH, Item, TooDeep, make
@@ -35,34 +36,22 @@ class CurricSyntaxError(Exception):
 
 
 def parse_bytes(data: bytes, path: str = "<string>") -> Curriculum:
-    """Decode (UTF-8, refusing binary) and parse."""
-    if b"\x00" in data[:8192] or b"\x00" in data:
-        offset = data.index(b"\x00")
-        raise CurricSyntaxError([error("E009", "this is a binary file, not curriculum text",
-                                       _offset_span(data, offset, path),
-                                       "a .curric file is UTF-8 text")])
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise CurricSyntaxError([error("E009", f"this file is not UTF-8 text (byte 0x{data[exc.start]:02x})",
-                                       _offset_span(data, exc.start, path),
-                                       "save the file as UTF-8")]) from None
+    """Decode (UTF-8, refusing binary and other encodings: curricdsl.syntax.decode) and parse."""
+    text = decode(data, path)
+    if isinstance(text, Diagnostic):
+        raise CurricSyntaxError([text])
     return parse(text, path)
 
 
-def _offset_span(data: bytes, offset: int, path: str) -> Span:
-    line = data.count(b"\n", 0, offset) + 1
-    column = offset - (data.rfind(b"\n", 0, offset) + 1) + 1
-    return Span(file=path, line=line, column=column, end_line=line, end_column=column + 1)
-
-
 def parse(text: str, path: str = "<string>") -> Curriculum:
-    """Parse curriculum text; raise CurricSyntaxError (never anything else) when it is not one."""
+    """Parse curriculum text; raise CurricSyntaxError (never anything else) when it is not one. Lines end at
+    \\n, \\r\\n or \\r, and a leading byte-order mark is skipped (curricdsl.span.normalised): every position is
+    the (line, column) an editor shows."""
+    text = normalised(text)
     problems = _prescan(text, path)
     if problems:
         raise CurricSyntaxError(problems)
     source = text if text.endswith("\n") else text + "\n"
-    source = source.lstrip("\ufeff")
     collecting = gc.isenabled()
     gc.disable()  # the parse allocates many small nodes and no cycles: the cyclic collector only costs time
     try:

@@ -43,10 +43,12 @@ cases = {
         f"def g{i}(x) = g{i - 1}(x)" for i in range(1, 90))).replace(DELIVER, "deliver: award g89(t) / 1000")),
     "def_chain_of_400": ("E012", sub("const bonus = 10", "const bonus = 10\ndef g0(x) = x + 1\n" + "\n".join(
         f"def g{i}(x) = g{i - 1}(x)" for i in range(1, 400))).replace(DELIVER, "deliver: award g399(t) / 1000")),
-    # lines: a vertical tab, a form feed, U+2028, a lone CR inside a comment and a string
-    "line_separators_in_comments_and_strings": ("accepted", sub("# progress against", "# progress\x0b\x0c\u2028\r against").replace(
-        '"Get behind the flock', '"Get\u2028\r behind the flock').replace(
+    # lines: a vertical tab, a form feed, U+2028 inside a comment and a string; lone CRs end lines, as \n does
+    "line_separators_in_comments_and_strings": ("accepted", sub("# progress against", "# progress\x0b\x0c\u2028 against").replace(
+        '"Get behind the flock', '"Get\u2028 behind the flock').replace(
         "approach: award approach", "approach: award approach  # tail\x0bcomment")),
+    "old_mac_line_ends": ("accepted", base.replace("\n", "\r")),
+    "a_lone_cr_ends_a_string": ("E008", sub('"Get behind the flock', '"Get\r behind the flock')),
     # keywords glued to names
     "keyword_glued_to_a_name": ("E015", sub("const bonus = 10", "constbonus = 10")),
     "keywords_glued_in_a_train_line": ("E015", sub("train driving with drive on drive_env",
