@@ -13,6 +13,7 @@ from sim.vocabulary import BY_NAME
 WORLDS = ("strombom",)
 EXPERTS = ("strombom",)
 LEARNERS = ("spann_r",)
+_TRUTH = {"true": 1, "false": 0, "yes": 1, "no": 0, "on": 1, "off": 0}  # words people write for a switch
 
 
 def names(ctx: Context) -> None:
@@ -70,6 +71,8 @@ def _name(ctx: Context, node: A.Name, scope: Scope) -> None:
                          "move the `let` above the first rule that uses it"))
         return
     hint = did_you_mean(name, _visible(ctx, scope))
+    if name.lower() in ("true", "false") or (scope.static and name.lower() in _TRUTH):
+        hint = f"there are no truth words: a switch is 1 (on) or 0 (off), so write {_TRUTH[name.lower()]}"
     if name == BIAS:
         hint = "`bias` (the constant input 1) is only a sensed quantity of the entry section"
     ctx.report(error("E020", f"unknown name `{name}` in {scope.where}", node.span,

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import math
 
-from pydantic import BaseModel, ValidationError
+from typing import Annotated
+
+from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from curricdsl.check.context import Context
 from curricdsl.check.folding import Folder, shown
@@ -84,7 +86,7 @@ def _world(ctx: Context, consts: dict) -> None:
         ctx.world = WorldSettings()
         return
     folder = Folder(ctx, world=False, consts=consts)
-    given, spans = {}, {}
+    given, spans, valueless = {}, {}, []
     for p in world.params:
         if p.name not in WorldSettings.model_fields:
             ctx.report(error("E026", f"the world `{world.name}` has no parameter `{p.name}`", p.name_span,
@@ -97,13 +99,27 @@ def _world(ctx: Context, consts: dict) -> None:
             continue
         spans[p.name] = (p.name_span, p.value)
         value = folder.site(p.value)
-        if value is None:
-            _world_unknown(ctx, p)
+        if not isinstance(value, float):  # None: said here (E038) or by the names (E020); a vector or a truth: E033
+            if value is None:
+                _world_unknown(ctx, p)
+            valueless.append(p.name)
             continue
         given[p.name] = value
     where = spans.get("n", spans.get("N", (None, world)))[1].span  # where the check across fields (n < N) points
-    ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where,
-                          across={None: "valid range: 0 <= n < N (n = 0 only with N = 1)"})
+    across = {None: "valid range: 0 <= n < N (n = 0 only with N = 1)" + "".join(
+        f"; `{name}` is not given: it is its default, {WorldSettings.model_fields[name].default}"
+        for name in ("n", "N") if name not in spans)}
+    ranges = {"n": "from 0 to N - 1" + (f" = {shown(given['N'] - 1)}" if _whole(given.get("N")) else "")}
+    if valueless:  # the world is not known; its rule across fields would judge a default the user did not write
+        fields_valid(ctx, WorldSettings, given, spans, "world parameter `{name}`", ranges=ranges)
+        ctx.world = None
+        return
+    ctx.world = validated(ctx, WorldSettings, given, spans, "world parameter `{name}`", where, across=across,
+                          ranges=ranges)
+
+
+def _whole(value) -> bool:
+    return isinstance(value, float) and value.is_integer() and value >= 1
 
 
 def _world_unknown(ctx: Context, p: A.Param) -> None:
@@ -117,34 +133,78 @@ def _world_unknown(ctx: Context, p: A.Param) -> None:
 
 
 def validated(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str, where: A.Span,
-              across: dict | None = None, words: dict | None = None):
+              across: dict | None = None, words: dict | None = None, ranges: dict | None = None):
     """model(**given), or None with each of its validation errors reported at the value's place (spans[name]:
     (name span, value expression)). `what` names a field, e.g. "world parameter `{name}`" (`words` maps a
     field to how the curriculum writes it); `where` is the place of an error across fields, and across[field]
-    (None: the model's own) its hint. Limits are read from the model's fields."""
+    (None: the model's own) its hint. Limits are read from the model's fields; ranges[field] words a limit the
+    field's metadata cannot hold (one set by another field)."""
     try:
         return model(**given)
     except ValidationError as exc:
-        for problem in exc.errors():
-            name = problem["loc"][0] if problem["loc"] else None
-            span = spans[name][1].span if name in spans else where
-            label = what.format(name=(words or {}).get(name, name))
-            ctx.report(_invalid(model, name, given.get(name), problem, label, span, (across or {}).get(name, "")))
+        _report(ctx, model, given, spans, what, where, [(p["loc"][0] if p["loc"] else None, p) for p in exc.errors()],
+                across or {}, words or {}, ranges or {})
         return None
 
 
-def _invalid(model, name, value, problem, label: str, span, across: str):
+def fields_valid(ctx: Context, model: type[BaseModel], given: dict, spans: dict, what: str,
+                 words: dict | None = None, ranges: dict | None = None) -> bool:
+    """Each given value against its own field's type and limits alone, no rule across fields: for a model some
+    of whose values are not known. Reports as `validated` does; whether every value passed."""
+    problems = []
+    for name, value in given.items():
+        field = model.model_fields[name]
+        try:
+            TypeAdapter(Annotated[field.annotation, field]).validate_python(value)
+        except ValidationError as exc:
+            problems += [(name, p) for p in exc.errors()]
+    _report(ctx, model, given, spans, what, None, problems, {}, words or {}, ranges or {})
+    return not problems
+
+
+def _report(ctx, model, given, spans, what, where, problems, across, words, ranges) -> None:
+    for name, problem in problems:
+        span = spans[name][1].span if name in spans else where
+        label = what.format(name=words.get(name, name))
+        field = _Field(model, name, words.get(name, name), ranges.get(name))
+        ctx.report(_invalid(field, given.get(name), problem, label, span, across.get(name, "")))
+
+
+class _Field:
+    """What a diagnostic says of a model's field: how the curriculum writes it, its limits in words, its default."""
+
+    def __init__(self, model, name, word, range_words):
+        self.name, self.word = name, word
+        self.info = model.model_fields.get(name) if name else None
+        self.limits = range_words or limits(model, name)
+
+
+_SWITCH = ("bool_type", "bool_parsing")
+_WHOLE = ("int_from_float", "int_type", "int_parsing")
+
+
+def _invalid(field: _Field, value, problem, label: str, span, across: str):
+    """A model's validation error in the words of the curriculum: what is wrong, the allowed values, a hint;
+    never pydantic's own text (only a rule across fields, which the model words itself, keeps its message)."""
+    kind = problem["type"]
     message = problem["msg"].removeprefix("Value error, ")
-    if problem["type"] in ("int_from_float", "int_type", "int_parsing"):
+    if kind in _SWITCH:
+        default = 1 if field.info is not None and field.info.default else 0
+        return error("E060", f"{label} is a switch: 1 (on) or 0 (off), not {shown(value)}", span,
+                     f"write `{field.word} = 1` to turn it on, `{field.word} = 0` to turn it off "
+                     f"(without it: {default}, {'on' if default else 'off'})")
+    if kind in _WHOLE:
         return error("E061", f"{label} must be a whole number, not {shown(value)}", span,
-                     f"valid: {limits(model, name) or 'a whole number'}")
-    if problem["type"] in ("literal_error", "enum"):
+                     f"valid: {field.limits or 'a whole number'}")
+    if kind in ("literal_error", "enum"):
         return error("E056", f"{label} must be {message.removeprefix('Input should be ')}", span)
-    if name is None or problem["type"] == "value_error":  # a rule across fields: its message says it all
+    if field.name is None or kind == "value_error":  # a rule across fields: its message says it all
         return error("E060", message, span, across)
     shown_value = "" if value is None else f" = {shown(value)}"
-    return error("E060", f"{label}{shown_value} is out of range: it must be {limits(model, name) or message}",
-                 span, f"valid: {limits(model, name)}" if limits(model, name) else "")
+    if not field.limits:  # no limits to give (no field has none and fails): say what is wrong, in our words
+        return error("E060", f"{label}{shown_value} is not a value it can take", span, across)
+    return error("E060", f"{label}{shown_value} is out of range: it must be {field.limits}", span,
+                 f"valid: {field.limits}")
 
 
 def limits(model: type[BaseModel], name: str | None) -> str:
