@@ -136,3 +136,90 @@ def test_the_ir_does_not_import_the_interpreter():
 
     code = "import sys, curricdsl.compiler.ir; sys.exit('curricdsl.compiler.interpret' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+# ---------------------------------------------------------------- world parameters in the project's words
+
+
+def _world(params: str, start: str = "disc(100, 100, 5)") -> list:
+    return errors(TUTORIAL.replace("N = 10, n = 9", params).replace("disc(100, 100, 5)", start))
+
+
+@pytest.mark.parametrize("params, code, words", [
+    ("N = 10, n = 9, expert_slowdown = 2", "E060", "is a switch: 1 (on) or 0 (off), not 2"),
+    ("N = 10, n = 9, expert_slowdown = 0.5", "E060", "is a switch: 1 (on) or 0 (off), not 0.5"),
+    ("N = 10, n = 9, expert_slowdown = -1", "E060", "is a switch"),
+    ("N = 10, n = 9, expert_slowdown = True", "E020", "unknown name `True`"),
+    ("N = 10, n = 1e30", "E060", "`n` = 1e+30 is out of range: it must be from 0 to N - 1 = 9"),
+    ("N = 10, n = -1", "E060", "it must be from 0 to N - 1 = 9"),
+    ("N = 10.5, n = 9", "E061", "`N` must be a whole number, not 10.5"),
+    ("N = 0, n = 0", "E060", "`N` = 0 is out of range: it must be from 1 to 1000"),
+    ("N = 10, n = 9, p = 2", "E060", "`p` = 2 is out of range: it must be from 0 to 1"),
+    ("N = 10, n = 9, L = 0", "E060", "`L` = 0 is out of range: it must be above 0"),
+])
+def test_every_kind_of_world_parameter_is_told_in_the_projects_words(params, code, words):
+    (d,) = _world(params)
+    assert d.code == code and words in d.message, d.message
+    text = d.message + " ".join(d.hints)
+    assert "Input should" not in text and "valid boolean" not in text and "it must be Input" not in text
+    assert d.hints, "every world-parameter error has a hint"
+
+
+def test_a_switch_hint_says_how_to_write_it():
+    for value, word in (("2", "1"), ("True", "1"), ("false", "0"), ("on", "1")):
+        (d,) = _world(f"N = 10, n = 9, expert_slowdown = {value}")
+        assert "1 (on) or 0 (off)" in d.message + " ".join(d.hints), (value, d)
+        if d.code == "E020":
+            assert d.hints[0].endswith(f"write {word}")
+
+
+def test_a_vector_world_parameter_is_one_error_not_two():
+    assert [d.code for d in _world("N = 10, n = 9, goal_x = (1, 2)")] == ["E033"]
+
+
+def test_a_parameter_without_a_value_is_not_followed_by_a_check_against_a_default():
+    """n = N - 1 has no value (E038); n < N is not then checked against n's default 20."""
+    assert [d.code for d in _world("N = 5 * 2, n = N - 1")] == ["E038"]
+    found = _world("N = 5 * 2, n = N - 1, p = 2")  # the other parameters are still checked, each alone
+    assert [d.code for d in found] == ["E038", "E060"] and "`p` = 2" in found[1].message
+
+
+def test_a_default_in_the_rule_across_fields_is_named():
+    (d,) = _world("N = 10")
+    assert "n (nearest neighbours) must be < N" in d.message and "`n` is not given: it is its default, 20" in d.hints[0]
+
+
+# ---------------------------------------------------------------- magnitudes the world cannot move at
+
+
+@pytest.mark.parametrize("params, start, words", [
+    ("N = 10, n = 9, e = 1e300", "disc(100, 100, 5)", "world parameter `e` = 1e+300 is too large"),
+    ("N = 10, n = 9, rho_a = 1e200", "disc(100, 100, 5)", "world parameter `rho_a` = 1e+200 is too large"),
+    ("N = 10, n = 9", "disc(1e300, 100, 6)", "the sheep's start in assessment `drive_env` reaches 1e+300"),
+    ("N = 10, n = 9", "disc(1e20, 100, 6)", "reaches 1e+20 from the origin"),
+    ("N = 10, n = 9, goal_x = 1e300", "disc(100, 100, 5)", "the goal's `goal_x` reaches 1e+300"),
+    ("N = 10, n = 9, L = 1e200", "disc(100, 100, 5)", "the field side `L` reaches"),
+    ("N = 10, n = 9, delta = 1e300", "disc(100, 100, 5)", "world parameter `delta` = 1e+300 is too large"),
+    ("N = 10, n = 9, delta_s = 1e-20", "disc(100, 100, 5)", "world parameter `delta_s` = 1e-20 is too small"),
+])
+def test_a_world_too_large_or_too_fine_to_move_is_refused_at_its_place(params, start, words):
+    found = _world(params, start)
+    assert found and {d.code for d in found} == {"E060"}, found
+    assert any(words in d.message for d in found), [d.message for d in found]
+    assert all(d.hints for d in found)
+
+
+def test_the_magnitudes_a_world_still_moves_at_are_accepted():
+    for params, start in [("N = 10, n = 9, e = 1e100", "disc(100, 100, 5)"), ("N = 10, n = 9", "disc(1e11, 100, 6)"),
+                          ("N = 10, n = 9, delta = 1e-9, delta_s = 1e-9", "disc(100, 100, 5)"),
+                          ("N = 10, n = 9, delta = 0", "disc(100, 100, 5)")]:
+        assert _world(params, start) == [], params
+
+
+def test_e_1e300_really_freezes_the_world():
+    """Why the limit: with e = 1e300 the heading's length squared is inf and a sheep's unit step is 0."""
+    import math
+
+    fx = 0.5 + 1.05 + 2 + 1 + 1e300 * 0.6
+    d = math.sqrt(fx * fx + fx * fx)
+    assert d == math.inf and fx / d == 0.0

@@ -18,6 +18,7 @@ from pydantic import BaseModel, TypeAdapter, ValidationError
 from curricdsl.check.context import Context
 from curricdsl.check.folding import Folder, shown
 from curricdsl.check.revisions import each_body
+from curricdsl.check.scale import scale
 from curricdsl.check.scope import (STATIC_WORLD, cycle_text, decision_expressions, dependency_order, item_expressions,
                                    walk_expr)
 from curricdsl.diagnostics import did_you_mean, error
@@ -35,6 +36,7 @@ def values(ctx: Context) -> None:
     _entry(ctx)
     for a in ctx.curriculum.assessments:
         _assessment(ctx, a)
+    scale(ctx)
     _run_time(ctx)
 
 
