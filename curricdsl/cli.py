@@ -21,19 +21,63 @@ _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from 
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that exits 2 with a one-line message (and a did-you-mean) instead of its usage dump on stderr."""
+    """argparse that exits 2 with a one-line message (and a did-you-mean) instead of its usage dump on stderr.
+
+    Every parser of curricc takes only its own words: argparse hands a word a subcommand does not know up to
+    the top parser, which reports it as `curricc`'s and cannot tell which flag was meant; here the parser that
+    met the word refuses it. A flag may still be shortened to an unambiguous prefix (allow_abbrev, argparse's
+    default: `--gen` for `--generations`, documented in docs/cli.md)."""
+
+    def parse_known_args(self, args=None, namespace=None):
+        parsed, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return parsed, extras
 
     def error(self, message: str):  # noqa: D401 - argparse's name
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{_suggestion(message)}(try '{self.prog} --help')\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{self._suggestion(message)}"
+                              f"(try '{self.prog} --help')\n")
+
+    def _suggestion(self, message: str) -> str:
+        """The did-you-mean of a misspelt choice (a subcommand's NAME too) or of an unknown flag: the closest
+        choice or flag, else the commands the flag belongs to."""
+        choice = _INVALID_CHOICE.search(message)
+        if choice:
+            close = _closest(choice["value"], [c.strip().strip("'\"") for c in choice["choices"].split(",")], 0.6)
+            return f"  hint: did you mean '{close}'?\n" if close else ""
+        flags = [w.split("=", 1)[0] for w in message.removeprefix(_UNRECOGNIZED).split() if w.startswith("-")]
+        if not message.startswith(_UNRECOGNIZED) or not flags:
+            return ""
+        close = _closest(flags[0], [s for s in self._option_string_actions if s != "-h"], 0.75)
+        if close:
+            return f"  hint: did you mean '{close}'?\n"
+        others = [prog for prog in _commands_with(flags[0]) if prog != self.prog]
+        return f"  hint: {flags[0]} is a flag of {' and '.join(f'`{p}`' for p in others)}\n" if others else ""
 
 
-def _suggestion(message: str) -> str:
-    match = _INVALID_CHOICE.search(message)
-    if not match:
-        return ""
-    choices = [c.strip().strip("'\"") for c in match["choices"].split(",")]
-    close = difflib.get_close_matches(match["value"], choices, n=1, cutoff=0.6)
-    return f"  hint: did you mean '{close[0]}'?\n" if close else ""
+_UNRECOGNIZED = "unrecognized arguments: "
+
+
+def _closest(word: str, words: list[str], cutoff: float) -> str | None:
+    """The word of `words` closest to `word`, if it is close enough to be a slip: the same but for case, else
+    by difflib without the dashes: every flag has them, and with them `--preset` scores 0.75 against
+    `--resume`."""
+    same_case = {w.lower(): w for w in words}
+    if word.lower() in same_case:  # -O for -o, --Out for --out
+        return same_case[word.lower()]
+    bare = {w.lstrip("-"): w for w in words}
+    close = difflib.get_close_matches(word.lstrip("-"), list(bare), n=1, cutoff=cutoff)
+    return bare[close[0]] if close else None
+
+
+def _commands_with(flag: str) -> list[str]:
+    """The commands that take `flag` (an error's hint). Not bench's benchmarks: their flags are the benchmarks'
+    own, and reading them imports numba, seconds spent on a typo."""
+    sub = argparse.ArgumentParser(prog="curricc").add_subparsers()
+    for name in COMMANDS:
+        if name != "bench":
+            importlib.import_module(f"curricdsl.commands.{name}").add_parser(sub)
+    return [f"curricc {name}" for name, parser in sub.choices.items() if flag in parser._option_string_actions]
 
 
 def command_word(argv: list[str]) -> str | None:

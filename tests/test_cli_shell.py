@@ -74,6 +74,51 @@ def test_a_misspelt_choice_gets_a_did_you_mean():
     assert result.returncode == 2 and "did you mean 'parse'?" in result.stderr
 
 
+@pytest.mark.parametrize("words, typed, meant", [
+    (["train", TUTORIAL, "--skill", "driving"], "--generatoins", "--generations"),
+    (["train", TUTORIAL], "--seeds=3", "--seed"),
+    (["evaluate", TUTORIAL], "--wokers", "--workers"),
+    (["run", TUTORIAL], "--scedular", "--scheduler"),
+    (["check", TUTORIAL], "--formt", "--format"),
+    (["report", "results"], "-O", "-o"),
+    (["simulate"], "--sheeps", "--sheep"),
+    (["verify", "results"], "--retrian", "--retrain"),
+    (["bench", "parse"], "--repat", "--repeat"),
+    ([], "--versoin", "--version"),
+])
+def test_a_misspelt_flag_is_refused_by_its_command_with_a_did_you_mean(words, typed, meant):
+    result = curricc(*words, typed, *["1"][:len(words)])  # (a word after a bare `curricc --flag` is a command)
+    command = "curricc" + "".join(f" {w}" for w in words[:2 if words[:1] == ["bench"] else 1])
+    one_usage_error(result, f"{command}: error: unrecognized arguments: {typed}")
+    assert f"did you mean '{meant}'?" in result.stderr and f"(try '{command} --help')" in result.stderr
+
+
+def test_a_flag_of_another_command_says_whose_it_is():
+    result = curricc("train", TUTORIAL, "--preset", "smoke")
+    one_usage_error(result, "curricc train: error: unrecognized arguments: --preset smoke")
+    assert "--preset is a flag of `curricc run` and `curricc evaluate`" in result.stderr
+    assert "did you mean" not in result.stderr  # not --resume: the dashes alone make them alike
+
+
+def test_a_flag_like_none_gets_no_guess():
+    result = curricc("check", TUTORIAL, "--xyzzyplugh")
+    one_usage_error(result, "curricc check: error: unrecognized arguments: --xyzzyplugh")
+    assert "hint" not in result.stderr
+
+
+def test_an_unambiguous_prefix_of_a_flag_is_still_taken_for_it():
+    result = curricc("check", "--form", "json", TUTORIAL)
+    assert result.returncode == 0 and result.stdout.strip() == "[]", result.stderr
+    one_usage_error(curricc("train", TUTORIAL, "--gen", "x"), "argument --generations: invalid int value")
+    one_usage_error(curricc("train", TUTORIAL, "--s", "1"), "ambiguous option: --s could match --skill, --seed")
+
+
+def test_a_misspelt_preset_gets_a_did_you_mean(tmp_path):
+    result = curricc("evaluate", TUTORIAL, "--preset", "quik", "--out", str(tmp_path / "out"))
+    one_usage_error(result, "invalid choice: 'quik'")
+    assert "did you mean 'quick'?" in result.stderr and not (tmp_path / "out").exists()
+
+
 # ---------------------------------------------------------------- shared flags and metavariables
 
 
