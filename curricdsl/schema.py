@@ -87,6 +87,16 @@ MAX_SEED = TrainSettings.model_fields["seed"].metadata[-1].le  # the last run's 
 MAX_RUNS = 1000  # runs per row: a strategy's `runs`, and `train --runs` and `evaluate --runs`
 
 
+def last_seed_beyond(seed: int, runs: int) -> str | None:
+    """Why the runs' seeds seed, seed + 1, ..., seed + runs - 1 do not all fit the learner's (at most MAX_SEED),
+    or None when they do. The one message of the strategy's check and of `train` and `evaluate`, which prefix
+    it with where the seed and runs came from."""
+    last = seed + runs - 1
+    if last <= MAX_SEED:
+        return None
+    return f"the last run would have seed {last} ({runs} runs from seed {seed}), above {MAX_SEED}"
+
+
 def _default_word(setting: str) -> str:
     """The word whose fields TrainSettings holds by default."""
     defaults = {name: f.default for name, f in TrainSettings.model_fields.items()}
@@ -103,8 +113,9 @@ class _StrategyRules(BaseModel):
     @classmethod
     def _every_run_has_a_seed(cls, seed: int, info: ValidationInfo) -> int:
         runs = info.data.get("runs")
-        if runs is not None and seed + runs - 1 > MAX_SEED:
-            raise ValueError(f"the last of {runs} runs would have seed {seed + runs - 1}, above {MAX_SEED}")
+        problem = last_seed_beyond(seed, runs) if runs is not None else None
+        if problem:
+            raise ValueError(problem)
         return seed
 
     @model_validator(mode="after")

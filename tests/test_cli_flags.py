@@ -71,3 +71,30 @@ def test_an_evaluation_into_a_directory_of_the_users_own_files_is_refused(tmp_pa
     assert (tmp_path / "summary.json").read_text() == "mine\n"
     assert (tmp_path / "curriculum.curric").read_text() == "# mine\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["curriculum.curric", "summary.json"]
+
+
+LAST_SEED = "the last run would have seed 2147483649 (2 runs from seed 2147483648), above 2147483648"
+
+
+def test_the_last_seed_bound_is_one_message_in_the_checker_train_and_evaluate(tmp_path, cli):
+    from pathlib import Path
+
+    from curricdsl.check import check
+    from curricdsl.schema import MAX_SEED, last_seed_beyond
+    from curricdsl.syntax import parse
+
+    assert last_seed_beyond(MAX_SEED - 1, 2) is None and last_seed_beyond(MAX_SEED, 2) == LAST_SEED
+    text = Path(TUTORIAL).read_text(encoding="utf-8")
+    seeded = text.replace("hidden 10 episodes 4", f"hidden 10 episodes 4 seed {MAX_SEED}")  # its 2 runs: E060
+    assert [(d.code, d.message) for d in check(parse(seeded)) if d.is_error] == [("E060", LAST_SEED)]
+    # train: --seed with the strategy's 2 runs, refused before the first run trains
+    res = cli("train", TUTORIAL, "--skill", "driving", "--seed", str(MAX_SEED), "--generations", "1",
+              "--population", "8", "--episodes", "1", "--out", str(tmp_path / "runs"))
+    _refused(res, f"curricc train: error: --seed {MAX_SEED}: {LAST_SEED}", "hint: ask for fewer --runs")
+    assert not (tmp_path / "runs").exists()
+    # evaluate: a strategy of 1 run from that seed, and the quick preset's 2 runs
+    one = tmp_path / "one.curric"
+    one.write_text(seeded.replace("runs 2", "runs 1"), encoding="utf-8")
+    res = cli("evaluate", str(one), "--out", str(tmp_path / "results"))
+    _refused(res, f"curricc evaluate: error: the quick preset's 2 runs: {LAST_SEED}", "hint: ask for fewer runs")
+    assert not (tmp_path / "results").exists()

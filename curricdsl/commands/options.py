@@ -65,15 +65,14 @@ def status(args, message: str, stream=None) -> None:
         print(message, file=stream if stream is not None else sys.stderr, flush=True)
 
 
-def check_runs(runs: int, seed: int | None = None) -> int:
-    """A --runs flag within what a strategy may ask for (curricdsl.schema.MAX_RUNS), its last seed too."""
+def check_runs(runs: int) -> int:
+    """A --runs flag within what a strategy may ask for (curricdsl.schema.MAX_RUNS); its last seed is checked
+    once the seed is known (curricdsl.schema.last_seed_beyond)."""
     from curricdsl.errors import UsageError
-    from curricdsl.schema import MAX_RUNS, MAX_SEED
+    from curricdsl.schema import MAX_RUNS
 
     if runs < 1 or runs > MAX_RUNS:
         raise UsageError(f"--runs must be from 1 to {MAX_RUNS}, got {runs}",
                          hint="runs are independent repetitions; 10 is the paper's")
-    if seed is not None and seed + runs - 1 > MAX_SEED:
-        raise UsageError(f"--runs {runs}: the last run would have seed {seed + runs - 1}, above {MAX_SEED}",
-                         hint="ask for fewer runs, or lower the strategy's `seed`")
     return runs
+

@@ -47,11 +47,25 @@ def run(args) -> int:
     line = _line(compiled, args, formative_line)
     skill, instruction, assessment = line.skill, line.instruction, line.assessment
     base = _settings(strategy_settings, compiled, args, dict(line.settings))
-    runs = check_runs(args.runs, base.seed) if args.runs is not None else int(compiled.strategy.get("runs", 1))
+    runs = check_runs(args.runs) if args.runs is not None else int(compiled.strategy.get("runs", 1))
+    _check_last_seed(base.seed, runs, args)  # --seed with the strategy's runs too: before run 1 trains
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     with noting_interrupts():
         return _train_runs(prob, base, runs, out, args)
+
+
+def _check_last_seed(seed: int, runs: int, args) -> None:
+    """Runs whose last seed the learner cannot take, refused in the terms of the flags that asked for them (the
+    strategy's own seed and runs are the checker's: E060)."""
+    from curricdsl.schema import last_seed_beyond
+
+    problem = last_seed_beyond(seed, runs)
+    if problem:
+        given = " ".join(f"--{flag} {getattr(args, flag)}" for flag in ("seed", "runs")
+                         if getattr(args, flag) is not None)
+        raise UsageError(f"{given or 'the strategy'}: {problem}",
+                         hint="ask for fewer --runs, or a lower --seed (else the strategy's `seed`)")
 
 
 def _train_runs(prob, base, runs: int, out: Path, args) -> int:

@@ -14,7 +14,7 @@ from curricdsl.evaluate.summary import summarise
 from curricdsl.evaluate.unfinished import is_unfinished, resume_args
 from curricdsl.files import write_atomic
 from curricdsl.learn.runstore import read_json_file
-from curricdsl.schema import MAX_SEED
+from curricdsl.schema import last_seed_beyond
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
@@ -30,11 +30,12 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         raise UsageError(f"unknown preset {preset!r}", hint=f"choose one of {', '.join(PRESETS)}")
     p = PRESETS[preset]
     compiled = compiled_for(str(path))
+    given = f"--runs {runs}" if runs else f"the {preset} preset's {p.runs} runs" if p.runs else "the strategy"
     runs = runs or p.runs or int(compiled.strategy.get("runs", 1))
     seed0 = int(compiled.strategy.get("seed", 0))
-    if seed0 + runs - 1 > MAX_SEED:
-        raise UsageError(f"--runs {runs}: the last run would have seed {seed0 + runs - 1}, above {MAX_SEED}",
-                         hint="ask for fewer runs, or lower the strategy's `seed`")
+    problem = last_seed_beyond(seed0, runs)
+    if problem:
+        raise UsageError(f"{given}: {problem}", hint="ask for fewer runs (--runs R), or lower the strategy's `seed`")
     seeds = list(range(seed0, seed0 + runs))
     reuse = _reuse_dirs(reuse, out)
     for d in filter(is_unfinished, reuse):
