@@ -114,6 +114,10 @@ def test_verify_of_a_directory_that_is_no_evaluation_exits_2(tmp_path, capsys):
     assert main(["verify", str(tmp_path)]) == 2
     assert "not an evaluation directory" in capsys.readouterr().err
     assert main(["verify", str(tmp_path), "--retrain", "-1"]) == 2
+    capsys.readouterr()
+    (tmp_path / "summary.json").write_text("{}\n")  # a file where DIR should be: said so, not its summary.json
+    assert main(["verify", str(tmp_path / "summary.json")]) == 2
+    assert f"{tmp_path / 'summary.json'}: is a file, not an evaluation directory" in capsys.readouterr().err
 
 
 def test_restamp_gives_runs_the_code_nows_fingerprint_after_a_clean_verify(copy, capsys):

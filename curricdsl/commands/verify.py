@@ -43,7 +43,11 @@ def run(args) -> int:
         if not args.quiet:
             print(f"verify: {message}", file=sys.stderr, flush=True)
 
-    done = verify(Path(args.dir), args.retrain, args.sample_seed, log)
+    from curricdsl.commands.paths import existing_directory
+
+    directory = existing_directory(args.dir, "an evaluation directory",  # a file: not "summary.json: not a directory"
+                                   hint="name the --out of a `curricc evaluate` or `run`")
+    done = verify(directory, args.retrain, args.sample_seed, log)
     for note in done.notes:
         print(f"note: {note}")
     for difference in done.differences:
