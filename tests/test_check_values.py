@@ -64,8 +64,10 @@ def test_settings_words_and_unknown_keys():
     assert d.code == "E056" and "did you mean `fixed`?" in d.hints
     (d,) = errors(TUTORIAL.replace("episodes 4", "episodes 4 populaton 5"))
     assert d.code == "E052" and "did you mean `population`?" in d.hints
-    (d,) = errors(TUTORIAL.replace("train driving with drive on drive_env", "train driving with drive on drive_env runs 0"))
+    (d,) = errors(TUTORIAL.replace("train driving with drive on drive_env", "train driving with drive on drive_env hidden 0"))
     assert d.code == "E060"
+    (d,) = errors(TUTORIAL.replace("train driving with drive on drive_env", "train driving with drive on drive_env runs 0"))
+    assert d.code == "E084" and "strategy section" in d.hints[0]  # a line's runs are refused, not ranged
 
 
 # ---------------------------------------------------------------- one schema: check refuses what training refuses

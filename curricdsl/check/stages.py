@@ -2,8 +2,8 @@
 trained before it, and the line whose networks the summative hierarchy uses for each skill.
 
 A line continues the line it names with `after` from that line's final population, run k from run k: so the
-two train one skill with networks of one size and shape (population and hidden units), and the later one has
-no more runs than the earlier. Lines may branch (two lines after one); the hierarchy follows the first
+two train one skill with networks of one size and shape (population and hidden units); every line trains the
+strategy's runs (a line's own `runs` is E084, check/strategy.py). Lines may branch (two lines after one); the hierarchy follows the first
 successor in file order. A line trained on a hand-over start needs the networks of the skills the hierarchy
 runs before the hand-over: the hierarchy lines of its other skills.
 """
@@ -112,12 +112,12 @@ def needs(ctx: Context, train: A.Train, lines: dict | None = None) -> list[str]:
 
 
 def network_settings(ctx: Context, train: A.Train) -> dict:
-    """population, hidden and runs of a line's networks: its own settings over the strategy's, the entry's
+    """population and hidden units of a line's networks: its own settings over the strategy's, the entry's
     hidden limit the default (and the most), as the learner resolves them."""
     s = ctx.curriculum.strategy
     written = written_settings(ctx, s.settings if s is not None else ()) | written_settings(ctx, train.settings)
     limit = hidden_limit(ctx)
-    out = {name: written.get(name, Strategy.model_fields[name].default) for name in (*SHAPE, "runs")}
+    out = {name: written.get(name, Strategy.model_fields[name].default) for name in SHAPE}
     if limit is not None:
         out["hidden"] = min(written.get("hidden", limit), limit)
     return out
@@ -156,11 +156,6 @@ def _continues(ctx: Context, train: A.Train, before: A.Train) -> None:
                                      f"`{first}`, has {setting} {shown(theirs[setting])}", train.after_span,
                              f"a stage starts from the networks of the line before: give both the same {setting}",
                              related=[(f"line `{first}`", before.span)]))
-    if mine["runs"] > theirs["runs"]:
-        ctx.report(error("E072", f"line `{name}` has {shown(mine['runs'])} runs, but the line it continues, `{first}`, "
-                                 f"only {shown(theirs['runs'])}", train.after_span,
-                         "run k of a stage starts from run k of the line before: give it as many runs or fewer",
-                         related=[(f"line `{first}`", before.span)]))
 
 
 def _needs_cycles(ctx: Context, chained: set[str]) -> None:

@@ -32,9 +32,27 @@ def strategy(ctx: Context) -> None:
     _fits(ctx, written, spans, limit)
     formative = ctx.curriculum.formative
     for train in formative.trains if formative is not None else ():
-        own, own_spans = _written(ctx, train.settings)
+        _evaluation_wide(ctx, train)
+        # refused as the line's: not checked again as values
+        own, own_spans = _written(ctx, [s for s in train.settings if s.name not in EVALUATION_WIDE])
         validated(ctx, Strategy, written | own, spans | own_spans, "`{name}`", train.span, across=ACROSS)
         _fits(ctx, own, own_spans, limit)
+
+
+# Settings that the evaluation gives every line alike: the summative evaluation of seed s composes the skills'
+# runs of seed s, so every row trains the runs seed, seed + 1, ... of the strategy (or of --runs / --seed).
+# Written on a line they were accepted and not used: `runs` by neither `train` nor `evaluate`, `seed` by `train`
+# alone, so the two commands trained different runs of one line.
+EVALUATION_WIDE = ("runs", "seed")
+FLAGS = {"runs": "--runs to `curricc train` or `curricc evaluate`", "seed": "--seed to `curricc train`"}
+
+
+def _evaluation_wide(ctx: Context, train: A.Train) -> None:
+    for s in train.settings:
+        if s.name in EVALUATION_WIDE:
+            ctx.report(error("E084", f"`{s.name}` cannot be set on a formative line: every line of an evaluation "
+                                     "trains the strategy's runs, from its seed", s.name_span,
+                             f"set `{s.name}` in the strategy section, or give {FLAGS[s.name]}"))
 
 
 def written_settings(ctx: Context, settings) -> dict:
