@@ -160,6 +160,11 @@ def _command(argv: list[str]) -> int:
 def _misplaced(argv: list[str], word: str | None) -> str | None:
     """The message for an unknown command word, or for a shared flag written before the command."""
     if word is not None and word not in COMMANDS:
+        later = next((k for k, w in enumerate(argv) if w in COMMANDS), None)
+        if later is not None and argv[0].startswith("-"):  # `curricc --preset smoke evaluate ...`: the value of a
+            flags = argv[:later]                             # command's flag, written before the command
+            return (f"curricc: error: {flags[0].split('=')[0]} goes after the command\n"
+                    f"  hint: curricc {argv[later]} {' '.join(flags)} ...\n")
         close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.5)
         hint = f"  hint: did you mean '{close[0]}'?\n" if close else ""
         return f"curricc: error: unknown command '{word}'\n{hint}(try 'curricc --help')\n"

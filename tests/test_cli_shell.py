@@ -264,3 +264,10 @@ def test_a_pipe_closed_midway_ends_quietly(tmp_path):
     proc.stdout.close()
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 141 and err == "", err
+
+
+def test_a_commands_flag_and_its_value_before_the_command_are_told_where_they_go():
+    result = curricc("--preset", "smoke", "evaluate", TUTORIAL)  # was: unknown command 'smoke'
+    one_usage_error(result, "--preset goes after the command")
+    assert "curricc evaluate --preset smoke ..." in result.stderr
+    assert "unknown command" in curricc("smoke", "evaluate").stderr  # a word first is still a command word
