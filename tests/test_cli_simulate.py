@@ -4,8 +4,24 @@ mode (one run or a sweep), a seed past the last one, a fraction outside (0, 1], 
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import pytest
+
+from curricdsl.cli import main
+
+
+@pytest.fixture
+def cli(capsys):
+    """`curricc ARGS` in this process (what is refused is refused before any episode): status, stdout, stderr."""
+    def run(*args):
+        try:
+            status = main(list(args))
+        except SystemExit as stop:
+            status = stop.code
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=status, stdout=out, stderr=err)
+    return run
 
 
 def _refused(res, *words):
