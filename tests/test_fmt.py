@@ -3,6 +3,7 @@ the shipped curricula are in canonical form."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -339,3 +340,237 @@ entry:
     act speed in [0, 1]  # d
 """
     assert format_source(out) == out and to_data(parse(out)) == to_data(parse(messy))
+
+
+# ---------------------------------------------------------------- comments anywhere, continuation lines too
+
+TEXTS = [p.read_text(encoding="utf-8") for p in SHIPPED]
+COMMENT = st.tuples(st.integers(0, 16),  # (indentation, text)
+                    st.sampled_from(["# c", "#", "# why we punish", "#x  y", "# award 1 when"]))
+_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|\w+|\*\*|[<>=!]=|[^\s\\]')
+
+
+def _code_and_comment(line: str) -> tuple[str, str | None]:
+    """A line split where its comment starts (a `#` outside a string)."""
+    in_string = False
+    for i, ch in enumerate(line):
+        if ch == '"' and (i == 0 or line[i - 1] != "\\"):
+            in_string = not in_string
+        elif ch == "#" and not in_string:
+            return line[:i], line[i:]
+    return line, None
+
+
+def _anchors(text: str) -> list[tuple[str, int]]:
+    """Each comment with where it is attached: an own-line comment to the number of code tokens before it, a
+    trailing one to the number before the end of its statement (a rule's `when` / `else` lines are its
+    statement too, so a rule folded onto one line keeps its one trailing comment)."""
+    lines = text.split("\n")
+    counts, anchors, before = [], [], 0
+    for line in lines:
+        code, _ = _code_and_comment(line)
+        before += len(_TOKEN.findall(code))
+        counts.append(before)
+    for i, line in enumerate(lines):
+        code, comment = _code_and_comment(line)
+        if comment is None:
+            continue
+        if not code.strip():
+            anchors.append((comment, counts[i]))
+            continue
+        end = i  # the statement goes on while the next line of code is a `when` or `else` line
+        for j in range(i + 1, len(lines)):
+            word = _code_and_comment(lines[j])[0].split()
+            if word and word[0] not in ("when", "else"):
+                break
+            if word:
+                end = j
+        anchors.append((comment, counts[end]))
+    return anchors
+
+
+def _split_rule(line: str, breaks: list[int]) -> list[str]:
+    """A one-line rule `R when C else E ...` written over lines, as the grammar allows: at each link of the
+    else-chain, `when` and `else` on lines indented one more (1), `else` alone on the next line (2), or the
+    rest left on the line (0)."""
+    code = line.split("#")[0]
+    if "#" in line or " when " not in code or not (" award " in code or " punish " in code):
+        return [line]
+    out, pad, rest, prefix = [], line[:len(line) - len(line.lstrip())], line.strip(), ""
+    for how in breaks:
+        head, has_when, tail = rest.partition(" when ")
+        if how == 0 or not has_when:
+            break
+        cond, has_else, other = tail.partition(" else ")
+        if how == 1:
+            out += [pad + prefix + head, f"{pad}    when {cond}"]
+        else:
+            out.append(f"{pad}{prefix}{head} when {cond}")
+        if not has_else:
+            return out
+        pad, rest, prefix = pad + "    ", other, "else "
+    return out + [pad + prefix + rest]
+
+
+@st.composite
+def commented(draw, texts):
+    """A canonical curriculum with some rules over several lines, comment lines put between random lines at
+    random indentations, and trailing comments at the ends of random lines of code."""
+    lines = draw(texts).split("\n")[:-1]
+    lines = [part for line in lines for part in _split_rule(line, draw(st.lists(st.integers(0, 2), max_size=3)))]
+    for _ in range(draw(st.integers(1, 12))):
+        indent, text = draw(COMMENT)
+        lines.insert(draw(st.integers(0, len(lines))), " " * indent + text)
+    for _ in range(draw(st.integers(0, 6))):
+        at = draw(st.integers(0, len(lines) - 1))
+        if lines[at].strip() and "#" not in lines[at]:
+            lines[at] += "  " + draw(COMMENT)[1]
+    return "\n".join(lines) + "\n"
+
+
+def _indents(text: str) -> list[tuple[int, bool]]:
+    return [(len(line) - len(line.lstrip()), line.lstrip().startswith("#")) for line in text.split("\n")
+            if line.strip()]
+
+
+def _assert_fmt_keeps(text: str) -> None:
+    once = format_source(text)
+    assert [c for c, _ in _anchors(once)] == [c for c, _ in _anchors(text)]  # every comment, none merged
+    assert _anchors(once) == _anchors(text)  # each where it was: between the same code
+    assert to_data(parse(once)) == to_data(parse(text))
+    assert format_source(once) == once
+    rows = _indents(once)  # an own-line comment is indented as the code after it, or as that before it
+    for k, (indent, is_comment) in enumerate(rows):
+        if is_comment:
+            before = [i for i, c in rows[:k] if not c][-1:] or [0]
+            after = [i for i, c in rows[k + 1:] if not c][:1] or [0]
+            assert after[0] <= indent <= max(before[0], after[0])
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(commented(st.sampled_from(TEXTS)))
+def test_comments_anywhere_in_the_shipped_curricula_stay_where_they_were(text):
+    _assert_fmt_keeps(text)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(commented(curriculum_text().map(format_source)))
+def test_comments_anywhere_in_generated_curricula_stay_where_they_were(text):
+    _assert_fmt_keeps(text)
+
+
+def test_a_comment_between_the_lines_of_a_rule_stays_between_them():
+    """A rule that would fit on one line stays on its lines when a comment sits between them: folded, the
+    comment went after the rule, at column 0 when the rule was the last of its instruction."""
+    text = """curriculum x
+instruction i teaches s:
+    award 1
+    heading: award dtheta - aim
+        # why we punish
+        when aim <= dtheta
+        # and why
+        else punish aim
+const k = 1
+"""
+    assert format_source(text) == text
+
+
+def test_trailing_comments_on_the_lines_of_a_rule_stay_on_their_lines():
+    """Two trailing comments of one rule ran together at the end of the folded line (`# one # two # three`)."""
+    text = """curriculum x
+instruction i teaches s:
+    heading: award dtheta - aim  # one
+        when aim <= dtheta  # two
+        else punish aim  # three
+    award 1  # four
+        when force
+"""
+    assert format_source(text).splitlines()[2:] == [
+        "    heading: award dtheta - aim  # one",
+        "        when aim <= dtheta       # two",
+        "        else punish aim          # three",
+        "    award 1 when force           # four"]  # one comment: the rule folds, the comment at its end
+
+
+def test_a_comment_under_the_last_line_of_a_block_stays_in_the_block():
+    """An own-line comment indented as the lines before it, at the end of a block or of the file, keeps that
+    depth (it went to the next line's depth, column 0 at the end of the file)."""
+    n = "a_really_long_name_for_a_quantity"
+    text = f"""curriculum x
+instruction i teaches s:
+    award {n}
+        when {n} > 1
+        else punish {n}
+            when {n} < 1
+            else award 2
+            # under the inner else
+        # under the outer else
+    # the end of i
+# the next section
+const k = 1
+instruction j teaches s:
+    award 1
+    # the end of the file
+"""
+    assert format_source(text) == text
+
+
+def test_a_long_else_chain_breaks_link_by_link():
+    """Every line fits: the else rule, too long for its line, breaks as its rule did (it ran past 100)."""
+    n = "a_really_long_name_for_a_quantity"
+    text = (f"curriculum x\ninstruction i teaches s:\n"
+            f"    award {n} when {n} > 1 else punish {n} when {n} < 1 else award 2\n")
+    out = format_source(text)
+    assert out.splitlines()[2:] == [f"    award {n}", f"        when {n} > 1", f"        else punish {n}",
+                                    f"            when {n} < 1", "            else award 2"]
+    assert format_source(out) == out and to_data(parse(out)) == to_data(parse(text))
+
+
+def test_lines_joined_by_a_backslash_keep_their_comments():
+    """A backslash continuation of any statement is joined; the comment at its end stays on the line, and a
+    comment under it stays in its block."""
+    text = """curriculum x
+entry:
+    sense a, \\
+        b  # the sense list
+        # under sense
+    act heading in [0, 1]
+assessment e:
+    start sheep in box(0, 0, 1, 1); \\
+        shepherd at (0, 0)  # the start
+    steps 5
+strategy:
+    learner spann_r \\
+        runs 2  # the learner
+instruction i teaches s:
+    let a = 1 + \\
+        2  # the let
+    award a \\
+        when a > 1  # the rule
+        # the end of i
+summative on e:
+    hierarchy: a when c \\
+        else b  # the hierarchy
+    hold a \\
+        while c  # the hold
+"""
+    out = format_source(text)
+    assert out == """curriculum x
+entry:
+    sense a, b  # the sense list
+    # under sense
+    act heading in [0, 1]
+assessment e:
+    start sheep in box(0, 0, 1, 1); shepherd at (0, 0)  # the start
+    steps 5
+strategy:
+    learner spann_r runs 2  # the learner
+instruction i teaches s:
+    let a = 1 + 2       # the let
+    award a when a > 1  # the rule
+    # the end of i
+summative on e:
+    hierarchy: a when c else b  # the hierarchy
+    hold a while c              # the hold
+"""
+    assert format_source(out) == out and to_data(parse(out)) == to_data(parse(text))

@@ -3,13 +3,15 @@
 `format_source(text, path)` parses and prints; `print_curriculum(c)` prints an AST without comments.
 One handler per node kind; a node without a handler is refused (ValueError), never printed wrongly.
 Canonical form: 4-space indents, single spaces around operators, the fewest brackets that keep the meaning,
-a rule on one line when it fits in WIDTH columns (else `when` / `else` on indented lines), comments kept
-where they were (own-line comments before the statement that followed them, trailing comments at the end of
-their line), at most one blank line in a row.
+a rule on one line when it fits in WIDTH columns and no comment sits between its lines (else `when` / `else`
+on indented lines, link by link down its else-chain), comments kept where they were (own-line comments before
+the line that followed them, at its depth or, indented deeper, at the depth of the block or rule they end;
+trailing comments at the end of their line), at most one blank line in a row.
 """
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 from curricdsl.span import source_lines
@@ -102,11 +104,23 @@ def _entry_item(tag: str, node) -> str:
     return expr(node)
 
 
+class Comments:
+    """The source's comments, by line: which lie within a range of lines."""
+
+    def __init__(self, comments: list[tuple[int, bool, str]]):
+        self.items = sorted(comments)
+        self.lines = [n for n, _, _ in self.items]
+
+    def within(self, first: int, last: int) -> list[tuple[int, bool, str]]:
+        return self.items[bisect.bisect_left(self.lines, first):bisect.bisect_right(self.lines, last)]
+
+
 class Printer:
     """Collects output lines, each tied to the source line it stands for."""
 
-    def __init__(self):
+    def __init__(self, comments: Comments | None = None):
         self.lines: list[Line] = []
+        self.comments = comments or Comments([])
 
     def emit(self, depth: int, text: str, node_or_line) -> None:
         source = node_or_line if isinstance(node_or_line, int) else node_or_line.span.line
@@ -217,18 +231,32 @@ class Printer:
             self.emit(d, f"{prefix}let {item.name} = {expr(item.value)}", item)
             return
         label = f"{item.label}: " if item.label else ""
-        head = f"{prefix}{label}{_verb(item)} {expr(item.amount)}"
-        if item.when is None:
-            self.emit(d, head, item)
-            return
-        tail = f" when {expr(item.when)}" + (f" else {rule_inline(item.else_)}" if item.else_ else "")
-        if len(INDENT * d + head + tail) <= WIDTH:
-            self.emit(d, head + tail, item)
-            return
-        self.emit(d, head, item)
-        self.emit(d + 1, f"when {expr(item.when)}", item.when)
-        if item.else_ is not None:
-            self.emit(d + 1, f"else {rule_inline(item.else_)}", item.else_)
+        self.rule(item, d, prefix + label)
+
+    def rule(self, rule: A.Rule, d: int, prefix: str) -> None:
+        """A rule on one line when it fits and no comment sits inside it; else `when` and `else` on lines
+        indented one more, and so on down the else-chain (a comment between two lines of a rule stays between
+        them: folding the lines would move it). A loop, not recursion: chains of any length."""
+        while True:
+            head = f"{prefix}{_verb(rule)} {expr(rule.amount)}"
+            if rule.when is None:
+                self.emit(d, head, rule)
+                return
+            whole = f"{prefix}{rule_inline(rule)}"
+            if len(INDENT * d + whole) <= WIDTH and self.foldable(rule):
+                self.emit(d, whole, rule)
+                return
+            self.emit(d, head, rule)
+            self.emit(d + 1, f"when {expr(rule.when)}", rule.when)
+            if rule.else_ is None:
+                return
+            rule, d, prefix = rule.else_, d + 1, "else "
+
+    def foldable(self, node) -> bool:
+        """Whether the source lines of `node` may become one line: no comment of its own line between them,
+        and at most one trailing comment (two would run together at the end of the one line)."""
+        inside = self.comments.within(node.span.line, node.span.end_line)
+        return not inside or (len(inside) == 1 and not inside[0][1])
 
     # 8
     def _formative(self, f: A.Formative, d: int) -> None:
@@ -357,15 +385,16 @@ def print_curriculum(c: A.Curriculum, source: str | None = None) -> str:
 
 
 def _print(c: A.Curriculum, source: str | None) -> str:
-    p = Printer()
+    comments, blank = scan_comments(source) if source is not None else ([], set())
+    p = Printer(Comments(comments))
     title = f" {string(c.title)}" if c.title is not None else ""
     p.emit(0, f"curriculum {c.name}{title}", c)
     for node in c.body:
         p.section(node)
     if source is None:
-        return _join(p.lines, [], set(), blank_between_sections=True)
-    comments, blank = scan_comments(source)
-    return _join(p.lines, comments, blank, blank_between_sections=False)
+        return _join(p.lines, [], set(), [], blank_between_sections=True)
+    widths = [_indent_width(line) for line in source_lines(source)]
+    return _join(p.lines, comments, blank, widths, blank_between_sections=False)
 
 
 def scan_comments(source: str) -> tuple[list[tuple[int, bool, str]], set[int]]:
@@ -389,13 +418,14 @@ def scan_comments(source: str) -> tuple[list[tuple[int, bool, str]], set[int]]:
     return comments, blank
 
 
-def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: bool) -> str:
+def _join(lines: list[Line], comments, blank: set[int], widths: list[int], blank_between_sections: bool) -> str:
     """The output text: the printed lines with the source's comments and blank lines put back (linear time:
     each comment placed by one sweep over the lines, however many there are)."""
     pending = [(n, text) for n, own, text in comments if own]
     tails, orphans = _trailing(lines, [(n, text) for n, own, text in comments if not own])
     pending = sorted(pending + orphans)
     out: list[list[str]] = []  # [code, trailing comment or ""]
+    depths = _CommentDepth(widths)
 
     def put(text: str, source: int, tail: str = "") -> None:
         if out and out[-1][0] != "" and source - 1 in blank:
@@ -404,19 +434,56 @@ def _join(lines: list[Line], comments, blank: set[int], blank_between_sections: 
 
     next_comment = 0
     for index, line in enumerate(lines):
-        pad = INDENT * line.depth
         while next_comment < len(pending) and pending[next_comment][0] < line.source:
             n, text = pending[next_comment]
-            put(pad + text, n)
+            put(INDENT * depths.of(n, line) + text, n)
             next_comment += 1
         if blank_between_sections and line.depth == 0 and index > 0:
             out.append(["", ""])
-        put(pad + line.text, line.source, " ".join(tails.get(index, ())))
+        put(INDENT * line.depth + line.text, line.source, " ".join(tails.get(index, ())))
+        depths.printed(line)
     for n, text in pending[next_comment:]:
-        put(text, n)
+        put(INDENT * depths.of(n, None) + text, n)
     while out and out[-1][0] == "":
         out.pop()
     return "\n".join(_aligned(out)) + "\n"
+
+
+class _CommentDepth:
+    """The depth of an own-line comment. That of the line after it; but a comment indented deeper than that
+    line ends the block or the rule before it (the last comment of an instruction, one under a rule's `else`
+    line), and takes the depth of the last printed line still open that is indented no deeper than it. A
+    comment printed at a depth is found at that depth again (fmt is idempotent)."""
+
+    def __init__(self, widths: list[int]):
+        self.widths = widths  # the indentation of each source line
+        self.open_widths: list[int] = []  # the printed lines a later line may sit inside: increasing indents
+        self.open_depths: list[int] = []  # and their depths
+
+    def width(self, source: int) -> int:
+        return self.widths[source - 1] if 0 < source <= len(self.widths) else 0
+
+    def printed(self, line: Line) -> None:
+        column = self.width(line.source)
+        while self.open_widths and self.open_widths[-1] >= column:
+            self.open_widths.pop()
+            self.open_depths.pop()
+        self.open_widths.append(column)
+        self.open_depths.append(line.depth)
+
+    def of(self, comment_line: int, after: Line | None) -> int:
+        column = self.width(comment_line)
+        depth, after_column = (after.depth, self.width(after.source)) if after is not None else (0, 0)
+        if column <= after_column:
+            return depth
+        at = bisect.bisect_right(self.open_widths, column) - 1
+        return max(depth, self.open_depths[at]) if at >= 0 else depth
+
+
+def _indent_width(line: str) -> int:
+    """The indentation of a source line, counted as the parser's indenter counts it (a tab is 8)."""
+    lead = line[:len(line) - len(line.lstrip(" \t"))]
+    return lead.count(" ") + 8 * lead.count("\t")
 
 
 def _trailing(lines: list[Line], comments: list[tuple[int, str]]):
