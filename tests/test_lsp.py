@@ -66,13 +66,18 @@ class Client:
         return message
 
     def request(self, method: str, params) -> dict:
+        message = self.answer(method, params)
+        assert "error" not in message, message
+        return message["result"]
+
+    def answer(self, method: str, params) -> dict:
+        """The whole response to a request: its result, or its error."""
         self.next_id += 1
         self.send({"id": self.next_id, "method": method, "params": params})
         while True:
             message = self._next()
             if message.get("id") == self.next_id and "method" not in message:
-                assert "error" not in message, message
-                return message["result"]
+                return message
             self.pending.append(message)
 
     def notify(self, method: str, params) -> None:
@@ -245,6 +250,78 @@ def test_shutdown_and_exit(client):
     assert client.request("shutdown", None) is None
     client.notify("exit", None)
     assert client.proc.wait(timeout=30) == 0
+
+
+# ---------------------------------------------------------------- documents the editor has not opened
+
+def _requests(uri: str, text: str = TUTORIAL) -> dict[str, dict]:
+    """Every request of the server that names a document, at the `bonus` in the `done` rule of `text`."""
+    where = {"textDocument": {"uri": uri}, "position": position(text, "bonus", 1, 2)}
+    return {"textDocument/hover": where, "textDocument/definition": where,
+            "textDocument/references": {**where, "context": {"includeDeclaration": True}},
+            "textDocument/completion": where, "textDocument/documentSymbol": {"textDocument": {"uri": uri}},
+            "textDocument/formatting": {"textDocument": {"uri": uri}, "options": {"tabSize": 4, "insertSpaces": True}}}
+
+
+@pytest.fixture
+def fresh_client():
+    c = Client()
+    c.request("initialize", {"processId": os.getpid(), "rootUri": None, "capabilities": {}})
+    c.notify("initialized", {})
+    yield c
+    c.proc.kill()
+    c.proc.wait(timeout=30)
+
+
+def test_a_document_that_is_not_open_and_not_a_file_gets_an_error_not_a_traceback(fresh_client, tmp_path):
+    """Every request about a document never opened, when no file can stand in for it, is refused with the LSP
+    error RequestFailed and a message that says what is wrong (it was a FileNotFoundError, its traceback in
+    the response's data)."""
+    (tmp_path / "latin1.curric").write_bytes(b"curriculum x \"caf\xe9\"\n")
+    cases = {(tmp_path / "gone" / "none.curric").as_uri(): "there is no file",
+             "untitled:Untitled-1": "is not open: send textDocument/didOpen",
+             tmp_path.as_uri(): "is a directory",
+             (tmp_path / "latin1.curric").as_uri(): "is not UTF-8 text"}
+    for uri, words in cases.items():
+        for method, params in _requests(uri).items():
+            message = fresh_client.answer(method, params)
+            error = message.get("error")
+            assert error is not None and error["code"] == -32803, (method, message)
+            assert words in error["message"] and uri in error["message"], (method, error)
+            assert "data" not in error and "Traceback" not in json.dumps(message), (method, message)
+    assert fresh_client.request("shutdown", None) is None  # the server is still answering
+    fresh_client.notify("exit", None)
+    assert fresh_client.proc.wait(timeout=30) == 0
+    assert b"Traceback" not in fresh_client.proc.stderr.read()  # nor logged one: the editor's mistake, answered
+
+
+def test_a_document_that_is_not_open_is_read_from_its_file_each_time(fresh_client, tmp_path):
+    """A file the editor has not opened is answered from disk, read afresh: an edit on disk is seen, and once
+    the file is gone (or the document closed and its file deleted), the answer is the error, not the old text."""
+    path = tmp_path / "herd.curric"
+    uri = path.as_uri()
+    ugly = TUTORIAL.replace("steps 400", "steps   400")
+    path.write_text(ugly, encoding="utf-8")
+    requests = _requests(uri)
+    (edit,) = fresh_client.request("textDocument/formatting", requests["textDocument/formatting"])
+    assert edit["newText"] == TUTORIAL
+    definition = fresh_client.request("textDocument/definition", requests["textDocument/definition"])
+    assert definition["uri"] == uri and definition["range"]["start"] == position(TUTORIAL, "bonus", 0)
+    assert "= 10" in fresh_client.request("textDocument/hover", requests["textDocument/hover"])["contents"]["value"]
+    path.write_text(TUTORIAL, encoding="utf-8")  # changed on disk: canonical now
+    assert fresh_client.request("textDocument/formatting", requests["textDocument/formatting"]) == []
+    path.unlink()  # vanished
+    for method, params in requests.items():
+        assert "there is no file" in fresh_client.answer(method, params)["error"]["message"], method
+    fresh_client.notify("textDocument/didOpen", {"textDocument": {"uri": uri, "languageId": "curric", "version": 1,
+                                                                  "text": ugly}})
+    fresh_client.notification("textDocument/publishDiagnostics")
+    (edit,) = fresh_client.request("textDocument/formatting", requests["textDocument/formatting"])  # the open text
+    assert edit["newText"] == TUTORIAL
+    fresh_client.notify("textDocument/didClose", {"textDocument": {"uri": uri}})
+    fresh_client.notification("textDocument/publishDiagnostics")
+    for method, params in requests.items():  # closed, and its file deleted: not the text it had when open
+        assert "there is no file" in fresh_client.answer(method, params)["error"]["message"], method
 
 
 # ---------------------------------------------------------------- in-process: positions and any text

@@ -1,17 +1,22 @@
 """The language server: pygls handlers that answer an editor from the analysis of each open document.
 
 Every change of a document is analysed at once (parse and check take milliseconds) and its diagnostics are
-published; the last analysis that parsed is kept for navigation while the text is broken mid-edit. Positions
-are converted between the checker's 1-based (line, character) and the protocol's 0-based positions in the
+published; the last analysis that parsed is kept for navigation while the text is broken mid-edit. A request
+about a document the editor never opened (or has closed) is answered from the file on disk, read afresh each
+time; when there is no such file, the answer is an LSP error that says so (DocumentUnavailable), never a
+Python traceback. Positions are converted between the checker's 1-based (line, character) and the protocol's 0-based positions in the
 encoding negotiated at initialisation (UTF-16 unless the editor offers another).
 """
 
 from __future__ import annotations
 
+import logging
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types as T
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
+from pygls.uris import to_fs_path
 
 from curricdsl import __version__
 from curricdsl.lsp.complete import completions
@@ -28,6 +33,11 @@ class CurricServer(LanguageServer):
         self.analyses: dict[str, tuple[Document, Document | None]] = {}
 
     def analysis(self, uri: str) -> tuple[Document, Document | None]:
+        """(latest, latest that parsed) of an open document; of any other, the analysis of its file now (not
+        kept: the file may change or vanish before the next request). DocumentUnavailable without a file."""
+        if unquote(uri) not in self.workspace.text_documents:
+            doc = analyse_text(read_unopened(uri), _path(uri))
+            return doc, doc if doc.curriculum is not None else None
         if uri not in self.analyses:
             self.refresh(uri)
         return self.analyses[uri]
@@ -43,6 +53,48 @@ class CurricServer(LanguageServer):
         """Position conversions for the text `doc` was analysed from."""
         encoding = getattr(self.workspace, "position_encoding", None) or T.PositionEncodingKind.Utf16
         return PositionUnits(doc.text, getattr(encoding, "value", encoding))
+
+
+class DocumentUnavailable(JsonRpcException):
+    """A request about a document that is neither open in the editor nor a readable file: the LSP error
+    RequestFailed, whose message says what is wrong and what to do."""
+
+    CODE = T.LSPErrorCodes.RequestFailed.value
+
+
+def read_unopened(uri: str) -> str:
+    """The text of a document the editor has not opened, from its file; DocumentUnavailable when it has none."""
+    path = to_fs_path(uri) if urlparse(uri).scheme == "file" else None
+    if path is None:
+        raise DocumentUnavailable(f"the document {uri} is not open: send textDocument/didOpen with its text first "
+                                  "(only a file:// document can be read from disk)")
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except FileNotFoundError:
+        raise DocumentUnavailable(f"the document {uri} is not open and there is no file {path}: open it in the "
+                                  "editor (textDocument/didOpen) or save it first") from None
+    except IsADirectoryError:
+        raise DocumentUnavailable(f"the document {uri} is a directory, not a .curric file") from None
+    except OSError as exc:
+        raise DocumentUnavailable(f"the document {uri} is not open and its file {path} cannot be read "
+                                  f"({exc.strerror or exc}): open it in the editor (textDocument/didOpen)") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DocumentUnavailable(f"the document {uri} is not open and its file is not UTF-8 text (byte "
+                                  f"{exc.start}): open it in the editor (textDocument/didOpen)") from None
+
+
+class _NoTracebackForUnavailable(logging.Filter):
+    """pygls logs every failed request with its traceback; a document that is not there is the editor's
+    mistake, answered with an error message, not a fault of the server's to log as one."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not (record.exc_info and isinstance(record.exc_info[1], DocumentUnavailable))
+
+
+logging.getLogger("pygls.protocol.json_rpc").addFilter(_NoTracebackForUnavailable())
 
 
 def _path(uri: str) -> str:
