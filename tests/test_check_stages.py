@@ -291,3 +291,33 @@ def test_a_summative_on_several_assessments():
     spec = summary(g)["summative"]
     assert spec["assessments"] == ["shepherd_env", "collect_env"] and spec["assessment"] == "shepherd_env"
     assert [c for c, _, _ in codes(text.replace("collect_env:", "collect_enw:"))] == ["E023"]
+
+
+# ---------------------------------------------------------------- hints built from lists that may be empty
+
+def _hints(text: str, code: str) -> list[tuple[str, list[str]]]:
+    return [(" ".join(d.hints), [what for what, _ in d.related]) for d in diagnose(text) if d.code == code]
+
+
+def test_a_hand_over_or_a_hold_when_the_hierarchy_names_no_skill_says_what_to_mend():
+    """The hierarchy's skills all misspelt (each an E021): E074 said `hand over to one of: ` and E082 listed
+    the misspelt names (`hold one of: colecting, drivng`), which would be refused too. Now they say the
+    hierarchy names no skill yet and point at it."""
+    text = CHAIN.replace("hierarchy: collecting when furthest_dist > f_N else driving",
+                         "hierarchy: colecting when furthest_dist > f_N else drivng")
+    for code, verb in (("E074", "hand over to"), ("E082", "hold")):
+        ((hint, related),) = _hints(text, code)
+        assert hint.startswith("the hierarchy names no skill of the analysis yet")
+        assert f"then {verb} one of them" in hint
+        assert "one of: " not in hint and related == ["the hierarchy"]
+    partly = CHAIN.replace("else driving", "else drivng")  # one skill left: listed, and only it
+    assert _hints(partly, "E074") == [("hand over to one of: collecting", [])]
+    assert _hints(partly, "E082") == [("hold one of: collecting", [])]
+
+
+def test_a_paper_rate_with_no_rows_to_name_says_what_to_do():
+    text = CHAIN.replace("    expert strombom\n", '    expert strombom\n    reproduces "P" success drive = 0.5\n', 1)
+    text = text[:text.index("formative:\n")]  # no formative lines, no summative: no rows at all
+    ((hint, _),) = _hints(text, "E080")
+    assert "rows here: (none)" not in hint and "this curriculum has no rows yet" in hint
+    assert "drop the rates" in hint

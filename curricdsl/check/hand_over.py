@@ -5,7 +5,7 @@ it is the assessment's one start line, and no summative evaluation is judged on 
 from __future__ import annotations
 
 from curricdsl.check.context import Context
-from curricdsl.check.stages import hand_over_of, hierarchy_paths
+from curricdsl.check.stages import hand_over_of, hierarchy_hint, hierarchy_paths
 from curricdsl.diagnostics import error
 from curricdsl.syntax import ast as A
 
@@ -35,11 +35,11 @@ def _skill(ctx: Context, h: A.HandOver) -> None:
         ctx.report(error("E074", "a hand-over start runs the summative hierarchy, but the curriculum has none",
                          h.span, "add `hierarchy: SKILL when CONDITION else SKILL` to the summative"))
         return
-    path = ctx.refs.get(id(h.skill))
-    if path is not None and path not in hierarchy_paths(ctx):
-        chosen = ", ".join(".".join(p) for p in hierarchy_paths(ctx))
+    path, chosen = ctx.refs.get(id(h.skill)), hierarchy_paths(ctx)
+    if path is not None and path not in chosen:
+        hint, related = hierarchy_hint(ctx, "hand over to", [".".join(p) for p in chosen])
         ctx.report(error("E074", f"`{h.skill.text}` is not a skill the hierarchy composes, so nothing hands over "
-                                 "to it", h.skill.span, f"hand over to one of: {chosen}"))
+                                 "to it", h.skill.span, hint, related=related))
 
 
 def _source(ctx: Context, a: A.Assessment, h: A.HandOver) -> None:

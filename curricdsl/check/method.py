@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from curricdsl.check.context import Context
 from curricdsl.check.scope import BOOLEAN
+from curricdsl.check.stages import hierarchy_hint
 from curricdsl.check.values import NETWORK_LIMITS
 from curricdsl.schema import ACTIONS
 from curricdsl.diagnostics import did_you_mean, error
@@ -239,13 +240,24 @@ def _holds(ctx: Context, s: A.Summative) -> None:
         if path is None:
             continue  # not a skill (names reported it)
         if path not in chosen:
+            hint, related = hierarchy_hint(ctx, "hold", _chosen_as_written(ctx, s))
             ctx.report(error("E082", f"`{hold.skill.text}` is not a skill the hierarchy chooses, so it cannot be held",
-                             hold.skill.span, "hold one of: " + ", ".join(sel.skill.text for sel in _selectors(s))))
+                             hold.skill.span, hint, related=related))
         elif path in seen:
             ctx.report(error("E082", f"a second hold of `{hold.skill.text}`", hold.span,
                              "join the conditions into one hold with `or`",
                              related=[("the first hold", seen[path].span)]))
         seen.setdefault(path, hold)
+
+
+def _chosen_as_written(ctx: Context, s: A.Summative) -> list[str]:
+    """The hierarchy's skills as its line writes them, once each: only those that are skills (a hold of any
+    other would be refused too)."""
+    out: list[str] = []
+    for sel in _selectors(s):
+        if ctx.refs.get(id(sel.skill)) is not None and sel.skill.text not in out:
+            out.append(sel.skill.text)
+    return out
 
 
 def _selectors(s: A.Summative):

@@ -21,6 +21,15 @@ def rows(ctx: Context) -> list[str]:
     return names
 
 
+def _rows_hint(known: list[str]) -> str:
+    what = ("name a line of the formative plan (its instruction, or its `as NAME`), or hierarchy, concurrent, "
+            "baseline or expert of the summative")
+    if known:
+        return f"{what}; rows here: {', '.join(known)}"
+    return (f"this curriculum has no rows yet (no formative line, no summative): write the rows the paper's rates "
+            f"are for first, or drop the rates (`reproduces \"...\"` alone); a rate may {what}")
+
+
 def reproduction(ctx: Context) -> None:
     goal = ctx.curriculum.goal
     if goal is None or goal.reproduces is None:
@@ -29,9 +38,7 @@ def reproduction(ctx: Context) -> None:
     for rate in goal.reproduces.rates:
         if rate.row not in known:
             ctx.report(error("E080", f"the paper's rate names `{rate.row}`, which is no row of this evaluation",
-                             rate.row_span, did_you_mean(rate.row, known) or "",
-                             "name a line of the formative plan (its instruction, or its `as NAME`), or hierarchy, concurrent, baseline or "
-                             f"expert of the summative; rows here: {', '.join(known) or '(none)'}"))
+                             rate.row_span, did_you_mean(rate.row, known) or "", _rows_hint(known)))
         elif rate.row in seen:
             ctx.report(error("E080", f"the paper's rate of `{rate.row}` is given twice", rate.row_span,
                              "keep one", related=(("given first here", seen[rate.row]),)))

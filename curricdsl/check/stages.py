@@ -73,6 +73,16 @@ def hierarchy_paths(ctx: Context) -> list[tuple[str, ...]]:
     return out
 
 
+def hierarchy_hint(ctx: Context, verb: str, names: list[str]) -> tuple[str, list]:
+    """(hint, related places) of a statement that must name a skill of the hierarchy: the skills it may name;
+    when the hierarchy names no skill of the analysis (each already an E021 on its line), what to mend first
+    and where, not an empty list."""
+    if names:
+        return f"{verb} one of: {', '.join(names)}", []
+    return (f"the hierarchy names no skill of the analysis yet: correct the skills on its line (see the errors "
+            f"there), then {verb} one of them"), [("the hierarchy", ctx.curriculum.summative.hierarchy.span)]
+
+
 def hand_over_of(ctx: Context, assessment: str) -> A.HandOver | None:
     a = ctx.assessments.get(assessment)
     start = a.starts[0] if a is not None and len(a.starts) == 1 else None
