@@ -419,3 +419,17 @@ def test_every_name_occurrence_points_at_its_text_and_its_declaration(text, drop
         assert doc.source(o.span) in (name, o.symbol.name) or o.symbol.kind == "skill", (o, doc.source(o.span))
         if o.symbol.span is not None:
             assert id(o.symbol) in declared
+
+
+def test_a_change_to_a_document_never_opened_opens_it(fresh_client, tmp_path):
+    """pygls failed on it with a KeyError, shown to the editor as "Error in server"; the whole text it carries
+    is the document now."""
+    uri = (tmp_path / "never-opened.curric").as_uri()
+    fresh_client.notify("textDocument/didChange", {"textDocument": {"uri": uri, "version": 3},
+                                                   "contentChanges": [{"text": BROKEN}]})
+    published = fresh_client.notification("textDocument/publishDiagnostics")
+    assert published["uri"] == uri and "E020" in {d["code"] for d in published["diagnostics"]}
+    assert not any(m.get("method") == "window/showMessage" for m in fresh_client.pending)
+    hover = fresh_client.request("textDocument/hover", {"textDocument": {"uri": uri},
+                                                        "position": position(BROKEN, "bonus")})
+    assert hover is not None and "bonus" in hover["contents"]["value"]

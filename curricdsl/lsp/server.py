@@ -17,6 +17,7 @@ from urllib.parse import unquote, urlparse
 from lsprotocol import types as T
 from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
+from pygls.protocol import LanguageServerProtocol, lsp_method
 from pygls.uris import to_fs_path
 
 from curricdsl import __version__
@@ -26,11 +27,30 @@ from curricdsl.lsp.outline import Entry, outline
 from curricdsl.span import BOM, Span
 
 
+class CurricProtocol(LanguageServerProtocol):
+    """pygls' protocol, but a change to a document that was never opened opens it with the text the change
+    carries (the server syncs whole documents): pygls updated its workspace first and failed with a KeyError,
+    which the editor was shown as "Error in server"."""
+
+    @lsp_method(T.TEXT_DOCUMENT_DID_CHANGE)
+    def lsp_text_document__did_change(self, params: T.DidChangeTextDocumentParams):
+        document = params.text_document
+        whole = [c for c in params.content_changes if isinstance(c, T.TextDocumentContentChangeWholeDocument)]
+        if document.uri in self.workspace.text_documents or not whole:
+            yield from super().lsp_text_document__did_change(params)
+            return
+        self.workspace.put_text_document(T.TextDocumentItem(uri=document.uri, language_id="curric",
+                                                            version=document.version, text=whole[-1].text))
+        if (handler := self.fm.features.get(T.TEXT_DOCUMENT_DID_CHANGE)) is not None:
+            yield handler, (params,), None
+
+
 class CurricServer(LanguageServer):
     """pygls' server with the analyses of the open documents: uri -> (latest, latest that parsed)."""
 
     def __init__(self):
-        super().__init__("curricc", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Full)
+        super().__init__("curricc", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Full,
+                         protocol_cls=CurricProtocol)
         self.analyses: dict[str, tuple[Document, Document | None]] = {}
 
     def analysis(self, uri: str) -> tuple[Document, Document | None]:
