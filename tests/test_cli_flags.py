@@ -98,3 +98,19 @@ def test_the_last_seed_bound_is_one_message_in_the_checker_train_and_evaluate(tm
     res = cli("evaluate", str(one), "--out", str(tmp_path / "results"))
     _refused(res, f"curricc evaluate: error: the quick preset's 2 runs: {LAST_SEED}", "hint: ask for fewer runs")
     assert not (tmp_path / "results").exists()
+
+
+def test_an_instruction_alone_trains_its_first_line(tmp_path, cli):
+    res = cli("train", SHIPPED, "--instruction", "drive_quiet", "--generations", "1", "--population", "9",
+              "--episodes", "1", "--runs", "1", "--out", str(tmp_path / "out"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "out" / "shepherding" / "driving-drive_quiet" / "seed-1" / "run.json").is_file()
+
+
+@pytest.mark.parametrize("instruction, words", [
+    ("eq1", ["--instruction eq1: it is the summative's", "curricc evaluate"]),
+    ("collect_once", ["it is the summative's"]),
+    ("nope", ["no formative line trains with instruction 'nope'", "collect, drive, collect_literal"]),
+])
+def test_an_instruction_alone_that_no_line_trains_is_refused(tmp_path, cli, instruction, words):
+    _refused(cli("train", SHIPPED, "--instruction", instruction, "--out", str(tmp_path / "out")), *words)

@@ -128,9 +128,11 @@ def _line(compiled, args, formative_line):
     """The formative line to train: named by --line, else the first line of --skill (with --instruction). A
     stage of a chain or a line on hand-over starts needs other lines' runs first, which `curricc evaluate`
     trains in order; this command trains lines that start from random networks."""
-    if args.line is None and args.skill is None:
-        raise UsageError("say what to train: --skill SKILL (its first line) or --line NAME")
     lines = compiled.formative_lines
+    if args.line is None and args.skill is None and args.instruction is None:
+        raise UsageError("say what to train: --skill SKILL (its first line) or --line NAME")
+    if args.line is None and args.skill is None:  # --instruction alone: its first line, as curricdsl.gym.make
+        args.skill = _skill_taught_with(compiled, lines, args.instruction, args.file)
     if args.line is not None:
         found = [x for x in lines if x.name == args.line]
         if not found:
@@ -149,6 +151,19 @@ def _line(compiled, args, formative_line):
                          hint=f"train the chain with `curricc evaluate {args.file}` (add --formative to "
                               "skip the summative), which trains each line after those it needs")
     return line
+
+
+def _skill_taught_with(compiled, lines, instruction: str, file: str) -> str:
+    """The skill of the first formative line that trains with `instruction` (--instruction without --skill)."""
+    found = [x for x in lines if x.instruction == instruction]
+    if found:
+        return found[0].skill
+    summative = compiled.summative
+    if summative is not None and instruction in (summative.baseline, *(summative.concurrent or ())):
+        raise UsageError(f"--instruction {instruction}: it is the summative's, which `curricc evaluate` trains",
+                         hint=f"train it with `curricc evaluate {file} --summative`; `train` trains formative lines")
+    raise UsageError(f"no formative line trains with instruction {instruction!r}",
+                     hint=f"instructions of its lines: {', '.join(dict.fromkeys(x.instruction for x in lines))}")
 
 
 def _settings(strategy_settings, compiled, args, line):
