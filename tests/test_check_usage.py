@@ -60,3 +60,11 @@ def test_objectives_and_their_assessment():
                            "    skill driving measure dist(gcm, goal)\n    skill collecting measure furthest_dist")
     assert warnings(two) == [("W004", "collecting")]
     assert warnings(two + '\nobjective collecting: "Gathers."\n') == [("W005", "collecting")]
+
+
+def test_a_const_named_alone_as_a_setting_counts_as_used():
+    # a setting's value that is one name is read by the strategy pass, not the names pass: it warned W001
+    text = TUTORIAL.replace("const bonus = 10", "const bonus = 10\nconst pop = 20\nconst gens = 5\nconst hid = 8") \
+        .replace("population 20", "population pop").replace("hidden 10", "hidden hid") \
+        .replace("train driving with drive on drive_env", "train driving with drive on drive_env generations gens")
+    assert warnings(text) == []

@@ -102,6 +102,8 @@ def _word(ctx: Context, s: A.Setting, report: bool) -> str | None:
 
 
 def _number(ctx: Context, s: A.Setting, folder: Folder, report: bool):
+    if isinstance(s.value, A.Name) and s.value.id in ctx.consts:
+        ctx.used.add(s.value.id)  # a name alone is no site of the names pass (scope._setting_sites): used here
     if isinstance(s.value, A.Name) and s.value.id not in ctx.consts and folder.site(s.value) is None:
         if report:
             ctx.report(error("E056", f"`{s.name}` takes a number, not the word `{s.value.id}`", s.value.span,
