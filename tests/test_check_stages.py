@@ -321,3 +321,15 @@ def test_a_paper_rate_with_no_rows_to_name_says_what_to_do():
     ((hint, _),) = _hints(text, "E080")
     assert "rows here: (none)" not in hint and "this curriculum has no rows yet" in hint
     assert "drop the rates" in hint
+
+
+def test_a_hand_over_to_the_hierarchy_s_only_skill_is_refused():
+    """`hierarchy: driving` alone: no other skill acts before driving, so evaluate failed the line at run time
+    ('no skill of the hierarchy acts before driving: there is nothing to hand over') after check accepted it."""
+    for selector in ("driving", "driving when furthest_dist > f_N else driving"):
+        text = CHAIN.replace("hierarchy: collecting when furthest_dist > f_N else driving", f"hierarchy: {selector}")
+        found = [d for d in diagnose(text) if d.code == "E074"]
+        assert [(d.span.line, d.span.column) for d in found] == [(line_of(text, "start at hand-over"), 27)]
+        assert "the only skill the hierarchy composes" in found[0].message
+        assert "starts of its own" in found[0].hints[0]
+        assert [what for what, _ in found[0].related] == ["the hierarchy"]

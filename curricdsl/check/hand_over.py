@@ -40,6 +40,11 @@ def _skill(ctx: Context, h: A.HandOver) -> None:
         hint, related = hierarchy_hint(ctx, "hand over to", [".".join(p) for p in chosen])
         ctx.report(error("E074", f"`{h.skill.text}` is not a skill the hierarchy composes, so nothing hands over "
                                  "to it", h.skill.span, hint, related=related))
+    elif path is not None and chosen == [path]:  # the runtime needs another skill's networks to act first
+        ctx.report(error("E074", f"`{h.skill.text}` is the only skill the hierarchy composes: no skill acts before "
+                                 "it, so nothing hands over to it", h.skill.span,
+                         "give the assessment starts of its own (`start sheep ...; shepherd ...`), or compose a "
+                         "skill before it in the hierarchy", related=[("the hierarchy", s.hierarchy.span)]))
 
 
 def _source(ctx: Context, a: A.Assessment, h: A.HandOver) -> None:
