@@ -94,6 +94,7 @@ def _entry(ctx: Context) -> None:
                              did_you_mean(action.name, ACTIONS) or "its outputs are: " + ", ".join(ACTIONS)))
         elif action.name in seen:
             ctx.report(error("E024", f"action `{action.name}` is given twice", action.name_span,
+                             "keep one of them: `act heading in [0, 2 * pi], speed in [0, 1]`",
                              related=[("the first one", seen[action.name].name_span)]))
         seen[action.name] = action
     missing = [name for name in ACTIONS if name not in seen]

@@ -82,7 +82,7 @@ def _written(ctx: Context, settings, report: bool = True) -> tuple[dict, dict]:
         if s.name in spans:
             if report:
                 ctx.report(error("E024", f"setting `{s.name}` is given twice", s.name_span,
-                                 related=[("the first one", spans[s.name][0])]))
+                                 "keep one of them", related=[("the first one", spans[s.name][0])]))
             continue
         value = _word(ctx, s, report) if s.name in WORDS else _number(ctx, s, folder, report)
         if value is not None:

@@ -120,7 +120,8 @@ def _vector(ctx, node: A.Vector, scope):
     for part in (node.x, node.y):
         t = typeof(ctx, part, scope)
         if t is not None and t != SCALAR:
-            ctx.report(error("E030", f"a vector's parts must be scalars, but this is {_ARTICLE[t]}", part.span))
+            ctx.report(error("E030", f"a vector's parts must be scalars, but this is {_ARTICLE[t]}", part.span,
+                             "write (x, y) with two numbers or scalar expressions; a vector's length is norm(v)"))
             ok = False
     return VECTOR if ok else None
 

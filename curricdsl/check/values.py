@@ -97,7 +97,7 @@ def _world(ctx: Context, consts: dict) -> None:
             continue
         if p.name in spans:
             ctx.report(error("E024", f"world parameter `{p.name}` is given twice", p.name_span,
-                             related=[("the first one", spans[p.name][0])]))
+                             "keep one of them", related=[("the first one", spans[p.name][0])]))
             continue
         spans[p.name] = (p.name_span, p.value)
         value = folder.site(p.value)
@@ -298,7 +298,8 @@ def _region(ctx: Context, region) -> None:
     elif isinstance(region, A.Disc):
         r = folder.site(region.r)
         if isinstance(r, float) and r <= 0:
-            ctx.report(error("E060", f"a disc's radius must be positive, not {shown(r)}", region.r.span))
+            ctx.report(error("E060", f"a disc's radius must be positive, not {shown(r)}", region.r.span,
+                             "write disc(cx, cy, r) with r > 0; for one position, write `at (x, y)`"))
 
 
 # ---------------------------------------------------------------- run-time expressions

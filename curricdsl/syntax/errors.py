@@ -93,8 +93,15 @@ def from_lark(exc: Exception, file: str, source: str) -> Diagnostic:
     return error("E001", f"cannot parse this file: {exc}", _span_at(file, 1, 1))
 
 
+_ENDINGS = ("s", "es", "d", "ed", "ing")  # English endings people put on a keyword: `measures`, `awards`
+
+
 def _glued(exc: GluedKeyword, file: str) -> Diagnostic:
     tok, word = exc.token, exc.word
+    if exc.after and word in _ENDINGS:  # `measures`, `awarded`: more likely the keyword misspelt than a name
+        return error("E015", f"`{tok}{word}` is the keyword `{tok}` with `{word}` run into it",
+                     _span_at(file, tok.line, tok.column, len(tok) + len(word)),
+                     f"write `{tok}` (a keyword takes no ending), or `{tok} {word}` if `{word}` is a name")
     if exc.after:
         return error("E015", f"the keyword `{tok}` runs into `{word}`", _token_span(file, tok),
                      f"put a space after `{tok}`: `{tok} {word}`")
@@ -160,8 +167,20 @@ def _unexpected_token(exc: UnexpectedToken, file: str, lines: list[str]) -> Diag
         return error("E013", "the file ends in the middle of a statement", _span_at(file, last, 1),
                      f"expected {expected_list(expected)}")
     if kind == "_NL":
-        return error("E001", f"the line ends too early: expected {expected_list(expected)}", _token_span(file, tok))
-    return error("E001", f"unexpected {_shown(tok)}; expected {expected_list(expected)}", _token_span(file, tok))
+        return error("E001", f"the line ends too early: expected {expected_list(expected)}", _token_span(file, tok),
+                     "complete the statement on this line (a `\\` at a line's end continues it on the next); "
+                     "docs/language.md gives each statement's form")
+    return error("E001", f"unexpected {_shown(tok)}; expected {expected_list(expected)}", _token_span(file, tok),
+                 _unexpected_hint(str(tok), expected))
+
+
+def _unexpected_hint(text: str, expected: set) -> str:
+    """What to write instead of a token the grammar does not allow here."""
+    if text == "else":
+        return "`else` comes after a `when`: `award x when c else punish y`"
+    if text == "," and "SEMICOLON" in expected:
+        return "a start line separates the sheep and the shepherd with `;`: `start sheep ...; shepherd ...`"
+    return "write one of those here, or remove this text; docs/language.md gives each statement's form"
 
 
 _BLOCK_WORDS = {"goal", "analysis", "entry", "assessment", "strategy", "instruction", "formative", "revise",
