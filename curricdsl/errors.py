@@ -29,3 +29,9 @@ class WorkError(CurricError):
     """The work ran and failed (errors in a curriculum, a broken run)."""
 
     exit_code = EXIT_FAILURE
+
+
+def said(err: BaseException) -> str:
+    """An error as a log line or a report says it: a CurricError in its own words, any other (unexpected) with
+    its type's name."""
+    return err.message if isinstance(err, CurricError) else f"{type(err).__name__}: {err}"

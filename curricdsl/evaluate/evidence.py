@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from curricdsl.diagnose.evidence import Recorded, RowEvidence, RunEvidence
+from curricdsl.errors import said
 from curricdsl.evaluate.hand_overs import hand_over, training_starts
 from curricdsl.evaluate.replay import HeldOut, Replay, episodes_npz, problem
 from curricdsl.evaluate.rule_rewards import Completion, Rules, rule_totals, rules_of
@@ -134,7 +135,7 @@ def gather(replay: Replay, summary_rows: list[dict], log=lambda message: None) -
             except DamagedRun as err:
                 out.problems.append(f"{row.key} seed {seed}: {err.message} ({err.hint})")
             except (OSError, KeyError, ValueError, RuntimeError) as err:
-                out.problems.append(f"{row.key} seed {seed}: {type(err).__name__}: {err}")
+                out.problems.append(f"{row.key} seed {seed}: {said(err)}")
         runs = [r for r in runs if r is not None]
         if row.kind == "expert":
             continue  # hand-written: nothing to revise

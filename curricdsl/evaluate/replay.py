@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from curricdsl.errors import WorkError
 from curricdsl.evaluate.plan import Row, hierarchy_rows, rows
 from curricdsl.learn.loop import held_out_rollout, held_out_seeds
 from curricdsl.learn.network import spann_policy
@@ -130,43 +131,64 @@ def attribution(compiled, instruction: str, episodes: dict[str, np.ndarray]) -> 
     return {"per_rule": out} | rule_labels(compiled, instruction)
 
 
+class MissingNetwork(WorkError, RuntimeError):
+    """A run a replay needs has no trained network: its training failed or was not run. A WorkError, worded for
+    the user; a RuntimeError, as the readers that skip such a replay catch it."""
+
+
 def final_network(out: Path, row: Row, seed: int) -> np.ndarray:
     store = RunStore(Path(out) / row.key / f"seed-{seed}")
     if not store.file("best_networks.npz").exists():
-        raise RuntimeError(f"{row.key} seed {seed} has no trained network (its training failed or is missing)")
+        raise MissingNetwork(f"{row.key} seed {seed} has no trained network (its training failed or is missing)")
     return store.read_npz("best_networks.npz")["final"]
 
 
-def summative_variants(compiled, out: Path, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER) -> list[Variant]:
+def summative_variants(compiled, out: Path, seed: int, names: tuple[str, ...] = SUMMATIVE_ORDER,
+                       missing: dict[str, str] | None = None) -> list[Variant]:
     """The summative's variants of run `seed` (those in `names`), in SUMMATIVE_ORDER: the policies and their
-    inputs."""
+    inputs. With `missing`, a variant whose networks did not train is left out and said there (kind -> why),
+    so the others are still judged; without it, MissingNetwork."""
+    variants = []
+    for kind in names:
+        try:
+            variant = _variant(compiled, out, seed, kind)
+        except MissingNetwork as err:
+            if missing is None:
+                raise
+            missing[kind] = err.message
+            continue
+        if variant is not None:
+            variants.append(variant)
+    return sorted(variants, key=lambda v: SUMMATIVE_ORDER.index(v.name))
+
+
+def _variant(compiled, out: Path, seed: int, kind: str) -> Variant | None:
+    """One summative variant of run `seed`, or None when the summative has no such variant."""
     from sim.controllers import expert_params, observe_frame, strombom_policy
     from sim.vocabulary import FRAME_SIZE
 
     from curricdsl.learn.hierarchy import hierarchy_policy, pack_hierarchy
 
     spec, all_rows = compiled.summative, rows(compiled)
-    variants = []
-    if spec.hierarchy_skills and "hierarchy" in names:
+    if kind == "hierarchy" and spec.hierarchy_skills:
         nets = [final_network(out, r, seed) for r in hierarchy_rows(compiled, all_rows)]
-        variants.append(Variant("hierarchy", compiled.observe_hierarchy, hierarchy_policy, pack_hierarchy(nets),
-                                compiled.n_obs + 1))
-    for kind in ("concurrent", "baseline"):
+        return Variant("hierarchy", compiled.observe_hierarchy, hierarchy_policy, pack_hierarchy(nets),
+                       compiled.n_obs + 1)
+    if kind in ("concurrent", "baseline"):
         row = next((r for r in all_rows if r.kind == kind), None)
-        if row is not None and kind in names:
-            variants.append(Variant(kind, compiled.observe, spann_policy, final_network(out, row, seed),
-                                    compiled.n_obs))
-    if spec.expert and "expert" in names:
-        variants.append(Variant("expert", observe_frame, strombom_policy, expert_params(compiled.world)[0],
-                                FRAME_SIZE))
-    return variants
+        return None if row is None else Variant(kind, compiled.observe, spann_policy, final_network(out, row, seed),
+                                                compiled.n_obs)
+    if kind == "expert" and spec.expert:
+        return Variant("expert", observe_frame, strombom_policy, expert_params(compiled.world)[0], FRAME_SIZE)
+    return None
 
 
 def summative(compiled, out: Path, seed: int, episodes: int | None,
-              names: tuple[str, ...] | None = None) -> dict[str, HeldOut]:
+              names: tuple[str, ...] | None = None, missing: dict[str, str] | None = None) -> dict[str, HeldOut]:
     """The summative variants of run `seed` on each summative assessment's held-out episodes, by variant name:
     the kind on the first assessment (`hierarchy`), the kind at the assessment on the others
-    (`hierarchy@far_env`), as the rows' keys end (plan.Row.variant); `names` picks some (default all)."""
+    (`hierarchy@far_env`), as the rows' keys end (plan.Row.variant); `names` picks some (default all). With
+    `missing`, the variants whose networks did not train are said there by the same names, and the rest judged."""
     out_held = {}
     for k, a in enumerate(compiled.summative.assessments):
         suffix = "" if k == 0 else f"@{a}"
@@ -174,8 +196,11 @@ def summative(compiled, out: Path, seed: int, episodes: int | None,
         if not kinds:
             continue
         prob = summative_problem(compiled, a)
-        for v in summative_variants(compiled, out, seed, kinds):
+        lacking = None if missing is None else {}
+        for v in summative_variants(compiled, out, seed, kinds, lacking):
             out_held[v.name + suffix] = held_out(prob, v.params, seed, episodes, v.observe, v.policy, v.n_obs)
+        if missing is not None:
+            missing.update({kind + suffix: why for kind, why in lacking.items()})
     return out_held
 
 
@@ -258,8 +283,9 @@ class Replay:
             return None
         return attribution(self.compiled, row.instruction, episodes or episodes_npz(self.run(key, seed)))
 
-    def summative(self, seed: int, names: tuple[str, ...] | None = None) -> dict[str, HeldOut]:
-        return summative(self.compiled, self.directory, seed, self.episodes, names)
+    def summative(self, seed: int, names: tuple[str, ...] | None = None,
+                  missing: dict[str, str] | None = None) -> dict[str, HeldOut]:
+        return summative(self.compiled, self.directory, seed, self.episodes, names, missing)
 
 
 def _json(path: Path):

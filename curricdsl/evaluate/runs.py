@@ -42,9 +42,9 @@ def run_job(job: Job) -> dict:
     except Exception as err:  # reported, and the other jobs go on
         if interrupted():  # a Ctrl-C that numba's dispatch turned into another error: not the run's failure
             raise KeyboardInterrupt from err
-        from curricdsl.errors import CurricError
+        from curricdsl.errors import said
 
-        message = err.message if isinstance(err, CurricError) else f"{type(err).__name__}: {err}"
+        message = said(err)
         damaged = isinstance(err, DamagedRun)  # not retrained over: the user says so by deleting the run
         message += f"; {err.hint}" if damaged else ""
         target = run_dir(job) if job.row is not None else Path(job.out) / "summative"
@@ -120,17 +120,31 @@ def _train(job: Job) -> dict:
 def _summative(job: Job) -> dict:
     compiled = compiled_for(job.curriculum)
     out = Path(job.out) / "summative" / f"seed-{job.seed}.json"
-    if out.exists():
+    if out.exists() and not _missing(out):
         return {"job": job.name, "status": "skipped"}
     store_dir = Path(job.out) / "summative"
-    results = {}
-    for name, held in replay.summative(compiled, Path(job.out), job.seed, job.held_out).items():
+    results, missing = {}, {}
+    for name, held in replay.summative(compiled, Path(job.out), job.seed, job.held_out, missing=missing).items():
         results[name] = held.report
         RunStore(store_dir / name / f"seed-{job.seed}").write_npz(replay.summative_file(name),
                                                                    replay.episodes_npz(held))
     from curricdsl.files import write_atomic
 
+    # a variant whose networks did not train is left out, not the others with it (the expert needs none); the
+    # file says which, so that the job is done again once they are there
     write_atomic(out, json.dumps({"seed": job.seed, "assessment": compiled.summative.assessment,
-                                  "assessments": list(compiled.summative.assessments), "variants": results},
-                                 indent=2, sort_keys=True) + "\n")
+                                  "assessments": list(compiled.summative.assessments), "variants": results}
+                                 | ({"missing": missing} if missing else {}), indent=2, sort_keys=True) + "\n")
+    if missing:
+        said = "; ".join(f"{name}: {why}" for name, why in missing.items())
+        return {"job": job.name, "status": "failed",
+                "error": f"{said}; judged without it: {', '.join(results) or 'nothing'}"}
     return {"job": job.name, "status": "finished"}
+
+
+def _missing(path: Path) -> dict:
+    """The variants a summative/seed-S.json left out for want of networks ({} for a damaged file: verify's)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("missing") or {}
+    except (OSError, ValueError, AttributeError):
+        return {}

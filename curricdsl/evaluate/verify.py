@@ -144,9 +144,11 @@ def _summative(replay: R.Replay, done: Verified, log) -> None:
         if not path.exists():
             done.notes.append(f"summative/seed-{seed}.json: missing, nothing to verify")
             continue
+        missing = {}
         try:
-            stored = read_json_file(path).get("variants", {})
-            variants = replay.summative(seed)
+            record = read_json_file(path)
+            stored, left_out = record.get("variants", {}), record.get("missing") or {}
+            variants = replay.summative(seed, missing=missing)
         except DamagedRun as err:  # summative/seed-S.json, or a network the comparison replays
             done.differ(f"summative/seed-{seed}.json: cannot be replayed: {err.message} ({err.hint})")
             continue
@@ -154,6 +156,11 @@ def _summative(replay: R.Replay, done: Verified, log) -> None:
             done.differ(f"summative/seed-{seed}.json: cannot be replayed: {err}")
             continue
         done.replayed += 1
+        for name, why in missing.items():  # left out when evaluated too (its networks did not train): a note
+            if name in left_out and name not in stored:
+                done.notes.append(f"summative/seed-{seed}.json: `{name}` was not judged: {why}")
+            else:
+                done.differ(f"summative/seed-{seed}.json: `{name}` cannot be replayed: {why}")
         for name, held in variants.items():
             done.compared += 1
             if name not in stored:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from curricdsl.errors import said
 from curricdsl.report import figures as F
 from curricdsl.report.document import Heading, Missing, Para, Table
 from curricdsl.report.load import Evaluation, Row
@@ -125,7 +126,7 @@ def section(evaluation: Evaluation, image, log=lambda message: None) -> list:
             last = on_last(evaluation, chain, log)
         except Exception as err:  # a replay the stored curriculum cannot make: the table says what is stored
             blocks.append(Missing(f"chain {name}: the stages could not be replayed on the last assessment: "
-                                  f"{type(err).__name__}: {err}"))
+                                  f"{said(err)}"))
             last = {}
         body = []
         for k, row in enumerate(chain):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from curricdsl.errors import said
 from curricdsl.learn.runstore import DamagedRun
 from curricdsl.report.load import Evaluation
 
@@ -62,5 +63,5 @@ def _first_run(runs, row, problems: list[str]) -> int:
     except DamagedRun as err:
         problems.append(f"{row.key} seed {run.seed}: {err.message} ({err.hint})")
     except (OSError, KeyError, ValueError, RuntimeError) as err:
-        problems.append(f"{row.key} seed {run.seed}: {type(err).__name__}: {err}")
+        problems.append(f"{row.key} seed {run.seed}: {said(err)}")
     return filled
