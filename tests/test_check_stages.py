@@ -333,3 +333,18 @@ def test_a_hand_over_to_the_hierarchy_s_only_skill_is_refused():
         assert "the only skill the hierarchy composes" in found[0].message
         assert "starts of its own" in found[0].hints[0]
         assert [what for what, _ in found[0].related] == ["the hierarchy"]
+
+
+def test_a_concurrent_combination_of_one_instruction_named_twice_is_refused():
+    """`drive + drive` and `collect when c else collect` combine one instruction: check accepted them."""
+    for written, message in (("collect + collect", "the concurrent sum names `collect` twice"),
+                             ("collect when force else collect", "the concurrent switch names only `collect`")):
+        text = CHAIN.replace("concurrent collect + drive", f"concurrent {written}")
+        found = [d for d in diagnose(text) if d.code == "E054"]
+        line = line_of(text, "concurrent ")
+        assert [(d.span.line, d.span.column) for d in found] == [(line, 16 + written.rindex("collect"))]
+        assert found[0].message.startswith(message) and found[0].hints
+        assert [what for what, _ in found[0].related] == ["the first one"]
+    for fine in ("collect + drive", "collect when force else drive when furthest_dist > f_N else collect"):
+        assert [d for d in diagnose(CHAIN.replace("concurrent collect + drive", f"concurrent {fine}"))
+                if d.code == "E054"] == []

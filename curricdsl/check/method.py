@@ -214,6 +214,8 @@ def _summative(ctx: Context) -> None:
     if s.concurrent is not None and len(s.concurrent.instructions) < 2:
         ctx.report(error("E054", "a concurrent combination needs two or more instructions", s.concurrent.span,
                          "write `concurrent collect + drive`"))
+    elif s.concurrent is not None:
+        _combined_once(ctx, s.concurrent)
     goal = ctx.curriculum.goal
     if s.expert is not None:
         expert = goal.expert if goal is not None else None
@@ -223,6 +225,25 @@ def _summative(ctx: Context) -> None:
         elif s.expert.name is not None and s.expert.name != expert.name:
             ctx.report(error("E027", f"the goal's expert is `{expert.name}`, not `{s.expert.name}`", s.expert.span,
                              f"write `expert` or `expert {expert.name}`"))
+
+
+def _combined_once(ctx: Context, c: A.Concurrent) -> None:
+    """A combination of one instruction named twice is no combination: a sum names each once (`drive + drive`
+    is drive doubled), and a switch names two or more (a switch may come back to one: `a when x else b when y
+    else a`)."""
+    first: dict[str, A.Span] = {}
+    spans = c.name_spans or (c.span,) * len(c.instructions)
+    for name, span in zip(c.instructions, spans):
+        if name in first and (not c.conditions or len(set(c.instructions)) < 2):
+            if c.conditions:
+                message = f"the concurrent switch names only `{name}`: a combination needs two or more instructions"
+                hint = f"switch between two instructions: `concurrent {name} when CONDITION else OTHER`"
+            else:
+                message = f"the concurrent sum names `{name}` twice: it would pay its reward twice over"
+                hint = "name each instruction once: `concurrent collect + drive`"
+            ctx.report(error("E054", message, span, hint, related=[("the first one", first[name])]))
+            return
+        first.setdefault(name, span)
 
 
 def _holds(ctx: Context, s: A.Summative) -> None:
