@@ -90,3 +90,17 @@ def test_long_runs_get_a_process_per_core_and_short_ones_one():
         _, train, _ = plan.jobs(compiled, path, Path("/tmp/unused"), [1, 2], p.train_overrides(), p.held_out,
                                 True, True, ())
         assert workers_for([job_units(compiled, j) for j in train]) == want, preset
+
+
+def test_progress_lines_count_across_the_waves_of_an_evaluation():
+    from curricdsl.evaluate.executor import _progress
+
+    lines = []
+    log = lambda text, **kw: lines.append(text)  # noqa: E731
+    with _progress("training, wave 2", 2, None, counted=(5, 7)) as tick:
+        for name in ("formative/drive_ho seed 1", "formative/drive_ho seed 2"):
+            tick({"job": name, "status": "finished"}, log)
+    assert [line.split("]")[0] for line in lines] == ["[6/7", "[7/7"]  # was [1/2], [2/2] under "7 training runs"
+    with _progress("summative", 2) as tick:
+        tick({"job": "summative seed 1", "status": "finished"}, log)
+    assert lines[-1].startswith("[1/2] summative seed 1")

@@ -67,7 +67,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     for wave in sorted({j.wave for j in train_jobs}):  # a stage after the runs it starts from
         jobs = [j for j in train_jobs if j.wave == wave]
         outcomes += run_all(jobs, workers, "training" if wave == 0 else f"training, wave {wave + 1}", log,
-                            executor, scheduler, remaining)
+                            executor, scheduler, remaining, counted=(len(outcomes), len(train_jobs)))
     outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
     summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes}, _diagnoses(out, compiled, rows, seeds, log))
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")

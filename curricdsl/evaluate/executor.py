@@ -32,11 +32,12 @@ def workers_for(units: list[float]) -> int:
 
 
 def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
-            scheduler: str | None = None, remaining=None) -> list[dict]:
+            scheduler: str | None = None, remaining=None, counted: tuple[int, int] | None = None) -> list[dict]:
     """Run `jobs` (independent of each other) on `workers` processes; returns their outcomes in job order.
     `remaining` (eta.Remaining, of the whole evaluation) adds the training time left to the progress lines, and
     its work per job orders the pool's queue: the longest runs first, so that no long one starts last and
-    keeps one process busy while the others wait.
+    keeps one process busy while the others wait. `counted` = (jobs before these, jobs in all) numbers the
+    progress lines across the waves of an evaluation ([7/7] for the last of seven runs, not [1/1] of its wave).
 
     Local: one worker runs them in this process with numba's threads over the cores; several workers split
     the cores between them (numba threads per worker = cores // workers). Dask: on the cluster at `scheduler`,
@@ -45,7 +46,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
     if not jobs:
         return []
     outcomes: dict[int, dict] = {}
-    with _progress(label, len(jobs), remaining) as tick:
+    with _progress(label, len(jobs), remaining, counted) as tick:
         if executor == "dask":
             from curricdsl.evaluate.dask_executor import run_dask
 
@@ -86,9 +87,10 @@ def _longest_first(jobs, remaining) -> list[int]:
 class _progress:
     """A rich progress bar on a terminal; one line per finished job otherwise."""
 
-    def __init__(self, label: str, total: int, remaining=None):
+    def __init__(self, label: str, total: int, remaining=None, counted: tuple[int, int] | None = None):
         self.label, self.total, self.done, self.bar = label, total, 0, None
         self.remaining = remaining
+        self.before, self.of = counted if counted is not None else (0, total)
 
     def __enter__(self):
         if sys.stderr.isatty():
@@ -103,7 +105,7 @@ class _progress:
         self.done += 1
         status = {"skipped": "already done, kept", "reused": f"reused {outcome.get('from')} (same fingerprint)"
                   }.get(outcome["status"], outcome["status"])
-        text = f"[{self.done}/{self.total}] {outcome['job']}: {status}"
+        text = f"[{self.before + self.done}/{self.of}] {outcome['job']}: {status}"
         if "pass_rate" in outcome:
             text += f", held-out pass rate {outcome['pass_rate']:.2f}"
         if outcome["status"] == "failed":
