@@ -49,6 +49,9 @@ def run(args) -> int:
     base = _settings(strategy_settings, compiled, args, dict(line.settings))
     runs = check_runs(args.runs) if args.runs is not None else int(compiled.strategy.get("runs", 1))
     _check_last_seed(base.seed, runs, args)  # --seed with the strategy's runs too: before run 1 trains
+    from curricdsl.evaluate.inputs import check_inputs
+
+    check_inputs(compiled, [assessment], base.seed, source)
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     with noting_interrupts():

@@ -9,6 +9,7 @@ from curricdsl.errors import UsageError
 from curricdsl.evaluate import plan
 from curricdsl.evaluate.eta import Remaining
 from curricdsl.evaluate.executor import run_all, workers_for
+from curricdsl.evaluate.inputs import check_inputs
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
 from curricdsl.evaluate.unfinished import is_unfinished, resume_args
@@ -47,6 +48,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+    check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     asked_workers = workers
     if workers is None:

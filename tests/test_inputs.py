@@ -1,0 +1,37 @@
+"""The learner's inputs at the start of its episodes are checked finite before any training (evaluate/inputs.py):
+a sense of inf or a frame of NaN trained to the end with exit 0, and reported a held-out pass rate."""
+
+from __future__ import annotations
+
+import pytest
+
+from conftest import ROOT
+from curricdsl.cli import main
+
+TUTORIAL = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+SENSE = "    sense (shepherd - gcm) / L, (gcm - goal) / L, bias\n"
+
+
+def _variant(tmp_path, old: str, new: str):
+    assert old in TUTORIAL
+    path = tmp_path / "bad.curric"
+    path.write_text(TUTORIAL.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("command", [["train", "--skill", "driving"], ["evaluate", "--preset", "smoke"]])
+def test_an_input_that_is_not_finite_is_refused_before_training(tmp_path, capsys, command):
+    path = _variant(tmp_path, SENSE, "    sense (shepherd - gcm) / L, 1 / dist(shepherd, shepherd), bias\n")
+    out = tmp_path / "out"
+    assert main([command[0], str(path), *command[1:], "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "the learner's inputs are not finite at the start of the episodes of `drive_env`" in err
+    assert f"{path}:14:11: " in err and "input 3 of 4 is inf" in err and "entry's senses" in err
+    assert not (out / "tutorial").exists() and not (out / "summary.json").exists()
+
+
+def test_a_frame_that_is_not_finite_is_named_as_the_frame(tmp_path, capsys):
+    path = _variant(tmp_path, SENSE, SENSE + "    frame log(dist(shepherd, shepherd))\n")
+    assert main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert "the frame's angle is -inf" in err and "entry's frame" in err
