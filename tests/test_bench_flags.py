@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from curricdsl.bench import BENCHES
-from curricdsl.bench.counts import count, max_runs, max_seed, max_sheep
+from curricdsl.commands.counts import count, max_runs, max_seed, max_sheep
 from curricdsl.cli import main
 
 REFUSED = [

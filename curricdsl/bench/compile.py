@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from curricdsl.bench.counts import count
+from curricdsl.commands.counts import count
 
 DESCRIPTION = "cold (fresh caches) and warm (cached) compile of a curriculum, each timed in a new process"
 SHIPPED = Path(__file__).resolve().parents[2] / "curricula" / "shepherding.curric"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from curricdsl.bench.counts import count
+from curricdsl.commands.counts import count
 
 DESCRIPTION = ("steps per second: the Gymnasium env stepped from a Python loop, the vector env (one numba call "
                "per batch step) and the sim's own batch rollout, on the shipped curriculum's driving skill")

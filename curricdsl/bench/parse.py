@@ -7,7 +7,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from curricdsl.bench.counts import count
+from curricdsl.commands.counts import count
 
 DESCRIPTION = "parse and check time: the shipped shepherding curriculum and a generated 5,000-line one"
 TARGET_LARGE_S = 0.5  # issue 3: parse + check of the large curriculum

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from curricdsl.bench.counts import count
+from curricdsl.commands.counts import count
 from curricdsl.learn import pde
 from curricdsl.learn.operators import Genome
 from curricdsl.learn.pareto import hypervolume_2d, igd, nondominated_ranks

@@ -8,7 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from curricdsl.bench.counts import count
+from curricdsl.commands.counts import count
 
 DESCRIPTION = ("seconds to build the report of an evaluation directory in one process and with N workers "
                "(the rows' sections side by side), the ratio, and whether both pages are the same bytes")

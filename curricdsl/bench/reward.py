@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit, types
 
-from curricdsl.bench.counts import count, max_sheep
+from curricdsl.commands.counts import count, max_sheep
 from sim.kernel_types import PASSES_SIG, REWARD_SIG, PassesFn, RewardFn
 from sim.vocabulary import (S_COLLECT, S_DRIVE, S_FN, S_FORCE, S_FURTHEST, S_FURTHEST_DIST, S_GCM, S_GOAL,
                             S_GOAL_RADIUS, S_HEADING, S_RA, S_RS, S_SHEPHERD, S_T, S_TMAX)

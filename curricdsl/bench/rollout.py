@@ -18,8 +18,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from curricdsl.bench.counts import count
 from curricdsl.bench.train import checkout_python
+from curricdsl.commands.counts import count
 
 DESCRIPTION = ("nanoseconds per step of an evaluation's trained rows rolled out on their training starts (one "
                "thread); --against DIR alternates an older checkout's processes with this one's and prints the "

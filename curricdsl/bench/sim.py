@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from curricdsl.bench.counts import count, max_sheep
+from curricdsl.commands.counts import count, max_sheep
 
 DESCRIPTION = ("microseconds per step for N = 10, 20, 50, 100, 200 (n = 0.6 N; N = 20, n = 12 is the shipped "
                "curriculum's size) on one thread, batch throughput on all cores, each against the plain-numpy "

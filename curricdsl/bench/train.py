@@ -19,7 +19,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from curricdsl.bench.counts import count, max_runs, max_seed
+from curricdsl.commands.counts import count, max_runs, max_seed
 
 DESCRIPTION = ("seconds per generation of the shipped curriculum's rows at the paper strategy (one thread each, "
                "as an evaluation runs them), the shares of rollout, selection and I/O, the projected paper "

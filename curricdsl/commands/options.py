@@ -76,3 +76,13 @@ def check_runs(runs: int) -> int:
                          hint="runs are independent repetitions; 10 is the paper's")
     return runs
 
+
+def must_be(error: dict) -> str:
+    """What a value refused by pydantic must be, from one of its errors, in the project's words: "must be at least
+    4", "must be at most 1000", else pydantic's own message without its "Value error, "."""
+    bounds = error.get("ctx") or {}
+    if error["type"] == "greater_than_equal":
+        return f"must be at least {bounds['ge']}"
+    if error["type"] == "less_than_equal":
+        return f"must be at most {bounds['le']}"
+    return error["msg"].removeprefix("Value error, ")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from curricdsl.commands.options import DIR, add_command
+from curricdsl.commands.options import DIR, add_command, must_be
 from curricdsl.errors import UsageError
 from curricdsl.schema import MAX_SEED
 
@@ -65,10 +65,7 @@ def _world_error(error: dict, N: int, n: int) -> str:
     field = error["loc"][0] if error["loc"] else None
     if field not in WORLD_FLAGS:  # a rule between settings: n < N
         return f"--neighbours {n} must be below --sheep {N} (a sheep's neighbours are the other N - 1 sheep)"
-    ctx = error.get("ctx", {})
-    bound = (f"at least {ctx['ge']}" if "ge" in ctx else f"at most {ctx['le']}" if "le" in ctx
-             else error["msg"].lower())
-    return f"{WORLD_FLAGS[field]} {error['input']}: must be {bound}"
+    return f"{WORLD_FLAGS[field]} {error['input']}: {must_be(error)}"
 
 
 def _refuse_flags_of_the_other_mode(args) -> None:
@@ -124,18 +121,18 @@ def _sweep(args) -> int:
 
     from rich.progress import Progress
 
+    from curricdsl.commands.counts import max_sheep
     from curricdsl.commands.paths import output_directory
     from curricdsl.report import validation
-    from sim.settings import WorldSettings
     from sim.validation import sweep
 
-    MAX_SHEEP = next(m.le for m in WorldSettings.model_fields["N"].metadata if hasattr(m, "le"))
     sizes = args.grid_sheep or list(GRID_SHEEP)
     fractions = args.grid_fractions or list(GRID_FRACTIONS)
     if any(N < 2 for N in sizes):
         raise UsageError("--grid-sheep sizes must be >= 2 (a sweep needs at least one neighbour)")
-    if any(N > MAX_SHEEP for N in sizes):
-        raise UsageError(f"--grid-sheep sizes must be at most {MAX_SHEEP}, got {max(sizes)}")
+    most = max_sheep()
+    if any(N > most for N in sizes):
+        raise UsageError(f"--grid-sheep sizes must be at most {most}, got {max(sizes)}")
     outside = [f for f in fractions if not 0 < f <= 1]  # round(f (N-1)) is clipped to 1..N-1 without a word
     if outside:
         raise UsageError(f"--grid-fractions {outside[0]:g}: each must be above 0 and at most 1",

@@ -184,14 +184,10 @@ _FLAGS = ("generations", "population", "episodes", "seed")
 
 def _setting_error(first: dict, args) -> UsageError:
     """A refused setting in the user's terms: the flag that gave it, the bound it breaks, what to change."""
+    from curricdsl.commands.options import must_be
+
     field = ".".join(str(x) for x in first["loc"]) or "strategy"
-    bounds = first.get("ctx") or {}
-    if first["type"] == "greater_than_equal":
-        why = f"must be at least {bounds['ge']}"
-    elif first["type"] == "less_than_equal":
-        why = f"must be at most {bounds['le']}"
-    else:
-        why = first["msg"].removeprefix("Value error, ")
+    why = must_be(first)
     given = {f for f in _FLAGS if getattr(args, f, None) is not None}
     if "parents" in why and "population" in why:
         hint = ("the strategy keeps `parents` survivors a generation: give a --population above them, or lower "

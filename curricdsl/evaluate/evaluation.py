@@ -47,7 +47,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         what = "summative section" if summative and not formative else "formative plan or summative section"
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
-    _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+    previous = _check_same_curriculum(out, compiled.source_hash, p.model_dump())
     check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     asked_workers = workers
@@ -60,7 +60,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     out.mkdir(parents=True, exist_ok=True)
     # the arguments that resume it: an interrupted evaluation's readers give them (evaluate/unfinished.py)
     again = resume_args(path, out, preset, runs, formative, summative, reuse, executor, scheduler, asked_workers)
-    _drop_stale_summary(out, meta | {"resume": again})
+    _drop_stale_summary(out, previous, meta | {"resume": again})
     write_atomic(out / "evaluation.json", json.dumps(meta | {"resume": again}, indent=2, sort_keys=True) + "\n")
     write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
     log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
@@ -76,19 +76,15 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
     return summary
 
 
-def _drop_stale_summary(out: Path, meta: dict) -> None:
+def _drop_stale_summary(out: Path, previous: dict | None, meta: dict) -> None:
     """An evaluation asked for again with another plan (more runs, --formative only...) makes its summary.json
     stale: interrupted before the new summary was written, the old one was read as this evaluation's result.
     Without it, readers say the evaluation is unfinished and how to resume it; the runs themselves are kept.
-    The same plan asked again keeps it: its runs are the summary's."""
-    summary, previous = out / "summary.json", out / "evaluation.json"
-    if not summary.exists() or not previous.exists():
+    The same plan asked again keeps it: its runs are the summary's. previous: the evaluation.json there (or None)."""
+    summary = out / "summary.json"
+    if previous is None or not summary.exists():
         return
-    try:
-        old = json.loads(previous.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        old = None
-    if not isinstance(old, dict) or any(old.get(k) != meta.get(k) for k in ("rows_planned", "resume")):
+    if any(previous.get(k) != meta.get(k) for k in ("rows_planned", "resume")):
         summary.unlink()
 
 
@@ -110,9 +106,9 @@ def _diagnoses(out: Path, compiled, rows, seeds: list[int], log) -> list[dict]:
     return [f.as_json() for f in findings]
 
 
-def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
+def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> dict | None:
     """A results directory belongs to one curriculum text and preset: resuming with an edited file or another
-    budget would mix results."""
+    budget would mix results. Returns the evaluation.json there, if any."""
     meta = out / "evaluation.json"
     if not meta.exists() and out.is_dir() and any(out.iterdir()):  # the user's own files, not an evaluation's
         raise UsageError(f"{out} is not empty and holds no evaluation: writing the evaluation there would replace "
@@ -126,6 +122,8 @@ def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> None:
         if old.get("preset") not in (None, preset):
             raise UsageError(f"{out} holds results of the {old['preset'].get('name')!r} preset, not "
                              f"{preset.get('name')!r}", hint="choose another --out for another preset")
+        return old
+    return None
 
 
 def _reuse_dirs(reuse, out: Path) -> list[Path]:

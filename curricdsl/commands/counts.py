@@ -1,4 +1,4 @@
-"""Whole-number flags of the benchmarks, checked where argparse reads them.
+"""Whole-number flags (the benchmarks', and the bounds `simulate` checks), checked where argparse reads them.
 
 A benchmark's counts (steps, episodes, repeats, seeds...) reach numba kernels, pydantic models and `min()` of the
 timings; an out-of-range one used to end there, as an internal error or pydantic's text, or gave figures of
