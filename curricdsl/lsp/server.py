@@ -36,7 +36,7 @@ class CurricProtocol(LanguageServerProtocol):
     def lsp_text_document__did_change(self, params: T.DidChangeTextDocumentParams):
         document = params.text_document
         whole = [c for c in params.content_changes if isinstance(c, T.TextDocumentContentChangeWholeDocument)]
-        if document.uri in self.workspace.text_documents or not whole:
+        if unquote(document.uri) in self.workspace.text_documents or not whole:  # its keys, as analysis() reads them
             yield from super().lsp_text_document__did_change(params)
             return
         self.workspace.put_text_document(T.TextDocumentItem(uri=document.uri, language_id="curric",
