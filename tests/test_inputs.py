@@ -35,3 +35,32 @@ def test_a_frame_that_is_not_finite_is_named_as_the_frame(tmp_path, capsys):
     assert main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err
     assert "the frame's angle is -inf" in err and "entry's frame" in err
+
+
+PASS = "    pass when dist(gcm, goal) <= goal_radius\n"
+
+
+@pytest.mark.parametrize("command", [["train", "--skill", "driving", "--generations", "1", "--runs", "1"],
+                                     ["evaluate", "--preset", "smoke"]])
+def test_an_assessment_passed_at_every_start_is_warned_of(tmp_path, capsys, command):
+    path = _variant(tmp_path, PASS, "    pass when dist(gcm, goal) <= 500\n")
+    main([command[0], str(path), *command[1:], "--out", str(tmp_path / "out")])
+    captured = capsys.readouterr()
+    text = captured.out + captured.err
+    assert f"{path}:23:15: warning: `drive_env` is passed at the start of every one of its first 8 episodes" in text
+    assert "its pass rate reads 1.00" in text
+
+
+def test_an_assessment_passed_at_some_starts_is_counted(tmp_path, capsys):
+    # the shepherd starts at (115, 115), about 21.2 from the flock's centre, which a start passes half the time
+    path = _variant(tmp_path, PASS, "    pass when dist(shepherd, gcm) > 21.21\n")
+    main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1", "--runs", "1"])
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "warning: `drive_env` is passed at the start of" in line]
+    assert len(warned) == 1 and "every one" not in warned[0] and "those episodes teach nothing" in warned[0]
+
+
+def test_an_assessment_not_passed_at_its_starts_is_not_warned_of(tmp_path, capsys):
+    path = _variant(tmp_path, PASS, PASS)
+    main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1", "--runs", "1"])
+    assert "is passed at the start" not in capsys.readouterr().err

@@ -51,7 +51,8 @@ def run(args) -> int:
     _check_last_seed(base.seed, runs, args)  # --seed with the strategy's runs too: before run 1 trains
     from curricdsl.evaluate.inputs import check_inputs
 
-    check_inputs(compiled, [assessment], base.seed, source)
+    for warning in check_inputs(compiled, [assessment], base.seed, source):
+        print(warning, file=sys.stderr)
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     with noting_interrupts():

@@ -48,7 +48,8 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     previous = _check_same_curriculum(out, compiled.source_hash, p.model_dump())
-    check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
+    for warning in check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path):
+        log(warning)
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     asked_workers = workers
     if workers is None:

@@ -20,7 +20,7 @@ def formative_line(compiled, skill: str, instruction: str | None = None) -> tupl
         return matches[0]
     skills = sorted({x[0] for x in lines})
     if instruction is not None and full:
-        names = sorted(x[1] for x in lines if named(x))
+        names = sorted({x[1] for x in lines if named(x)})  # a revision trained twice is named once
         raise UsageError(f"the formative plan does not train {skill!r} with {instruction!r}",
                          hint=f"instructions for {skill!r}: {', '.join(names)}")
     raise UsageError(f"the formative plan does not train a skill named {skill!r}",
