@@ -152,3 +152,15 @@ def test_a_ctrl_c_that_numba_turns_into_another_error_is_still_an_interrupt(tmp_
     err = capsys.readouterr().err
     assert status == 130, err
     assert "interrupted" in err and "--resume" in err and "internal error" not in err
+
+
+def test_the_hint_for_an_instruction_not_trained_names_each_instruction_once():
+    from types import SimpleNamespace
+
+    from curricdsl.errors import UsageError
+    from curricdsl.learn.curriculum import formative_line
+
+    lines = [("s.driving", "drive", "near"), ("s.driving", "drive", "far"), ("s.driving", "drive2", "near")]
+    with pytest.raises(UsageError) as refused:
+        formative_line(SimpleNamespace(formative=lines), "driving", "collect")
+    assert refused.value.hint == "instructions for 'driving': drive, drive2"
