@@ -29,7 +29,8 @@ _i2, _b2 = types.int64[:, ::1], types.boolean[:, ::1]
 def run_episode(observe, policy, reward, passes, params, w, sheep0, shepherd0, sheep_eps, shepherd_eps,
                 steps, stop_on_pass, n_obs, rec_sheep, rec_shepherd, rec_frames, record, graze_A, graze_H, graze_F,
                 grazing):
-    """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or -1).
+    """One episode: returns (summed reward, steps taken, passed, first step with a non-finite reward or a NaN
+    action, or -1).
 
     sheep0: (N, 2); shepherd0: (2,); sheep_eps: (T, N, 3); shepherd_eps: (T, 2) (EpisodeBatch); rec_*: (T+1,
     ...) views written only when `record`; graze_A, graze_H: (T+1, N, 2) the flock's own trajectory
@@ -89,6 +90,10 @@ def _steps(observe, policy, reward, passes, params, w, sheep_eps, shepherd_eps, 
     for t in range(1, steps + 1):
         observe(cur, obs)
         policy(obs, params, action)
+        # an action of NaN (an input of NaN, or a network's sum of +inf and -inf) stood the shepherd still with
+        # no word while the run trained on: the episode stops there, before step t, as at a non-finite reward
+        if action[0] != action[0] or action[1] != action[1]:
+            return total, t - 1, False, t
         # the frame's force (a sheep within r_s: sqrt of the least squared distance, as exact as sheep_step's
         # test of each sheep) is of the state the sheep step starts from
         if not (grazing and cur[S_FORCE] == 0.0):
@@ -168,7 +173,7 @@ def use_grazing(networks: int, episodes: int, steps: int, N: int) -> bool:
 @dataclass(frozen=True)
 class RolloutResult:
     """Outcome of P x E episodes: fitness (P, E) summed reward, steps (P, E), passed (P, E), nonfinite (P, E)
-    (the step of the first non-finite reward, -1 if none), and when recorded sheep (P*E, T+1, N, 2),
+    (the step of the first non-finite reward or NaN action, -1 if none), and when recorded sheep (P*E, T+1, N, 2),
     shepherd (P*E, T+1, 2) and frames (P*E, T+1, FRAME_SIZE), row p*E + e, valid up to steps[p, e]."""
 
     fitness: np.ndarray

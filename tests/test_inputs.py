@@ -64,3 +64,23 @@ def test_an_assessment_not_passed_at_its_starts_is_not_warned_of(tmp_path, capsy
     path = _variant(tmp_path, PASS, PASS)
     main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1", "--runs", "1"])
     assert "is passed at the start" not in capsys.readouterr().err
+
+
+LATER = "    sense (shepherd - gcm) / L, (gcm - goal) / L, log(200 - t), bias\n"  # NaN from t = 201
+
+
+def test_an_input_that_turns_nan_later_stops_training_naming_the_input(tmp_path, capsys):
+    path = _variant(tmp_path, SENSE, LATER)
+    assert main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1",
+                 "--runs", "1"]) == 1
+    err = capsys.readouterr().err
+    assert "the network's action is NaN at step 202 of a training episode (instruction 'drive')" in err
+    assert "input 5 of 6 is nan there" in err and "nonfinite worst" in err
+
+
+def test_with_nonfinite_worst_such_a_network_scores_worst_and_training_goes_on(tmp_path, capsys):
+    path = _variant(tmp_path, SENSE, LATER)
+    path.write_text(path.read_text().replace("hidden 10 episodes 4", "hidden 10 episodes 4 nonfinite worst"))
+    assert main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1",
+                 "--runs", "1"]) == 0
+    assert "fitness min -1e+300" in capsys.readouterr().out

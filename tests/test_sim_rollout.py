@@ -103,6 +103,37 @@ def test_non_finite_reward_is_reported_with_its_step():
     assert res.nonfinite[0, 0] == 1
 
 
+def test_a_nan_action_stops_the_episode_before_its_step_as_a_non_finite_one():
+    from numba import njit
+
+    from sim.kernel_types import POLICY_SIG
+    from sim.vocabulary import S_T
+
+    @njit(POLICY_SIG)
+    def fails_at_ten(obs, params, action):  # the expert until the frame of t = 10, then NaN
+        strombom_policy(obs, params, action)
+        if obs[S_T] >= 10.0:
+            action[1] = np.nan
+
+    batch = _batch([1, 2])
+    res = rollout(WORLD, batch, observe_frame, fails_at_ten, expert_params(WORLD), goal_progress, never,
+                  record=True)
+    assert (res.nonfinite == 11).all() and (res.steps == 10).all() and not res.passed.any()
+    expert = _expert(batch, stop_on_pass=False, record=True)
+    assert (expert.nonfinite == -1).all()  # the same episodes to step 10, bit for bit, and no further
+    assert np.array_equal(res.sheep[:, :11], expert.sheep[:, :11])
+    assert np.array_equal(res.fitness, _summed(expert, 10))
+
+
+def _summed(res, steps):
+    """The fitness of each recorded episode over its first `steps` steps (goal_progress, the frames' rewards)."""
+    from sim.criteria import goal_progress as reward
+
+    frames = res.frames
+    return np.array([[sum(reward(frames[e, t - 1].copy(), frames[e, t].copy()) for t in range(1, steps + 1))
+                      for e in range(frames.shape[0])]])
+
+
 def test_many_policy_rows_times_many_episodes():
     batch = _batch([1, 2, 3], steps=100)
     params = np.vstack([random_params(0, 4)])

@@ -29,6 +29,7 @@ from curricdsl.learn import pde
 from curricdsl.learn.network import NetworkLayout, active_hidden, init_population, policy_key, spann_policy
 from curricdsl.learn.problem import HELD_OUT_OFFSET, SEED_STRIDE, Problem, TrainSettings
 from curricdsl.learn.runstore import DamagedRun, RunStore
+from sim.kernel_types import ACTION_SIZE
 from sim.rollout import rollout
 
 WORST = -1e300  # the fitness of a network whose reward was not finite, with nonfinite = "worst"
@@ -125,14 +126,35 @@ def evaluate(problem: Problem, population: np.ndarray, batch, settings: TrainSet
 def _nonfinite_message(problem: Problem, population, batch, res) -> str:
     p, e = map(int, np.argwhere(res.nonfinite >= 0)[0])
     t = int(res.nonfinite[p, e])
-    text = f"instruction {problem.instruction!r} gave a non-finite reward at step {t} of a training episode"
-    if problem.explain_nonfinite is not None:
-        replay = rollout(problem.world, batch.subset(slice(e, e + 1)), problem.observe, spann_policy, population[p:p + 1],
-                         problem.reward, problem.passes, n_obs=problem.n_obs, record=True)
-        text += ": " + problem.explain_nonfinite(replay.frames[0, t - 1], replay.frames[0, t])
+    replay = rollout(problem.world, batch.subset(slice(e, e + 1)), problem.observe, spann_policy, population[p:p + 1],
+                     problem.reward, problem.passes, n_obs=problem.n_obs, record=True)
+    inputs = _nan_action_inputs(problem, population[p], replay.frames[0, t - 1])
+    if inputs is not None:
+        text = f"the network's action is NaN at step {t} of a training episode (instruction {problem.instruction!r})"
+        text += f": {inputs}"
+    else:
+        text = f"instruction {problem.instruction!r} gave a non-finite reward at step {t} of a training episode"
+        if problem.explain_nonfinite is not None:
+            text += ": " + problem.explain_nonfinite(replay.frames[0, t - 1], replay.frames[0, t])
     return text + " (or set the strategy option `nonfinite worst` to score such networks as the worst)"
 
 
+def _nan_action_inputs(problem: Problem, row: np.ndarray, frame: np.ndarray) -> str | None:
+    """What the network saw when its action was NaN on `frame` (the state its step acts from), or None when its
+    action there is a number (the episode stopped at its reward)."""
+    obs, action = np.zeros(problem.n_obs + 1), np.zeros(ACTION_SIZE)
+    problem.observe(frame.copy(), obs)
+    spann_policy(obs, row, action)
+    if not np.isnan(action[:2]).any():
+        return None
+    bad = [f"input {k + 1} of {problem.n_obs} is {obs[k]}" for k in range(problem.n_obs) if not np.isfinite(obs[k])]
+    if not np.isfinite(obs[problem.n_obs]):
+        bad.insert(0, f"the frame's angle is {obs[problem.n_obs]}")
+    if bad:
+        return "; ".join(bad) + " there: look for a sense or frame that can be NaN or inf (the log of 0 or less, a " \
+            "division by 0, an exp that overflows)"
+    largest = float(np.max(np.abs(obs[:problem.n_obs])))
+    return f"its inputs are finite (the largest is {largest:g}), but the network's sums overflow: scale the senses"
 
 
 def _row(g, fitness, state, pop, layout, outcome: Outcome) -> dict:
