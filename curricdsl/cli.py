@@ -16,6 +16,10 @@ from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 # parser, and (to keep start-up fast) a one-line `HELP`. Listed in the order `curricc --help` shows them.
 COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "verify", "bench", "lsp")
 
+# what running a command again after a full disk keeps (the hint of its error)
+_AGAIN = {"train": "add --resume to go on from the last checkpoint",
+          "evaluate": "finished runs are kept", "run": "finished runs are kept"}
+
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
 _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
 
@@ -139,7 +143,7 @@ def _command(argv: list[str]) -> int:
     except BrokenPipeError:
         return _quiet_after_broken_pipe()
     except CurricError as err:
-        _say(f"curricc {args.command}: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""))
+        _say_error(args.command, err)
         return err.exit_code
     except KeyboardInterrupt:
         _say(f"curricc {args.command}: interrupted")
@@ -147,7 +151,7 @@ def _command(argv: list[str]) -> int:
     except OSError as err:  # a path the command could not use: the user's to fix, not a bug of ours
         from curricdsl.commands.paths import os_error
 
-        _say(f"curricc {args.command}: error: {os_error(err).message}")
+        _say_error(args.command, os_error(err, _AGAIN.get(args.command)))
         return EXIT_USAGE
     except Exception as err:  # a bug of ours: one line, and the traceback only on request
         if os.environ.get("CURRICC_DEBUG"):
@@ -175,6 +179,10 @@ def _misplaced(argv: list[str], word: str | None) -> str | None:
         return (f"curricc: error: {shared[0].split('=')[0]} goes after the command\n"
                 f"  hint: curricc {word or 'COMMAND'} {' '.join(shared)} ...\n")
     return None
+
+
+def _say_error(command: str, err: CurricError) -> None:
+    _say(f"curricc {command}: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""))
 
 
 def _say(message: str) -> None:

@@ -11,6 +11,8 @@ import stat
 import tempfile
 from pathlib import Path
 
+_NAME_MAX = 255  # bytes in one file name on Linux's file systems (and macOS's)
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -36,6 +38,15 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     path = Path(path)
     mode = "wb" if isinstance(data, bytes) else "w"
     encoding = {} if mode == "wb" else {"encoding": "utf-8"}
+    try:
+        _write(path, data, mode, encoding)
+    except OSError as exc:  # name the file the user asked for: a full disk's write and fsync name none, and
+        if exc.filename is not None and not _temporary(str(exc.filename)):  # mkstemp's is the temporary file
+            raise
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
+
+
+def _write(path: Path, data: str | bytes, mode: str, encoding: dict) -> None:
     if _special(path):
         with open(path, mode, **encoding) as f:
             f.write(data)
@@ -43,10 +54,7 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     if path.is_symlink():
         path = Path(os.path.realpath(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:  # name the file the user asked for, not the temporary one
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_temporary_prefix(path.name), suffix=".tmp")
     os.fchmod(fd, 0o666 & ~_umask())
     try:
         with os.fdopen(fd, mode, **encoding) as f:
@@ -57,3 +65,16 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _temporary(name: str) -> bool:
+    base = os.path.basename(name)
+    return base.startswith(".") and base.endswith(".tmp")
+
+
+def _temporary_prefix(name: str) -> str:
+    """`.NAME.`, NAME cut so that the temporary file's name (with mkstemp's 8 characters and `.tmp`) fits in
+    the 255 bytes a file name may have: a long name the file system takes must not fail as "file name too
+    long" because of the temporary file beside it."""
+    room = _NAME_MAX - len(".") - len(".") - 8 - len(".tmp")
+    return "." + os.fsencode(name)[:room].decode("utf-8", "ignore") + "."  # (a character cut in two is dropped)

@@ -46,7 +46,8 @@ def run(args) -> int:
         try:
             worst = max(worst, _one(args, path))
         except UsageError as err:  # unreadable or unwritable: say so, go on with the others
-            print(f"curricc fmt: error: {err.message}", file=sys.stderr)
+            print(f"curricc fmt: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""),
+                  file=sys.stderr)
             worst = max(worst, err.exit_code)
     return worst
 
@@ -83,7 +84,10 @@ def _one(args, path: str) -> int:
         mode = os.stat(target).st_mode
         write_atomic(target, canonical)
         os.chmod(target, stat.S_IMODE(mode))
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot write it ({exc.strerror or exc})") from None
+    except OSError as exc:  # write_atomic left the file as it was
+        from curricdsl.commands.paths import write_hint
+
+        raise UsageError(f"{path}: cannot write it ({exc.strerror or exc}); the file is unchanged",
+                         hint=write_hint(exc)) from None
     status(args, f"formatted {path}")
     return EXIT_OK

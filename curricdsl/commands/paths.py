@@ -2,19 +2,44 @@
 
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 
 from curricdsl.errors import UsageError
 
 
-def os_error(exc: OSError) -> UsageError:
-    """An OSError as the usage error it is, one line: `PATH: CAUSE` (exit 2)."""
+# what to do about a file that could not be written, by its cause
+_HINTS = {
+    errno.ENOSPC: "the disk is full: free some space on it, or write elsewhere, and run the command again",
+    errno.EDQUOT: "the disk quota is used up: free some space, or write elsewhere, and run the command again",
+    errno.EROFS: "the file system is mounted read-only: write elsewhere (--out, -o), or copy the files to a "
+                 "writable directory",
+    errno.ENAMETOOLONG: "a file name has at most 255 bytes: choose a shorter one",
+}
+
+
+def out_of_room(exc: OSError) -> bool:
+    """Whether a write failed for want of room or of a writable disk: every later write there fails too."""
+    return exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+
+
+def write_hint(exc: OSError, again: str | None = None) -> str | None:
+    """The hint for a write that failed with `exc`; `again` says what running the command again keeps."""
+    hint = _HINTS.get(exc.errno)
+    if hint and again and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        hint += f" ({again})"
+    return hint
+
+
+def os_error(exc: OSError, again: str | None = None) -> UsageError:
+    """An OSError as the usage error it is, one line: `PATH: CAUSE` (exit 2), with a hint for a full disk, a
+    read-only one or a name too long."""
     where = exc.filename if exc.filename is not None else "a file"
     cause = exc.strerror or str(exc) or type(exc).__name__
     if exc.filename2 is not None:
         where = f"{where} -> {exc.filename2}"
-    return UsageError(f"{where}: {cause[:1].lower() + cause[1:]}")
+    return UsageError(f"{where}: {cause[:1].lower() + cause[1:]}", hint=write_hint(exc, again))
 
 
 def read(path: str) -> bytes:
