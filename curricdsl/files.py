@@ -6,12 +6,19 @@ pipe, a FIFO) must stay what it is. A symlink to a file stays a symlink: the fil
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
 from pathlib import Path
 
 _NAME_MAX = 255  # bytes in one file name on Linux's file systems (and macOS's)
+
+
+def out_of_room(exc: BaseException) -> bool:
+    """Whether a write failed for want of room or of a writable disk: the next writes there fail too, so the
+    work stops rather than going on to fail the same way (an evaluation's runs)."""
+    return isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
 
 
 def _umask() -> int:

@@ -78,3 +78,24 @@ def test_the_hint_of_train_says_how_to_go_on():
     assert err.message == "runs/seed-0/checkpoint.npz: no space left on device"
     assert "free some space" in err.hint and "--resume" in err.hint
     assert "read-only" in os_error(OSError(errno.EROFS, "Read-only file system", "x")).hint
+
+
+def _disk_fills_in_training(monkeypatch, where):
+    from curricdsl.evaluate import runs
+
+    def train(job):
+        raise OSError(errno.ENOSPC, "No space left on device", str(where / "checkpoint.npz"))
+
+    monkeypatch.setattr(runs, "_train", train)
+
+
+def test_a_full_disk_stops_an_evaluation_rather_than_failing_its_runs(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "results"
+    _disk_fills_in_training(monkeypatch, out)
+    status = cli.main(["evaluate", str(TUTORIAL), "--preset", "smoke", "--out", str(out), "-q"])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert f"curricc evaluate: error: {out / 'checkpoint.npz'}: no space left on device" in err
+    assert "hint: the disk is full" in err and "finished runs are kept" in err
+    # not recorded as a failed run of the curriculum, and no summary of runs that never trained
+    assert not list(out.rglob("failed.json")) and not (out / "summary.json").exists()

@@ -19,11 +19,6 @@ _HINTS = {
 }
 
 
-def out_of_room(exc: OSError) -> bool:
-    """Whether a write failed for want of room or of a writable disk: every later write there fails too."""
-    return exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
-
-
 def write_hint(exc: OSError, again: str | None = None) -> str | None:
     """The hint for a write that failed with `exc`; `again` says what running the command again keeps."""
     hint = _HINTS.get(exc.errno)

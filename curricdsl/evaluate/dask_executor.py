@@ -79,7 +79,7 @@ def run_dask(jobs, workers: int, scheduler: str | None, threads: int, tick, log,
             outcomes[index[future.key]] = future.result()
             tick(outcomes[index[future.key]], log)
         return outcomes
-    except KeyboardInterrupt:
+    except BaseException:  # a Ctrl-C, or a job's full disk (runs.run_job): the others' writes would fail too
         client.cancel(futures)
         raise
     finally:

@@ -67,7 +67,7 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
                 for future in as_completed(futures):
                     outcomes[futures[future]] = future.result()
                     tick(outcomes[futures[future]], log)
-            except KeyboardInterrupt:
+            except BaseException:  # a Ctrl-C, or a job's full disk (runs.run_job)
                 # the runs keep checkpoints (curricdsl.learn.loop): drop the queue, stop the workers, resume later
                 processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
                 pool.shutdown(wait=False, cancel_futures=True)

@@ -10,6 +10,7 @@ from pathlib import Path
 from curricdsl.evaluate import replay, reuse
 from curricdsl.evaluate.fingerprint import run_fingerprint
 from curricdsl.evaluate.plan import Job
+from curricdsl.files import out_of_room
 from curricdsl.interrupts import interrupted
 from curricdsl.learn.loop import train
 from curricdsl.learn.runstore import DamagedRun, RunStore
@@ -40,6 +41,8 @@ def run_job(job: Job) -> dict:
     except KeyboardInterrupt:
         raise
     except Exception as err:  # reported, and the other jobs go on
+        if out_of_room(err):  # not the run's failure: the disk's, and the next runs' writes would fail too
+            raise
         if interrupted():  # a Ctrl-C that numba's dispatch turned into another error: not the run's failure
             raise KeyboardInterrupt from err
         from curricdsl.errors import said
