@@ -68,7 +68,8 @@ def resolve(args) -> tuple[Path, Path]:
     for old in args.reuse:
         existing_directory(old, "an evaluation directory", "--reuse",
                            hint="name an evaluation directory (the --out of an earlier `curricc evaluate`)")
-    out = output_directory(Path(args.out) if args.out else Path("curricc-results") / path.stem)
+    out = output_directory(Path(args.out) if args.out else Path("curricc-results") / path.stem,
+                           hint="choose another --out")
     return path, out
 
 

@@ -74,30 +74,31 @@ def existing_directory(path: str, what: str = "a directory", flag: str = "", hin
     raise UsageError(f"{where}: no such directory", hint=hint)
 
 
-def output_directory(path: str | Path) -> Path:
+def output_directory(path: str | Path, hint: str = "choose another output directory") -> Path:
     """`path` as a directory that exists or can be made, without making it (a run that stops early leaves none).
 
-    Refused: a path where a file is, one below a file, one under an ancestor that cannot be written.
+    Refused: a path where a file is, one below a file, one under an ancestor that cannot be written, and an
+    existing directory that cannot be written (a read-only file system): the command would work and then
+    fail at its first file.
     """
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UsageError(f"{path}: is a file, not a directory", hint="choose another output directory")
-    ancestor = p
-    while not ancestor.exists():
-        if ancestor.parent == ancestor:
-            break
-        ancestor = ancestor.parent
+    ancestor = _existing(p)
     if not ancestor.is_dir():
         raise UsageError(f"{path}: cannot make this directory: {ancestor} is a file")
-    if ancestor != p and not os.access(ancestor, os.W_OK | os.X_OK):
-        raise UsageError(f"{path}: cannot make this directory: {ancestor} is not writable")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        where = f"cannot write in this directory: it {_unwritable(p)}" if ancestor == p else \
+            f"cannot make this directory: {ancestor} {_unwritable(ancestor)}"
+        raise UsageError(f"{path}: {where}", hint=hint)
     return p
 
 
 def output_file(path: str | Path, inputs=()) -> Path:
     """`path` as a file that can be written, checked before any work: refused are a directory in its place, a
-    file among its ancestors, an ancestor that cannot be written, one of the command's `inputs`, and a
-    curriculum (nothing a command writes is one: `-o` there is a slip that would lose the user's file)."""
+    file among its ancestors, a directory that cannot be written (the file is written beside itself and
+    renamed over: even an existing file needs it), one of the command's `inputs`, and a curriculum (nothing a
+    command writes is one: `-o` there is a slip that would lose the user's file)."""
     p = Path(path)
     if p.is_dir():
         raise UsageError(f"{path}: is a directory, not a file", hint="name a file to write")
@@ -107,11 +108,29 @@ def output_file(path: str | Path, inputs=()) -> Path:
                              hint="name another file to write")
     if p.suffix == ".curric" and p.exists():
         raise UsageError(f"{path}: is a curriculum; writing there would replace it", hint="name another file to write")
-    ancestor = p.parent
-    while not ancestor.exists() and ancestor.parent != ancestor:
-        ancestor = ancestor.parent
+    target = Path(os.path.realpath(p))  # a symlink's file is the one replaced
+    ancestor = _existing(target.parent)
     if not ancestor.is_dir():
         raise UsageError(f"{path}: cannot write it: {ancestor} is a file, not a directory")
-    if not p.exists() and not os.access(ancestor, os.W_OK | os.X_OK):
-        raise UsageError(f"{path}: cannot write it: {ancestor} is not writable")
+    in_place = target.exists() and not target.is_file()  # a device or a FIFO: written, not replaced
+    if not in_place and not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UsageError(f"{path}: cannot write it: {ancestor} {_unwritable(ancestor)}",
+                         hint="name a file in a writable directory")
     return p
+
+
+def _existing(p: Path) -> Path:
+    """`p`, else its nearest ancestor that exists."""
+    while not p.exists() and p.parent != p:
+        p = p.parent
+    return p
+
+
+def _unwritable(directory: Path) -> str:
+    """Why a directory cannot be written, as the end of a sentence about it."""
+    try:
+        if os.statvfs(directory).f_flag & os.ST_RDONLY:
+            return "is on a read-only file system"
+    except OSError:
+        pass
+    return "is not writable"

@@ -60,11 +60,14 @@ def write_report(args, directory: Path):
         if not args.quiet:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
+    from curricdsl.commands.paths import output_directory
     from curricdsl.errors import UsageError
 
     workers = getattr(args, "workers", None)  # `run` shares its training's --workers
     if workers is not None and workers < 1:
         raise UsageError(f"--workers must be >= 1, got {workers}")
+    output_directory(directory / "report", hint="copy the evaluation directory somewhere writable and report "
+                     "the copy")  # where the figures go, -o or not: refused now, not after the work
     html = report_file(args, directory)
     # OSError: a usage error (cli)
     return report(directory, html, log=log, animate=not args.no_animation, workers=workers)

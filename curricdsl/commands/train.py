@@ -39,7 +39,7 @@ def run(args) -> int:
     from curricdsl.commands.paths import curriculum_file, output_directory
 
     source = curriculum_file(args.file)
-    output_directory(args.out)
+    output_directory(args.out, hint="choose another --out")
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
 
