@@ -3,7 +3,7 @@
 from importlib.util import find_spec
 from pathlib import Path
 
-from sim.numba_cache import key_numba_cache
+from curricdsl.caches import key_numba_cache
 
 __version__ = "0.1.0"
 

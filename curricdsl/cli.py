@@ -20,6 +20,9 @@ COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "
 _AGAIN = {"train": "add --resume to go on from the last checkpoint",
           "evaluate": "finished runs are kept", "run": "finished runs are kept"}
 
+# the commands that compile kernels (with numba), whose caches must be writable
+_KERNELS = ("run", "simulate", "train", "evaluate", "report", "verify", "bench")
+
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
 _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
 
@@ -135,6 +138,7 @@ def _command(argv: list[str]) -> int:
     from curricdsl.commands.options import colour_for_libraries
 
     try:
+        _writable_caches(args)
         with colour_for_libraries(args):
             status = int(args.run(args) or 0)
         if not sys.stdout.closed:  # (the language server closes it on exit)
@@ -159,6 +163,23 @@ def _command(argv: list[str]) -> int:
         _say(f"curricc {args.command}: internal error: {type(err).__name__}: {err} "
              "(set CURRICC_DEBUG=1 for the traceback)")
         return 1
+
+
+def _writable_caches(args) -> None:
+    """Before a command that compiles kernels: a build directory that can be written for its curriculum, and a
+    note when curricdsl had to choose one, or numba's cache, itself (curricdsl.caches)."""
+    if args.command not in _KERNELS:
+        return
+    from pathlib import Path
+
+    from curricdsl import caches
+
+    where = getattr(args, "dir", None)  # report's and verify's curriculum is the evaluation's copy
+    source = Path(getattr(args, "file", None) or (Path(where) / "curriculum.curric" if where else ""))
+    if source.name and source.is_file():
+        caches.use_writable_build_directory(source)
+    if caches.note():
+        _say(f"curricc {args.command}: note: {caches.note()}")
 
 
 def _misplaced(argv: list[str], word: str | None) -> str | None:
