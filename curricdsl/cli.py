@@ -36,14 +36,24 @@ class _Parser(argparse.ArgumentParser):
     default: `--gen` for `--generations`, documented in docs/cli.md)."""
 
     def parse_known_args(self, args=None, namespace=None):
+        self._words = list(sys.argv[1:] if args is None else args)  # for the hint of a file named -x
         parsed, extras = super().parse_known_args(args, namespace)
         if extras:
             self.error(f"unrecognized arguments: {' '.join(extras)}")
         return parsed, extras
 
     def error(self, message: str):  # noqa: D401 - argparse's name
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{self._suggestion(message)}"
-                              f"(try '{self.prog} --help')\n")
+        hint = self._dashed_file() or self._suggestion(message)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{hint}(try '{self.prog} --help')\n")
+
+    def _dashed_file(self) -> str:
+        """The hint for a file whose name starts with `-` (argparse takes it for a flag): how to name it."""
+        words = getattr(self, "_words", [])
+        for word in words[:words.index("--")] if "--" in words else words:
+            if word.startswith("-") and word != "-" and word not in self._option_string_actions and \
+                    os.path.exists(word):
+                return f"  hint: {word} is taken for a flag; to name the file, write ./{word} (or put -- before it)\n"
+        return ""
 
     def _suggestion(self, message: str) -> str:
         """The did-you-mean of a misspelt choice (a subcommand's NAME too) or of an unknown flag: the closest

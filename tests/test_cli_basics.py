@@ -55,3 +55,18 @@ def test_usage_errors_exit_2_with_one_line_and_no_traceback(cli, args, words):
     assert "Traceback" not in out.stderr
     assert words in out.stderr
     assert len(out.stderr.strip().splitlines()) <= 2
+
+
+def test_a_file_named_like_a_flag_gets_a_hint(tmp_path, monkeypatch, capsys):
+    from curricdsl import cli as command_line
+
+    (tmp_path / "-herd.curric").write_text("")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as stopped:
+        command_line.main(["check", "-herd.curric"])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert "hint: -herd.curric is taken for a flag; to name the file, write ./-herd.curric (or put -- before it)" in err
+    with pytest.raises(SystemExit):
+        command_line.main(["check", "-nothere.curric"])
+    assert "taken for a flag" not in capsys.readouterr().err  # no such file: argparse's own words stand
