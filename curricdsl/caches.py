@@ -18,8 +18,13 @@ from curricdsl.errors import UsageError
 _notes: list[str] = []
 
 
+def notes() -> list[str]:
+    """What curricdsl had to do about an unwritable cache, one line each, for the command line to say."""
+    return list(_notes)
+
+
 def note() -> str | None:
-    """What curricdsl had to do about an unwritable cache, for the command line to say (None: nothing)."""
+    """The notes as one line (None: nothing to say)."""
     return "; ".join(_notes) or None
 
 

@@ -188,8 +188,8 @@ def _writable_caches(args) -> None:
     source = Path(getattr(args, "file", None) or (Path(where) / "curriculum.curric" if where else ""))
     if source.name and source.is_file():
         caches.use_writable_build_directory(source)
-    if caches.note():
-        _say(f"curricc {args.command}: note: {caches.note()}")
+    for note in caches.notes():
+        _say(f"curricc {args.command}: note: {note}")
 
 
 def _misplaced(argv: list[str], word: str | None) -> str | None:
