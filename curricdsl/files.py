@@ -21,6 +21,14 @@ def out_of_room(exc: BaseException) -> bool:
     return isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
 
 
+def with_file(exc: BaseException, where: Path) -> BaseException:
+    """`exc`, an OSError that names no file (the write of a full disk's append, in curricdsl.learn) given
+    `where` (the run directory it was writing in) as its file; any other exception as it is."""
+    if not isinstance(exc, OSError) or exc.filename is not None:
+        return exc
+    return OSError(exc.errno, exc.strerror, str(where))
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -99,3 +99,18 @@ def test_a_full_disk_stops_an_evaluation_rather_than_failing_its_runs(tmp_path, 
     assert "hint: the disk is full" in err and "finished runs are kept" in err
     # not recorded as a failed run of the curriculum, and no summary of runs that never trained
     assert not list(out.rglob("failed.json")) and not (out / "summary.json").exists()
+
+
+def test_a_full_disk_in_a_history_append_names_the_run(tmp_path, monkeypatch, capsys):
+    from curricdsl.learn.runstore import RunStore
+
+    def append_history(self, row):  # an append's write names no file
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(RunStore, "append_history", append_history)
+    status = cli.main(["train", str(TUTORIAL), "--skill", "driving", "--generations", "1", "--runs", "1",
+                       "--population", "8", "--episodes", "1", "--out", str(tmp_path), "-q"])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    run = tmp_path / "tutorial" / "driving-drive" / "seed-0"
+    assert f"curricc train: error: {run}: no space left on device" in err and "--resume" in err

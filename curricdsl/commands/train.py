@@ -97,9 +97,11 @@ def _train_runs(prob, base, runs: int, out: Path, args) -> int:
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
             report = held_out(prob, result.best, settings.seed)
             store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
-        except Exception:
+        except Exception as err:
             if not interrupted():
-                raise
+                from curricdsl.files import with_file
+
+                raise with_file(err, run_dir)
             stopped = True  # a Ctrl-C that numba's dispatch turned into another error
         except KeyboardInterrupt:
             stopped = True

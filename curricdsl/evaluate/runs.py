@@ -10,7 +10,7 @@ from pathlib import Path
 from curricdsl.evaluate import replay, reuse
 from curricdsl.evaluate.fingerprint import run_fingerprint
 from curricdsl.evaluate.plan import Job
-from curricdsl.files import out_of_room
+from curricdsl.files import out_of_room, with_file
 from curricdsl.interrupts import interrupted
 from curricdsl.learn.loop import train
 from curricdsl.learn.runstore import DamagedRun, RunStore
@@ -42,7 +42,7 @@ def run_job(job: Job) -> dict:
         raise
     except Exception as err:  # reported, and the other jobs go on
         if out_of_room(err):  # not the run's failure: the disk's, and the next runs' writes would fail too
-            raise
+            raise with_file(err, run_dir(job) if job.row is not None else Path(job.out) / "summative") from None
         if interrupted():  # a Ctrl-C that numba's dispatch turned into another error: not the run's failure
             raise KeyboardInterrupt from err
         from curricdsl.errors import said
