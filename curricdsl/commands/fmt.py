@@ -4,6 +4,7 @@ which are not); `-` formats standard input to standard output."""
 from __future__ import annotations
 
 import difflib
+import errno
 import os
 import stat
 import sys
@@ -87,7 +88,9 @@ def _one(args, path: str) -> int:
     except OSError as exc:  # write_atomic left the file as it was
         from curricdsl.commands.paths import write_hint
 
+        hint = write_hint(exc) if exc.errno != errno.EROFS else \
+            f"the file system is mounted read-only: `curricc fmt - < {path}` prints the canonical text instead"
         raise UsageError(f"{path}: cannot write it ({exc.strerror or exc}); the file is unchanged",
-                         hint=write_hint(exc)) from None
+                         hint=hint) from None
     status(args, f"formatted {path}")
     return EXIT_OK

@@ -13,8 +13,8 @@ from curricdsl.errors import UsageError
 _HINTS = {
     errno.ENOSPC: "the disk is full: free some space on it, or write elsewhere, and run the command again",
     errno.EDQUOT: "the disk quota is used up: free some space, or write elsewhere, and run the command again",
-    errno.EROFS: "the file system is mounted read-only: write elsewhere (--out, -o), or copy the files to a "
-                 "writable directory",
+    errno.EROFS: "the file system is mounted read-only: write elsewhere, or copy the files to a writable "
+                 "directory",
     errno.ENAMETOOLONG: "a file name has at most 255 bytes: choose a shorter one",
 }
 
