@@ -114,3 +114,16 @@ def test_a_full_disk_in_a_history_append_names_the_run(tmp_path, monkeypatch, ca
     assert status == 2, err
     run = tmp_path / "tutorial" / "driving-drive" / "seed-0"
     assert f"curricc train: error: {run}: no space left on device" in err and "--resume" in err
+
+
+def test_fmt_on_a_read_only_file_system_says_how_to_see_the_canonical_text(tmp_path, monkeypatch, capsys):
+    messy = tmp_path / "messy.curric"
+    messy.write_text(TUTORIAL.read_text().replace("goal:\n", "goal:   \n"))
+
+    def mkstemp(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system", str(tmp_path / ".messy.curric.x.tmp"))
+
+    monkeypatch.setattr("tempfile.mkstemp", mkstemp)
+    assert cli.main(["fmt", str(messy)]) == 2
+    err = capsys.readouterr().err
+    assert f"hint: the file system is mounted read-only: `curricc fmt - < {messy}` prints the canonical text" in err
