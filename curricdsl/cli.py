@@ -16,6 +16,13 @@ from curricdsl.errors import EXIT_INTERRUPTED, EXIT_USAGE, CurricError
 # parser, and (to keep start-up fast) a one-line `HELP`. Listed in the order `curricc --help` shows them.
 COMMANDS = ("run", "simulate", "check", "fmt", "compile", "train", "evaluate", "report", "verify", "bench", "lsp")
 
+# what running a command again after a full disk keeps (the hint of its error)
+_AGAIN = {"train": "add --resume to go on from the last checkpoint",
+          "evaluate": "finished runs are kept", "run": "finished runs are kept"}
+
+# the commands that compile kernels (with numba), whose caches must be writable
+_KERNELS = ("run", "simulate", "train", "evaluate", "report", "verify", "bench")
+
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a program stopped by a closed pipe
 _INVALID_CHOICE = re.compile(r"invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
 
@@ -29,14 +36,24 @@ class _Parser(argparse.ArgumentParser):
     default: `--gen` for `--generations`, documented in docs/cli.md)."""
 
     def parse_known_args(self, args=None, namespace=None):
+        self._words = list(sys.argv[1:] if args is None else args)  # for the hint of a file named -x
         parsed, extras = super().parse_known_args(args, namespace)
         if extras:
             self.error(f"unrecognized arguments: {' '.join(extras)}")
         return parsed, extras
 
     def error(self, message: str):  # noqa: D401 - argparse's name
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{self._suggestion(message)}"
-                              f"(try '{self.prog} --help')\n")
+        hint = self._dashed_file() or self._suggestion(message)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n{hint}(try '{self.prog} --help')\n")
+
+    def _dashed_file(self) -> str:
+        """The hint for a file whose name starts with `-` (argparse takes it for a flag): how to name it."""
+        words = getattr(self, "_words", [])
+        for word in words[:words.index("--")] if "--" in words else words:
+            if word.startswith("-") and word != "-" and word not in self._option_string_actions and \
+                    os.path.exists(word):
+                return f"  hint: {word} is taken for a flag; to name the file, write ./{word} (or put -- before it)\n"
+        return ""
 
     def _suggestion(self, message: str) -> str:
         """The did-you-mean of a misspelt choice (a subcommand's NAME too) or of an unknown flag: the closest
@@ -131,6 +148,7 @@ def _command(argv: list[str]) -> int:
     from curricdsl.commands.options import colour_for_libraries
 
     try:
+        _writable_caches(args)
         with colour_for_libraries(args):
             status = int(args.run(args) or 0)
         if not sys.stdout.closed:  # (the language server closes it on exit)
@@ -139,7 +157,7 @@ def _command(argv: list[str]) -> int:
     except BrokenPipeError:
         return _quiet_after_broken_pipe()
     except CurricError as err:
-        _say(f"curricc {args.command}: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""))
+        _say_error(args.command, err)
         return err.exit_code
     except KeyboardInterrupt:
         _say(f"curricc {args.command}: interrupted")
@@ -147,7 +165,7 @@ def _command(argv: list[str]) -> int:
     except OSError as err:  # a path the command could not use: the user's to fix, not a bug of ours
         from curricdsl.commands.paths import os_error
 
-        _say(f"curricc {args.command}: error: {os_error(err).message}")
+        _say_error(args.command, os_error(err, _AGAIN.get(args.command)))
         return EXIT_USAGE
     except Exception as err:  # a bug of ours: one line, and the traceback only on request
         if os.environ.get("CURRICC_DEBUG"):
@@ -155,6 +173,23 @@ def _command(argv: list[str]) -> int:
         _say(f"curricc {args.command}: internal error: {type(err).__name__}: {err} "
              "(set CURRICC_DEBUG=1 for the traceback)")
         return 1
+
+
+def _writable_caches(args) -> None:
+    """Before a command that compiles kernels: a build directory that can be written for its curriculum, and a
+    note when curricdsl had to choose one, or numba's cache, itself (curricdsl.caches)."""
+    if args.command not in _KERNELS:
+        return
+    from pathlib import Path
+
+    from curricdsl import caches
+
+    where = getattr(args, "dir", None)  # report's and verify's curriculum is the evaluation's copy
+    source = Path(getattr(args, "file", None) or (Path(where) / "curriculum.curric" if where else ""))
+    if source.name and source.is_file():
+        caches.use_writable_build_directory(source)
+    for note in caches.notes():
+        _say(f"curricc {args.command}: note: {note}")
 
 
 def _misplaced(argv: list[str], word: str | None) -> str | None:
@@ -175,6 +210,10 @@ def _misplaced(argv: list[str], word: str | None) -> str | None:
         return (f"curricc: error: {shared[0].split('=')[0]} goes after the command\n"
                 f"  hint: curricc {word or 'COMMAND'} {' '.join(shared)} ...\n")
     return None
+
+
+def _say_error(command: str, err: CurricError) -> None:
+    _say(f"curricc {command}: error: {err.message}" + (f"\n  hint: {err.hint}" if err.hint else ""))
 
 
 def _say(message: str) -> None:

@@ -6,10 +6,27 @@ pipe, a FIFO) must stay what it is. A symlink to a file stays a symlink: the fil
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
 from pathlib import Path
+
+_NAME_MAX = 255  # bytes in one file name on Linux's file systems (and macOS's)
+
+
+def out_of_room(exc: BaseException) -> bool:
+    """Whether a write failed for want of room or of a writable disk: the next writes there fail too, so the
+    work stops rather than going on to fail the same way (an evaluation's runs)."""
+    return isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+
+
+def with_file(exc: BaseException, where: Path) -> BaseException:
+    """`exc`, an OSError that names no file (the write of a full disk's append, in curricdsl.learn) given
+    `where` (the run directory it was writing in) as its file; any other exception as it is."""
+    if not isinstance(exc, OSError) or exc.filename is not None:
+        return exc
+    return OSError(exc.errno, exc.strerror, str(where))
 
 
 def _umask() -> int:
@@ -36,6 +53,15 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     path = Path(path)
     mode = "wb" if isinstance(data, bytes) else "w"
     encoding = {} if mode == "wb" else {"encoding": "utf-8"}
+    try:
+        _write(path, data, mode, encoding)
+    except OSError as exc:  # name the file the user asked for: a full disk's write and fsync name none, and
+        if exc.filename is not None and not _temporary(str(exc.filename)):  # mkstemp's is the temporary file
+            raise
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
+
+
+def _write(path: Path, data: str | bytes, mode: str, encoding: dict) -> None:
     if _special(path):
         with open(path, mode, **encoding) as f:
             f.write(data)
@@ -43,10 +69,7 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     if path.is_symlink():
         path = Path(os.path.realpath(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:  # name the file the user asked for, not the temporary one
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_temporary_prefix(path.name), suffix=".tmp")
     os.fchmod(fd, 0o666 & ~_umask())
     try:
         with os.fdopen(fd, mode, **encoding) as f:
@@ -57,3 +80,16 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _temporary(name: str) -> bool:
+    base = os.path.basename(name)
+    return base.startswith(".") and base.endswith(".tmp")
+
+
+def _temporary_prefix(name: str) -> str:
+    """`.NAME.`, NAME cut so that the temporary file's name (with mkstemp's 8 characters and `.tmp`) fits in
+    the 255 bytes a file name may have: a long name the file system takes must not fail as "file name too
+    long" because of the temporary file beside it."""
+    room = _NAME_MAX - len(".") - len(".") - 8 - len(".tmp")
+    return "." + os.fsencode(name)[:room].decode("utf-8", "ignore") + "."  # (a character cut in two is dropped)
