@@ -50,8 +50,10 @@ def run(args) -> int:
     runs = check_runs(args.runs) if args.runs is not None else int(compiled.strategy.get("runs", 1))
     _check_last_seed(base.seed, runs, args)  # --seed with the strategy's runs too: before run 1 trains
     from curricdsl.evaluate.inputs import check_inputs
+    from curricdsl.evaluate.passed_at_start import check_not_passed_at_start
 
     check_inputs(compiled, [assessment], base.seed, source)
+    check_not_passed_at_start(compiled, [assessment], base.seed, source)
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
     with noting_interrupts():

@@ -10,6 +10,7 @@ from curricdsl.evaluate import plan
 from curricdsl.evaluate.eta import Remaining
 from curricdsl.evaluate.executor import run_all, workers_for
 from curricdsl.evaluate.inputs import check_inputs
+from curricdsl.evaluate.passed_at_start import check_not_passed_at_start
 from curricdsl.evaluate.presets import PRESETS
 from curricdsl.evaluate.summary import summarise
 from curricdsl.evaluate.unfinished import is_unfinished, resume_args
@@ -49,6 +50,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
     previous = _check_same_curriculum(out, compiled.source_hash, p.model_dump())
     check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
+    check_not_passed_at_start(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     asked_workers = workers
     if workers is None:

@@ -20,27 +20,36 @@ EPISODES = 8  # the first training episodes of the first run: the starts a run s
 
 def check_inputs(compiled, assessments, seed: int, path) -> None:
     """WorkError when the learner's inputs are not finite at the start of an episode of one of `assessments`."""
-    from sim.starts import draw_episodes
-    from sim.vocabulary import FRAME_SIZE
-    from sim.world import write_frame
-
-    w = compiled.world.packed()
-    seeds = seed * SEED_STRIDE + np.arange(EPISODES)
     for name in dict.fromkeys(assessments):
-        spec = compiled.assessment(name)
-        if spec.hand_over is not None:
-            continue
-        sheep, shepherd = zip(*spec.layouts) if len(spec.layouts) > 1 else spec.layouts[0]
-        batch = draw_episodes(compiled.world, sheep, shepherd, seeds, 1)
-        for e in range(batch.episodes):
-            frame, obs = np.zeros(FRAME_SIZE), np.zeros(compiled.n_obs + 2)
-            write_frame(batch.sheep0[e], batch.shepherd0[e], 0.0, 0.0, 0, int(spec.steps), w, frame)
+        for episode_seed, frame in start_frames(compiled, name, seed):
+            obs = np.zeros(compiled.n_obs + 2)
             compiled.observe(frame, obs)
             # the frame's angle (after the inputs) first: the inputs are turned by it, so it spoils them all
             order = ([compiled.n_obs] if _frame(compiled) is not None else []) + list(range(compiled.n_obs))
             bad = [k for k in order if not np.isfinite(obs[k])]
             if bad:
-                raise _refused(compiled, path, name, int(batch.seeds[e]), obs, bad[0])
+                raise _refused(compiled, path, name, episode_seed, obs, bad[0])
+
+
+def start_frames(compiled, name: str, seed: int):
+    """(episode seed, frame at step 0) of the first EPISODES training episodes of run `seed` on assessment
+    `name`, as the rollout writes its first frame; none for a hand-over assessment (its starts are made by the
+    networks under training)."""
+    from sim.starts import draw_episodes
+    from sim.vocabulary import FRAME_SIZE
+    from sim.world import write_frame
+
+    spec = compiled.assessment(name)
+    if spec.hand_over is not None:
+        return
+    w = compiled.world.packed()
+    seeds = seed * SEED_STRIDE + np.arange(EPISODES)
+    sheep, shepherd = zip(*spec.layouts) if len(spec.layouts) > 1 else spec.layouts[0]
+    batch = draw_episodes(compiled.world, sheep, shepherd, seeds, 1)
+    for e in range(batch.episodes):
+        frame = np.zeros(FRAME_SIZE)
+        write_frame(batch.sheep0[e], batch.shepherd0[e], 0.0, 0.0, 0, int(spec.steps), w, frame)
+        yield int(batch.seeds[e]), frame
 
 
 def _frame(compiled):
