@@ -203,6 +203,9 @@ def test_a_default_in_the_rule_across_fields_is_named():
     ("N = 10, n = 9, L = 1e200", "disc(100, 100, 5)", "the field side `L` reaches"),
     ("N = 10, n = 9, delta = 1e300", "disc(100, 100, 5)", "world parameter `delta` = 1e+300 is too large"),
     ("N = 10, n = 9, delta_s = 1e-20", "disc(100, 100, 5)", "world parameter `delta_s` = 1e-20 is too small"),
+    ("N = 10, n = 9, delta_s = 0", "disc(100, 100, 5)", "world parameter `delta_s` = 0 is out of range: the shepherd "
+                                                         "never moves"),
+    ("N = 10, n = 9, delta = 0, delta_s = 0", "disc(100, 100, 5)", "the shepherd never moves"),
 ])
 def test_a_world_too_large_or_too_fine_to_move_is_refused_at_its_place(params, start, words):
     found = _world(params, start)

@@ -8,7 +8,8 @@ frozen, every fitness 0, with no error from the run:
   (x + step == x). A world whose field, goal or starts lie more than 1e12 of its smallest step from the origin
   moves in steps rounded to nothing or to a few bits, and no episode can cross it anyway;
 - distances are computed through their squares, which overflow beyond about 1e154: also for positions an
-  episode's steps carry there (steps x delta).
+  episode's steps carry there (steps x delta);
+- a shepherd whose step delta_s is 0 never moves: the learner acts on nothing.
 
 These are refused (E060) with the value, the limit and why, at the value's place.
 """
@@ -37,6 +38,7 @@ def scale(ctx: Context) -> None:
     where = goal.world.span if params else ctx.curriculum.span
     _weights(ctx, world, spans, where)
     _speeds(ctx, world, spans, where)
+    _still_shepherd(ctx, world, spans, where)
     _extent(ctx, world, spans, where)
 
 
@@ -64,6 +66,17 @@ def _speeds(ctx: Context, world, spans: dict, where) -> None:
                              spans.get(name, where),
                              "beyond it squared distances overflow and the world stops; Strömbom's steps are "
                              "delta = 1 (sheep) and delta_s = 1.5 (shepherd)"))
+
+
+def _still_shepherd(ctx: Context, world, spans: dict, where) -> None:
+    """delta_s = 0: the learner's only act is the shepherd's step, so no network differs from another (every
+    one scores the same), and the diagnoses' travel (a share of delta_s) is 0 / 0. Sheep that stand still
+    (delta = 0) are another matter: the shepherd can still learn to reach a place."""
+    if world.delta_s == 0:
+        ctx.report(error("E060", "world parameter `delta_s` = 0 is out of range: the shepherd never moves, so "
+                                 "nothing the learner (or the expert) does changes an episode",
+                         spans.get("delta_s", where), "give the shepherd a step above 0: Strömbom's is "
+                                                      "delta_s = 1.5 (delta = 0, sheep that stand still, is allowed)"))
 
 
 def _steps(ctx: Context, a: A.Assessment) -> int:
