@@ -164,7 +164,9 @@ def _run(replay: Replay, row, seed: int, tests: dict, rules, completion, out: Ga
                             rules, completion, history, recorded(replay, row.key, seed, history))
     held = replay.summative(seed, (row.variant,))[row.variant]
     out.episodes[(row.key, seed)] = episodes_npz(held)
-    hand = hand_over(compiled, held) if row.kind == "hierarchy" and compiled.select_hierarchy else None
+    # a hierarchy of one skill never switches: it has no hand-over to judge (the diagnosis would call that a fault)
+    composes = row.kind == "hierarchy" and compiled.select_hierarchy and len(compiled.hierarchy_skills) > 1
+    hand = hand_over(compiled, held) if composes else None
     return run_evidence(seed, held, int(assessment.steps), compiled.world.delta_s, tests.get(row.assessment),
                         None, None, hand=hand)
 
