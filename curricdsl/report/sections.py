@@ -193,11 +193,17 @@ def generations(doc: Document, row: Row, world, animate: bool = True) -> None:
                           alt.replace("Small multiples", "Animation, in step") + " Played step by step."))
 
 
+def _combination(label: str) -> str:
+    """How a concurrent row combines its instructions, read from its label (curricdsl.evaluate.plan writes the
+    switch's source, `a when c else b`, or the sum, `a + b`, in it): a switch is no sum."""
+    return "a switch of instructions" if " when " in label else "a sum of instructions"
+
+
 def attribution(doc: Document, row: Row) -> None:
     first = row.first
     att = first.attribution if first else None
     if att is None:
-        why = "the concurrent reward is a sum of instructions" if row.kind == "concurrent" else \
+        why = f"the concurrent reward is {_combination(row.label)}" if row.kind == "concurrent" else \
             f"no attribution.npz in the first run (seed {first.seed if first else '?'})"
         doc.add(Missing(f"reward attribution: {why}"))
         return
