@@ -39,7 +39,7 @@ def run(args) -> int:
     from curricdsl.commands.paths import curriculum_file, output_directory
 
     source = curriculum_file(args.file)
-    output_directory(args.out, hint="choose another --out")
+    output_directory(args.out)
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
 
@@ -50,8 +50,10 @@ def run(args) -> int:
     runs = check_runs(args.runs) if args.runs is not None else int(compiled.strategy.get("runs", 1))
     _check_last_seed(base.seed, runs, args)  # --seed with the strategy's runs too: before run 1 trains
     from curricdsl.evaluate.inputs import check_inputs
+    from curricdsl.evaluate.passed_at_start import check_not_passed_at_start
 
-    for warning in check_inputs(compiled, [assessment], base.seed, source):
+    check_inputs(compiled, [assessment], base.seed, source)
+    for warning in check_not_passed_at_start(compiled, [assessment], base.seed, source):
         print(warning, file=sys.stderr)
     prob = problem(compiled, skill, instruction, assessment)
     out = Path(args.out) / compiled.curriculum.name / f"{skill}-{instruction}"
@@ -98,11 +100,9 @@ def _train_runs(prob, base, runs: int, out: Path, args) -> int:
             result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
             report = held_out(prob, result.best, settings.seed)
             store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
-        except Exception as err:
+        except Exception:
             if not interrupted():
-                from curricdsl.files import with_file
-
-                raise with_file(err, run_dir)
+                raise
             stopped = True  # a Ctrl-C that numba's dispatch turned into another error
         except KeyboardInterrupt:
             stopped = True
