@@ -1,10 +1,44 @@
 """The report as a list of blocks, written once and rendered twice: as HTML (html.py) and as Markdown
-(markdown.py). Text may hold `code` spans in backticks and links to the report's own sections,
-[text](#anchor); both renderers understand them."""
+(markdown.py). Text may hold `code` spans in backticks, links to the report's own sections, [text](#anchor),
+and backslash escapes (`\\[` is a bracket, not a link); both renderers understand them, and nothing else: any
+other character is shown as it is. Text from the curriculum (a paper's title, a file's path) goes in through
+literal(), so that its backticks and brackets are shown, not read as the report's own markup."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
+
+# the markup of the report's text: a code span (a run of backticks closed by a run of the same length), a
+# backslash escape of an ASCII punctuation character, a link to an anchor of the page
+CODE = r"(?P<ticks>`+)(?P<code>.+?)(?<!`)(?P=ticks)(?!`)"
+ESCAPE = r"\\(?P<escaped>[!-/:-@\[-`{-~])"
+LINK = r"\[(?P<text>(?:\\.|[^\]\\])+)\]\(#(?P<anchor>[A-Za-z0-9_.:-]+)\)"
+MARKUP = re.compile(f"{CODE}|{ESCAPE}|{LINK}")
+
+
+def literal(text: str) -> str:
+    """`text` as report text that shows every character of it: its backslashes, backticks and brackets
+    escaped."""
+    return re.sub(r"([\\`\[\]])", r"\\\1", str(text))
+
+
+def code_text(match: re.Match) -> str:
+    """The content of a code span, as CommonMark reads it: one space stripped from each end when both have
+    one (so that a span may begin or end with a backtick)."""
+    body = match["code"]
+    return body[1:-1] if len(body) > 2 and body[0] == body[-1] == " " and body.strip() else body
+
+
+def plain(text: str) -> str:
+    """Report text without its markup (for an alt text or a page title): code spans' content, links' text,
+    escapes undone."""
+    def one(m: re.Match) -> str:
+        if m["ticks"]:
+            return code_text(m)
+        return m["escaped"] if m["escaped"] is not None else plain(m["text"])
+
+    return MARKUP.sub(one, str(text))
 
 
 @dataclass(frozen=True)

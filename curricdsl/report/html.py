@@ -6,7 +6,8 @@ import base64
 import html
 import re
 
-from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
+from curricdsl.report.document import (MARKUP, Animation, Code, Document, Heading, Image, Missing, Para, Table,
+                                       code_text, plain)
 
 CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0 auto; max-width: 1180px;
@@ -38,9 +39,20 @@ code { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace; 
 
 
 def inline(text: str) -> str:
-    """Escaped text with `code` spans and [links](#anchor) to the page's own sections."""
-    text = re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(text, quote=False))
-    return re.sub(r"\[([^\]]+)\]\(#([A-Za-z0-9_.:-]+)\)", r'<a href="#\2">\1</a>', text)
+    """Report text (document.py) as HTML: `code` spans, [links](#anchor) to the page's own sections and
+    backslash escapes read, every other character escaped."""
+    def one(m: re.Match) -> str:
+        if m["ticks"]:
+            return f"<code>{html.escape(code_text(m), quote=False)}</code>"
+        if m["escaped"] is not None:
+            return html.escape(m["escaped"], quote=False)
+        return f'<a href="#{m["anchor"]}">{inline(m["text"])}</a>'
+
+    out, at = [], 0
+    for m in MARKUP.finditer(str(text)):
+        out += [html.escape(text[at:m.start()], quote=False), one(m)]
+        at = m.end()
+    return "".join(out) + html.escape(text[at:], quote=False)
 
 
 def _uri(data: bytes, mime: str) -> str:
@@ -62,7 +74,7 @@ def table(t: Table) -> str:
 
 
 def figure(data: bytes, mime: str, caption: str, alt: str) -> str:
-    return (f"<figure><img src=\"{_uri(data, mime)}\" alt=\"{html.escape(alt)}\">"
+    return (f"<figure><img src=\"{_uri(data, mime)}\" alt=\"{html.escape(plain(alt))}\">"
             f"<figcaption>{inline(caption)}</figcaption></figure>")
 
 
@@ -99,6 +111,6 @@ def render(doc: Document) -> str:
                   for h in doc.headings(2) if h.anchor)
     body = "\n".join(block(b) for b in doc.blocks)
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-            f"<title>{html.escape(doc.title)}</title>\n<style>{CSS}</style>\n</head>\n<body>\n"
+            f"<title>{html.escape(plain(doc.title))}</title>\n<style>{CSS}</style>\n</head>\n<body>\n"
             f"<h1>{inline(doc.title)}</h1>\n<nav><strong>Contents</strong><ol>{toc}</ol></nav>\n{body}\n"
             "</body>\n</html>\n")

@@ -10,7 +10,7 @@ from curricdsl.report import maps as M
 from curricdsl.report import tables as T
 from curricdsl.report.animation import generations_gif
 from curricdsl.report.code import Compiled, reward_function, regenerate
-from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
+from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table, literal
 from curricdsl.report.load import Evaluation, Row
 from curricdsl.report.paper import Paper, paper_of
 from curricdsl.report.replayed import Replayed, replay
@@ -74,7 +74,7 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
 def intro(doc: Document, evaluation: Evaluation, replayed: Replayed) -> None:
     s = evaluation.summary
     cur, preset = s.get("curriculum") or {}, s.get("preset") or {}
-    doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({cur.get('path', '?')}), preset `{preset.get('name', '?')}`, "
+    doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({literal(cur.get('path', '?'))}), preset `{preset.get('name', '?')}`, "
                  f"{len(evaluation.seeds)} run(s) per trained row (seeds {', '.join(map(str, evaluation.seeds))}). "
                  "Built from the evaluation directory: what a run store lacks (held-out episodes, recorded "
                  "generations, reward attribution) is replayed from its networks and seeds, bit for bit; nothing "
@@ -84,7 +84,7 @@ def intro(doc: Document, evaluation: Evaluation, replayed: Replayed) -> None:
 
 
 def results(doc: Document, evaluation: Evaluation, paper: Paper | None) -> None:
-    layout = f" (the layout of {paper.title})" if paper is not None else ""
+    layout = f" (the layout of {literal(paper.title)})" if paper is not None else ""
     doc.add(Heading(2, "Results", "results"))
     formative = [r.summary for r in evaluation.rows if r.kind == "formative"]
     summative = [r.summary for r in evaluation.rows if r.kind != "formative"]

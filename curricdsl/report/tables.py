@@ -7,7 +7,7 @@ import hashlib
 import json
 
 from curricdsl.evaluate.summary import pass_rates
-from curricdsl.report.document import Table
+from curricdsl.report.document import Table, literal
 from curricdsl.report.load import Evaluation, Row
 
 RESULTS_HEADER = ("row", "assessment", "runs", "min", "mean ± sd", "max", "success rate [95% CI]",
@@ -220,7 +220,7 @@ def provenance(evaluation: Evaluation) -> Table:
 
     s = evaluation.summary
     cur = s.get("curriculum") or {}
-    body = [("curriculum", f"{cur.get('name', '-')} ({cur.get('path', '-')})"),
+    body = [("curriculum", f"{cur.get('name', '-')} ({literal(cur.get('path', '-'))})"),
             ("curriculum sha256 (summary.json)", cur.get("hash", "-"))]
     if evaluation.source is not None:
         digest = hashlib.sha256((evaluation.path / "curriculum.curric").read_bytes()).hexdigest()

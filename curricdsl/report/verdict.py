@@ -5,7 +5,7 @@ and the faults the diagnoses found, each linked to its section."""
 from __future__ import annotations
 
 from curricdsl.evaluate.stats import fisher_exact
-from curricdsl.report.document import Para, Table
+from curricdsl.report.document import Para, Table, literal
 from curricdsl.report.load import Evaluation, Row
 from curricdsl.report.paper import Paper
 from curricdsl.report.tables import rate
@@ -30,7 +30,7 @@ def passed(row: dict) -> bool | None:
 def rows_table(evaluation: Evaluation, paper: Paper | None) -> Table:
     header = ("row", "verdict", "success rate [95% CI]")
     if paper is not None:
-        header += (f"paper ({paper.title})", "the paper's rate within our interval")
+        header += (f"paper ({literal(paper.title)})", "the paper's rate within our interval")
     body, classes = [], []
     for row in evaluation.rows:
         s, ok = row.summary, passed(row.summary)
@@ -98,7 +98,7 @@ def blocks(evaluation: Evaluation, findings, paper: Paper | None, replay_error: 
                + f"; the diagnoses found {len(faults)} fault{'s' * (len(faults) != 1)} in "
                f"{len({f.row for f in faults})} row{'s' * (len({f.row for f in faults}) != 1)}.")
     if paper is not None:
-        summary += f" The curriculum reproduces {paper.title}: its rates stand beside ours."
+        summary += f" The curriculum reproduces {literal(paper.title)}: its rates stand beside ours."
     out = [Para(summary), rows_table(evaluation, paper)]
     table = comparisons(evaluation)
     if table is not None:
