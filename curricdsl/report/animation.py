@@ -7,7 +7,7 @@ import io
 
 import numpy as np
 
-from curricdsl.report.figures import SHEEP, SHEPHERD, pyplot
+from curricdsl.report.figures import SHEEP, SHEPHERD, pyplot, short
 from curricdsl.report.maps import draw_goal, generation_panels, generation_title, generations_box
 
 MAX_FRAMES = 50
@@ -71,7 +71,7 @@ def generations_gif(label: str, gens: dict | None, world: dict | None, frames_wa
         for a in artists:
             a.set_animated(True)
         moving.append((ax, *artists))
-    fig.suptitle(f"{label}: recorded generations on held-out episode 0 (red: shepherd, blue: sheep)", fontsize=10)
+    fig.suptitle(f"{short(label)}: recorded generations on held-out episode 0 (red: shepherd, blue: sheep)", fontsize=10)
     fig.canvas.draw()  # the still parts, laid out once
     fig.set_layout_engine("none")
     background = fig.canvas.copy_from_bbox(fig.bbox)

@@ -64,7 +64,7 @@ def curves(chain: list[Row]):
             continue
         g, v = F.history_matrix(stage, "fitness_max")
         scale = np.nanmax(np.abs(v)) if np.isfinite(v).any() and np.nanmax(np.abs(v)) > 0 else 1.0
-        F._median_band(bottom, g, v / scale, colours(k % 10), f"stage {k + 1}: {row.label} (max {scale:.3g})",
+        F._median_band(bottom, g, v / scale, colours(k % 10), f"stage {k + 1}: {F.short(row.label)} (max {scale:.3g})",
                        len(stage))
         start = min(h["generation"] for hist in stage for h in hist)
         for ax in (top, bottom):
@@ -76,7 +76,7 @@ def curves(chain: list[Row]):
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=7)
-    fig.suptitle(f"The chain {' -> '.join(r.key.split('/', 1)[1] for r in chain)}: median over runs, "
+    fig.suptitle(f"The chain {' -> '.join(F.short(r.key.split('/', 1)[1], 30) for r in chain)}: median over runs, "
                  "shaded: range over runs; dotted: a stage begins", fontsize=10)
     return fig
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from curricdsl.report.figures import SHEEP, SHEPHERD, pyplot
+from curricdsl.report.figures import SHEEP, SHEPHERD, pyplot, short
 
 PASSED, FAILED, STARTS = "tab:green", "tab:red", "0.55"
 
@@ -118,7 +118,7 @@ def dominant_rule(findings, labels):
                 break
             ax.barh(yi, share[k], left=left, color=colours(k % 20), edgecolor="white", lw=0.5)
             if share[k] > 0.08:
-                ax.text(left + share[k] / 2, yi, rules[k], ha="center", va="center", fontsize=6.5)
+                ax.text(left + share[k] / 2, yi, short(rules[k]), ha="center", va="center", fontsize=6.5)
             left += share[k]
     ax.axvline(SHARE, color="k", ls="--", lw=1, label=f"{SHARE:.0%}: one rule dominates")
     ax.set_xlim(0, 1)
@@ -137,7 +137,7 @@ def hand_over(findings, labels):
     for ax, f in zip(axes[0], found):
         starts = np.asarray(f.data["starts"]).reshape(-1, 2)
         ax.scatter(starts[:, 0], starts[:, 1], marker="x", s=22, color=STARTS,
-                   label=f"{f.data['skill']}'s training starts")
+                   label=f"{short(f.data['skill'])}'s training starts")
         for rel, ok in zip(f.data["relative"], f.data["passed"]):
             rel, ok = np.asarray(rel).reshape(-1, 2), np.asarray(ok, dtype=bool)
             ax.scatter(rel[ok, 0], rel[ok, 1], s=16, color=PASSED, alpha=0.7)
@@ -147,6 +147,11 @@ def hand_over(findings, labels):
         ax.plot([0], [0], marker="o", color=SHEEP, ms=9, ls="none", label="the flock's GCM")
         ax.annotate("", xy=(-25, 0), xytext=(-5, 0), arrowprops={"arrowstyle": "->", "color": SHEPHERD})
         ax.text(-15, 2, "to the goal", color=SHEPHERD, fontsize=8, ha="center", va="bottom")
+        # annotations do not widen the axes: without hand-overs beside the flock the arrow fell outside them
+        ax.update_datalim([(-27.0, -2.0), (-3.0, 6.0)])
+        if not any(np.asarray(rel).size for rel in f.data["relative"]):
+            ax.text(0.5, 0.06, "no episode handed over", transform=ax.transAxes, ha="center", fontsize=9,
+                    color=FAILED)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("behind the flock (world units; the goal lies to the left)")
         ax.set_ylabel("beside the flock (world units)")
@@ -270,4 +275,4 @@ ALT = {
 def figure(name: str, findings, labels: dict[str, str]):
     if name not in FIGURES:
         raise KeyError(f"no figure for the diagnosis {name!r}")
-    return FIGURES[name](findings, labels)
+    return FIGURES[name](findings, {row: short(label) for row, label in labels.items()})

@@ -7,6 +7,7 @@ Every function returns a matplotlib Figure, or None when its data are missing; `
 from __future__ import annotations
 
 import io
+import re
 import warnings
 
 import numpy as np
@@ -16,6 +17,21 @@ STATS = (("fitness_max", "max", "tab:green"), ("fitness_mean", "mean", "tab:blue
 SHEPHERD = "tab:red"
 SHEEP = "tab:blue"
 GOAL = "tab:green"
+NAME_WIDTH = 24  # the longest name in the shipped curriculum's row labels is 17 characters (shepherd_side_env)
+
+
+def short(text: str, width: int = NAME_WIDTH) -> str:
+    """A label as a figure shows it: each name in it longer than `width` characters with its middle elided
+    (its first 12 and last 11 characters kept), the words around it too, so that two rows' labels still differ. Names may be 80
+    characters and a row's label holds two or three: drawn whole, a tick label took the width of the plot and a
+    title or a legend ran off the figure."""
+    keep = width - 1
+
+    def elide(m: re.Match) -> str:
+        name = m[0]
+        return f"{name[:keep - keep // 2]}…{name[len(name) - keep // 2:]}"
+
+    return re.sub(rf"\w{{{width + 1},}}", elide, str(text))
 
 
 def pyplot():
@@ -72,6 +88,7 @@ def _median_band(ax, gens, values, colour, label, runs: int, linestyle="-"):
 
 def fitness_curves(label: str, histories: list[list[dict]]):
     """Min, mean and max fitness of the population per generation; median over runs, band = range over runs."""
+    label = short(label)
     histories = [h for h in histories if h]
     if not histories:
         return None
@@ -102,6 +119,7 @@ def revision_curves(original_label: str, original: list[list[dict]], revision_la
         return None
     plt = pyplot()
     fig, (shared, *own) = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
+    original_label, revision_label = short(original_label), short(revision_label)
     rows = ((original, original_label, "tab:gray"), (revision, revision_label, "tab:purple"))
     for (hists, label, colour), ax in zip(rows, own):
         ax.set_title(f"{label}: fitness", fontsize=9)
@@ -149,7 +167,7 @@ def overview(rows: list[dict]):
         left.barh(yi, rate, color="tab:blue" if row["kind"] == "formative" else "tab:purple", alpha=0.7)
         left.errorbar(rate, yi, xerr=[[rate - lo], [hi - rate]], color="k", capsize=3, lw=1)
         left.text(1.03, yi, f"{rate:.0%} [{lo:.0%}, {hi:.0%}]", va="center", fontsize=8)
-    left.set_yticks(y, [r["label"] for r in rows], fontsize=8)
+    left.set_yticks(y, [short(r["label"]) for r in rows], fontsize=8)
     left.set_xlim(0, 1.32)
     left.set_xticks([0, 0.2, 0.4, 0.6, 0.8, 1.0])
     left.set_xlabel("success rate over runs (95% Wilson interval)")
@@ -176,6 +194,7 @@ def overview(rows: list[dict]):
 
 def pareto_fronts(label: str, fronts: list[tuple[int, dict]]):
     """Fitness against active hidden units of every run's final Pareto front."""
+    label = short(label)
     fronts = [(s, f) for s, f in fronts if f is not None and len(f.get("fitness", [])) > 0]
     if not fronts:
         return None
@@ -201,7 +220,7 @@ def pareto_fronts(label: str, fronts: list[tuple[int, dict]]):
 
 
 def rule_names(att: dict) -> list[str]:
-    return [f"line {int(line)}: {label}" for line, label in zip(att["line"], att["label"])]
+    return [f"line {int(line)}: {short(label)}" for line, label in zip(att["line"], att["label"])]
 
 
 def symlog_threshold(totals: np.ndarray) -> float | None:
@@ -216,6 +235,7 @@ def symlog_threshold(totals: np.ndarray) -> float | None:
 
 def attribution(label: str, att: dict | None):
     """Cumulative reward of every rule over held-out episode 0, and each rule's total."""
+    label = short(label)
     if att is None or att.get("per_rule") is None or att["per_rule"].ndim != 2 or att["per_rule"].shape[1] == 0:
         return None
     plt = pyplot()

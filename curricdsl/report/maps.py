@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from curricdsl.report.figures import GOAL, SHEEP, SHEPHERD, pyplot
+from curricdsl.report.figures import GOAL, SHEEP, SHEPHERD, pyplot, short
 
 ENTITY = {"gcm": "GCM of the flock", "furthest": "furthest sheep"}
 CONTOURS = (0.01, 0.1, 0.5)  # the blue entity's contours, as shares of its densest cell
@@ -96,7 +96,7 @@ def _footprint_axes(fig, ax, title: str, episodes: list[dict], blue: str, world:
     draw_goal(ax, world)
     count = sum(len(e["steps"]) for e in episodes)
     width, height = (box[1] - box[0]) / cells[0], (box[3] - box[2]) / cells[1]
-    ax.set_title(f"{title}\n{count} held-out episodes, cells of {width:.1f} x {height:.1f} units", fontsize=9)
+    ax.set_title(f"{short(title)}\n{count} held-out episodes, cells of {width:.1f} x {height:.1f} units", fontsize=9)
     ax.set_xlabel("x (world units)")
     ax.set_ylabel("y (world units)")
     ax.legend(handles=[Line2D([], [], color=SHEEP, label=f"{name}: contours at 1%, 10%, 50% of its densest cell"),
@@ -198,5 +198,5 @@ def trajectories(label: str, gens: dict | None, world: dict | None):
                             Line2D([], [], color="0.55", marker="o", ls="none", ms=3, label="sheep start"),
                             Line2D([], [], color=SHEEP, marker="o", ls="none", ms=3, label="sheep end")],
                    fontsize=6.5, loc="best")
-    fig.suptitle(f"{label}: best network of each recorded generation, held-out episode 0", fontsize=10)
+    fig.suptitle(f"{short(label)}: best network of each recorded generation, held-out episode 0", fontsize=10)
     return fig
