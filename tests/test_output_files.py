@@ -81,6 +81,26 @@ def test_report_refuses_stdout_and_the_evaluations_own_files(tmp_path, cli):
     assert (tmp_path / "summary.json").read_text() == "{}\n"
 
 
+@pytest.mark.parametrize("name", ["report.md", "overview.png", "formative-drive-generations.gif"])
+def test_report_refuses_an_output_that_is_its_own_markdown_or_a_figure(tmp_path, cli, name):
+    """-o DIR/report/report.md wrote the page over the Markdown twin (and then said it wrote report.md)."""
+    (tmp_path / "summary.json").write_text('{"rows": []}\n')
+    (tmp_path / "report").mkdir()
+    (tmp_path / "report" / name).write_bytes(b"mine")
+    res = cli("report", str(tmp_path), "-o", str(tmp_path / "report" / name))
+    assert res.returncode == 2 and "Markdown and figures" in res.stderr and "hint:" in res.stderr
+    assert "Traceback" not in res.stderr
+    assert (tmp_path / "report" / name).read_bytes() == b"mine"
+
+
+def test_report_writes_its_page_under_another_name_beside_the_markdown(tmp_path, cli):
+    (tmp_path / "summary.json").write_text('{"rows": []}\n')
+    res = cli("report", str(tmp_path), "-q", "-o", str(tmp_path / "report" / "page.html"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "report" / "page.html").read_text().startswith("<!DOCTYPE html>")
+    assert (tmp_path / "report" / "report.md").read_text().startswith("# ")
+
+
 def test_run_refuses_a_bad_output_before_it_trains(tmp_path, cli):
     (tmp_path / "page").mkdir()
     res = cli("run", str(TUTORIAL), "--preset", "smoke", "--out", str(tmp_path / "eval"), "-o", str(tmp_path / "page"))

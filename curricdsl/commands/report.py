@@ -9,6 +9,7 @@ from pathlib import Path
 from curricdsl.commands.options import DIR, FILE, add_command
 
 HELP = "HTML and Markdown report of an evaluation directory"
+REPORT_FILES = (".md", ".png", ".gif")  # what the report writes in DIR/report beside report.html
 
 
 def add_report_flags(p) -> None:
@@ -34,7 +35,8 @@ def add_parser(sub) -> None:
 
 def report_file(args, directory: Path) -> Path | None:
     """The -o of a report, checked before any work (`run` checks it before it trains): a file that can be
-    written, not `-` (the page's figures are written beside it), and not one of the evaluation's own files."""
+    written, not `-` (the page's figures are written beside it), not one of the evaluation's own files, and
+    not one of the report's own: report.md or a figure beside it (the page would take its place)."""
     from curricdsl.commands.paths import output_file
     from curricdsl.errors import UsageError
 
@@ -49,6 +51,10 @@ def report_file(args, directory: Path) -> Path | None:
     if html.exists() and evaluation in (inside, *inside.parents) and pages not in (inside, *inside.parents):
         raise UsageError(f"{args.output}: is a file of the evaluation {directory}; writing there would replace it",
                          hint="name a file outside it, or leave -o out for DIR/report/report.html")
+    if inside == pages and html.suffix.lower() in REPORT_FILES:
+        raise UsageError(f"{args.output}: is where the report writes its Markdown and figures "
+                         f"({', '.join(sorted(REPORT_FILES))} in {directory / 'report'}); the page would replace one",
+                         hint="name an .html file, or leave -o out for DIR/report/report.html")
     return html
 
 
