@@ -39,6 +39,17 @@ def report(directory: Path, html_path: Path | None = None, log=lambda message: N
     md_path = out_dir / "report.md"
     write_atomic(md_path, markdown.render(doc))
     write_atomic(html_path, html.render(doc))
+    _drop_stale_figures(out_dir, written)
     damaged = tuple(f"{run.path / problem}\n  hint: {way_out(run.path)}" for row in evaluation.rows
                     for run in row.runs for problem in run.problems)
     return Written(html_path, md_path, tuple(written), sum(isinstance(b, Missing) for b in doc.blocks), damaged)
+
+
+def _drop_stale_figures(out_dir: Path, written: list[Path]) -> None:
+    """Remove the figures of an earlier report that this one did not write (the GIFs of a report made with
+    animation, then one with --no-animation; a row's figures that are now missing): left beside report.md, they
+    were taken for this report's, and committed with it."""
+    keep = {p.name for p in written}
+    for stale in sorted(out_dir.glob("*")):
+        if stale.suffix in (".png", ".gif") and stale.name not in keep and stale.is_file():
+            stale.unlink()
