@@ -160,3 +160,32 @@ def test_alt_texts_and_titles_are_plain_text():
     rendered = html.render(doc)
     assert 'alt="alt of &lt;b&gt;` [x]"' in rendered and "<title>Evaluation of odd</title>" in rendered
     assert "![alt of \\<b> x](x.png)" in markdown.render(doc)
+
+
+REASON = r"<script>x</script> & | `a` **b** | [c](#verdict) \| d"
+
+
+def revised_evaluation() -> Evaluation:
+    from curricdsl.report.load import Row
+
+    source = (Path(__file__).parent.parent / "curricula" / "tutorial.curric").read_text()
+    source += f'\nrevise drive as drive_quiet "{REASON.replace(chr(92), chr(92) * 2)}":\n    remove deliver\n'
+    base = {"kind": "formative", "skill": "driving", "assessment": "drive_env", "runs": 1, "evaluated_runs": 0,
+            "successful_runs": 0, "success_rate": None, "fitness": None, "pass_rates": []}
+    rows = [Row(base | {"key": "formative/drive", "label": "driving (drive)", "instruction": "drive"}, []),
+            Row(base | {"key": "formative/drive_quiet", "label": "driving (drive_quiet, revises drive)",
+                        "instruction": "drive_quiet", "revises": "drive"}, [])]
+    return Evaluation(Path("."), {"rows": [r.summary for r in rows]}, None, source, rows, {})
+
+
+def test_a_revisions_reason_is_in_its_section_as_written():
+    from curricdsl.report.code import Compiled
+
+    doc = Document("Evaluation of tutorial")
+    sections.revisions(doc, revised_evaluation(), Compiled(None, "not compiled here", {}))
+    text = markdown.render(doc)
+    why = next(t for t in md_tokens(text) if t.type == "inline" and t.content.startswith("Why"))
+    assert "".join(c.content for c in why.children if c.type in ("text", "code_inline")) == \
+        f"Why drive_quiet revises drive: {REASON}"
+    assert {c.type for c in why.children} <= {"text", "code_inline"}
+    assert f"Why drive_quiet revises drive: {REASON}" in page(doc).texts

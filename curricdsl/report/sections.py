@@ -13,6 +13,7 @@ from curricdsl.report.code import Compiled, reward_function, regenerate
 from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table, literal
 from curricdsl.report.load import Evaluation, Row
 from curricdsl.report.paper import Paper, paper_of
+from curricdsl.report.reasons import reasons_of
 from curricdsl.report.replayed import Replayed, replay
 
 KIND_TEXT = {
@@ -222,10 +223,13 @@ def revisions(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None
     doc.add(Heading(2, "Revisions beside their originals", "revisions"),
             Para("Dick and Carey's step 9: each revision of an instruction trained on the same assessment as its "
                  "original, with the same seeds."))
+    reasons = reasons_of(evaluation.source)
     for original, revision in pairs:
         o, r = original.instruction, revision.instruction
-        doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"),
-                T.results([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
+        doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"))
+        if r in reasons:  # the curriculum's own words: shown as written
+            doc.add(Para(f"Why `{r}` revises `{o}`: {literal(reasons[r])}"))
+        doc.add(T.results([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
         doc.add(image(F.revision_curves(o, [x.history for x in original.runs], r, [x.history for x in revision.runs]),
                       f"{revision.anchor}-vs-{original.anchor}.png", f"`{o}` (grey) and `{r}` (purple) per "
                       "generation: the criterion's pass rate of the best network on the training episodes "
