@@ -189,3 +189,13 @@ def test_a_revisions_reason_is_in_its_section_as_written():
         f"Why drive_quiet revises drive: {REASON}"
     assert {c.type for c in why.children} <= {"text", "code_inline"}
     assert f"Why drive_quiet revises drive: {REASON}" in page(doc).texts
+
+
+@pytest.mark.parametrize(("written", "escaped"), [("<i>x <b> a_b", "\\<i>x \\<b> a_b"),
+                                                ("<i> <i> <i>a _b", "\\<i> \\<i> \\<i>a \\_b"),
+                                                ("&amp; a__b_c *d*", "\\&amp; a__b_c \\*d\\*")])
+def test_the_markdown_escapes_what_it_must_and_no_more(written, escaped):
+    """A tag escaped before a run of `_` or `*` once shifted where the run's neighbours were looked up: a name's
+    `_` was escaped for nothing, and a run near the end of the text raised IndexError."""
+    assert markdown.text(written) == escaped
+    assert md_markup(escaped) == set()

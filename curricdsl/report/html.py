@@ -48,8 +48,8 @@ def inline(text: str) -> str:
             return html.escape(m["escaped"], quote=False)
         return f'<a href="#{m["anchor"]}">{inline(m["text"])}</a>'
 
-    out, at = [], 0
-    for m in MARKUP.finditer(str(text)):
+    text, out, at = str(text), [], 0
+    for m in MARKUP.finditer(text):
         out += [html.escape(text[at:m.start()], quote=False), one(m)]
         at = m.end()
     return "".join(out) + html.escape(text[at:], quote=False)

@@ -23,7 +23,8 @@ def _run(text: str, m: re.Match) -> str:
 
 
 def _escape(text: str) -> str:
-    return _RUN.sub(lambda m: _run(text, m), _TAG.sub(lambda m: "\\" + m[0], text))
+    text = _TAG.sub(lambda m: "\\" + m[0], text)
+    return _RUN.sub(lambda m: _run(text, m), text)  # the runs' neighbours in the text as escaped
 
 
 def text(t: str) -> str:
