@@ -151,8 +151,8 @@ def test_summary_json_lists_the_diagnoses_the_report_shows(document, evaluation_
 
 
 def _text(doc) -> str:
-    """The report's own words: no code, and not the settings tables (their descriptions are the settings
-    models' own, learn/problem.py's)."""
+    """The report's own words: no code, not the settings tables (their descriptions are the settings
+    models' own, learn/problem.py's), and not the revisions' reasons (the curriculum's own, quoted)."""
     settings = set(map(id, blocks_between(doc, "settings")))
     parts = []
     for b in (b for b in doc.blocks if id(b) not in settings):
@@ -160,7 +160,7 @@ def _text(doc) -> str:
             parts += [*b.header, b.caption, *(c for row in b.rows for c in row)]
         elif hasattr(b, "caption"):
             parts += [b.caption, getattr(b, "alt", "")]
-        elif hasattr(b, "text") and not hasattr(b, "language"):
+        elif hasattr(b, "text") and not hasattr(b, "language") and not b.text.startswith("Why `"):
             parts.append(b.text)
     return "\n".join(parts)
 
