@@ -10,9 +10,10 @@ from curricdsl.report import maps as M
 from curricdsl.report import tables as T
 from curricdsl.report.animation import generations_gif
 from curricdsl.report.code import Compiled, reward_function, regenerate
-from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table
+from curricdsl.report.document import Animation, Code, Document, Heading, Image, Missing, Para, Table, literal
 from curricdsl.report.load import Evaluation, Row
 from curricdsl.report.paper import Paper, paper_of
+from curricdsl.report.reasons import reasons_of
 from curricdsl.report.replayed import Replayed, replay
 
 KIND_TEXT = {
@@ -74,7 +75,7 @@ def build(evaluation: Evaluation, log=lambda message: None, animate: bool = True
 def intro(doc: Document, evaluation: Evaluation, replayed: Replayed) -> None:
     s = evaluation.summary
     cur, preset = s.get("curriculum") or {}, s.get("preset") or {}
-    doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({cur.get('path', '?')}), preset `{preset.get('name', '?')}`, "
+    doc.add(Para(f"Curriculum `{cur.get('name', '?')}` ({literal(cur.get('path', '?'))}), preset `{preset.get('name', '?')}`, "
                  f"{len(evaluation.seeds)} run(s) per trained row (seeds {', '.join(map(str, evaluation.seeds))}). "
                  "Built from the evaluation directory: what a run store lacks (held-out episodes, recorded "
                  "generations, reward attribution) is replayed from its networks and seeds, bit for bit; nothing "
@@ -84,7 +85,7 @@ def intro(doc: Document, evaluation: Evaluation, replayed: Replayed) -> None:
 
 
 def results(doc: Document, evaluation: Evaluation, paper: Paper | None) -> None:
-    layout = f" (the layout of {paper.title})" if paper is not None else ""
+    layout = f" (the layout of {literal(paper.title)})" if paper is not None else ""
     doc.add(Heading(2, "Results", "results"))
     formative = [r.summary for r in evaluation.rows if r.kind == "formative"]
     summative = [r.summary for r in evaluation.rows if r.kind != "formative"]
@@ -228,10 +229,13 @@ def revisions(doc: Document, evaluation: Evaluation, compiled: Compiled) -> None
     doc.add(Heading(2, "Revisions beside their originals", "revisions"),
             Para("Dick and Carey's step 9: each revision of an instruction trained on the same assessment as its "
                  "original, with the same seeds."))
+    reasons = reasons_of(evaluation.source)
     for original, revision in pairs:
         o, r = original.instruction, revision.instruction
-        doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"),
-                T.results([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
+        doc.add(Heading(3, f"{r} beside {o}", f"revision-{revision.anchor}"))
+        if r in reasons:  # the curriculum's own words: shown as written
+            doc.add(Para(f"Why `{r}` revises `{o}`: {literal(reasons[r])}"))
+        doc.add(T.results([original.summary, revision.summary], f"`{o}` and its revision `{r}`."))
         doc.add(image(F.revision_curves(o, [x.history for x in original.runs], r, [x.history for x in revision.runs]),
                       f"{revision.anchor}-vs-{original.anchor}.png", f"`{o}` (grey) and `{r}` (purple) per "
                       "generation: the criterion's pass rate of the best network on the training episodes "
