@@ -66,8 +66,12 @@ def write_report(args, directory: Path):
     if workers is not None and workers < 1:
         raise UsageError(f"--workers must be >= 1, got {workers}")
     html = report_file(args, directory)
-    # OSError: a usage error (cli)
-    return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
+    from curricdsl import locks
+
+    # not while an evaluation writes there: the page would mix runs of before and after (curricdsl/locks.py)
+    with locks.reading(directory, hint=f"wait for it to end, then run `curricc report {directory}` again"):
+        # OSError: a usage error (cli)
+        return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
 
 
 def run(args) -> int:

@@ -73,47 +73,60 @@ def _check_last_seed(seed: int, runs: int, args) -> None:
 
 def _train_runs(prob, base, runs: int, out: Path, args) -> int:
     """Train the runs one after another; the exit status (EXIT_INTERRUPTED at a Ctrl-C, with the checkpoint
-    kept and how to resume said)."""
-    from curricdsl.learn.loop import held_out, train
-    from curricdsl.learn.runstore import RunStore
+    kept and how to resume said). Each run is trained holding its directory's lock (curricdsl/locks.py): two
+    commands that resumed one run at once appended both to its history."""
+    from curricdsl import locks
 
     for r in range(runs):
         # validated, not copied: seed + r must stay within the learner's seed range
         settings = type(base).model_validate(base.model_dump() | {"seed": base.seed + r})
         run_dir = out / f"seed-{settings.seed}"
-        store = RunStore(run_dir)
-        changed = store.differences(prob.source_hash, settings.model_dump())
-        if changed:
-            raise UsageError(f"{run_dir} holds a run of another version: {', '.join(changed)} changed",
-                             hint="choose another --out, or delete that directory to train afresh")
-        if store.exists() and "held_out" in store.read_json("run.json"):
-            print(f"run {r + 1}/{runs} (seed {settings.seed}) already finished in {run_dir}")
-            continue
-        if store.exists() and not args.resume:
-            raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
-                             "choose another --out")
-        store.committed()  # a run store that lost its checkpoint or run.json is refused, never overwritten
-        try:  # the held-out evaluation too: a run is finished once its report is written
-            result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
-            report = held_out(prob, result.best, settings.seed)
-            store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
-        except Exception:
-            if not interrupted():
-                raise
-            stopped = True  # a Ctrl-C that numba's dispatch turned into another error
-        except KeyboardInterrupt:
-            stopped = True
-        else:
-            stopped = False
+        with locks.writing(run_dir, "curricc train", hint="wait for it to end (then --resume goes on from "
+                           "where it stopped, or finds the run finished), or train into another --out"):
+            stopped = _train_run(prob, settings, run_dir, args, r, runs)
         if stopped:
-            done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
-            print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
-                  f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
             return EXIT_INTERRUPTED
-        verdict = "passed" if report["success"] else "failed"
-        print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
-              f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
     return 0
+
+
+def _train_run(prob, settings, run_dir: Path, args, r: int, runs: int) -> bool:
+    """Train run r (or find it finished); whether a Ctrl-C stopped it."""
+    from curricdsl.learn.loop import held_out, train
+    from curricdsl.learn.runstore import RunStore
+
+    store = RunStore(run_dir)
+    changed = store.differences(prob.source_hash, settings.model_dump())
+    if changed:
+        raise UsageError(f"{run_dir} holds a run of another version: {', '.join(changed)} changed",
+                         hint="choose another --out, or delete that directory to train afresh")
+    if store.exists() and "held_out" in store.read_json("run.json"):
+        print(f"run {r + 1}/{runs} (seed {settings.seed}) already finished in {run_dir}")
+        return False
+    if store.exists() and not args.resume:
+        raise UsageError(f"{run_dir} holds an unfinished run", hint="pass --resume to continue it, or "
+                         "choose another --out")
+    store.committed()  # a run store that lost its checkpoint or run.json is refused, never overwritten
+    try:  # the held-out evaluation too: a run is finished once its report is written
+        result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
+        report = held_out(prob, result.best, settings.seed)
+        store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
+    except Exception:
+        if not interrupted():
+            raise
+        stopped = True  # a Ctrl-C that numba's dispatch turned into another error
+    except KeyboardInterrupt:
+        stopped = True
+    else:
+        stopped = False
+    if stopped:
+        done = store.read_json("run.json").get("generations_done", 0) if store.exists() else 0
+        print(f"\ninterrupted: run {r + 1}/{runs} stopped after {done} generations; its checkpoint is in "
+              f"{run_dir}; continue with the same command and --resume", file=sys.stderr)
+        return True
+    verdict = "passed" if report["success"] else "failed"
+    print(f"run {r + 1}/{runs} (seed {settings.seed}): best fitness {result.best_fitness:.4g}, held-out "
+          f"pass rate {report['pass_rate']:.2f} ({verdict}, needs {report['required_pass_rate']:.2f}) -> {run_dir}")
+    return False
 
 
 def _agrees(line, args) -> None:

@@ -47,7 +47,12 @@ def run(args) -> int:
 
     directory = existing_directory(args.dir, "an evaluation directory",  # a file: not "summary.json: not a directory"
                                    hint="name the --out of a `curricc evaluate` or `run`")
-    done = verify(directory, args.retrain, args.sample_seed, log)
+    from curricdsl import locks
+
+    again = f"wait for it to end, then run `curricc verify {args.dir}{' --restamp' if args.restamp else ''}` again"
+    # shared: no evaluation may rewrite the directory while it is compared (curricdsl/locks.py)
+    with locks.reading(directory, hint=again):
+        done = verify(directory, args.retrain, args.sample_seed, log)
     for note in done.notes:
         print(f"note: {note}")
     for difference in done.differences:
@@ -63,7 +68,8 @@ def run(args) -> int:
     if args.restamp:
         from curricdsl.evaluate.restamp import restamp
 
-        changed = restamp(Path(args.dir))
+        with locks.writing(directory, "curricc verify --restamp", hint=again):  # it rewrites run.json files
+            changed = restamp(Path(args.dir))
         print(f"restamped {len(changed)} run(s) with the fingerprint of the code now" +
               (f" ({', '.join(changed[:5])}{', ...' if len(changed) > 5 else ''})" if changed else ""))
     return EXIT_OK

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from curricdsl import locks
 from curricdsl.errors import UsageError
 from curricdsl.evaluate import plan
 from curricdsl.evaluate.eta import Remaining
@@ -16,6 +17,9 @@ from curricdsl.evaluate.unfinished import is_unfinished, resume_args
 from curricdsl.files import write_atomic
 from curricdsl.learn.runstore import read_json_file
 from curricdsl.schema import last_seed_beyond
+
+BUSY = ("wait for it to end, then run this command again (the runs it finished are kept), or give this "
+        "evaluation another --out")
 
 
 def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = None, formative: bool = True,
@@ -47,7 +51,7 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
         what = "summative section" if summative and not formative else "formative plan or summative section"
         raise UsageError(f"nothing to evaluate: {path} has no {what}",
                          hint="add a `formative:` or `summative on ...:` section (docs/language.md)")
-    previous = _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+    _check_same_curriculum(out, compiled.source_hash, p.model_dump())  # refused before `out` is made
     check_inputs(compiled, [r.assessment for r in rows if r.assessment], seed0, path)
     remaining = Remaining.of(compiled, train_jobs)  # every run's work: the pool's default size and queue order
     asked_workers = workers
@@ -57,23 +61,28 @@ def evaluate(path: Path, out: Path, preset: str = "quick", runs: int | None = No
             "preset": p.model_dump(), "workers": workers, "curricdsl": __version__,
             "reuse": [str(d) for d in reuse],
             "rows_planned": [r.__dict__ for r in rows]}
-    out.mkdir(parents=True, exist_ok=True)
-    # the arguments that resume it: an interrupted evaluation's readers give them (evaluate/unfinished.py)
-    again = resume_args(path, out, preset, runs, formative, summative, reuse, executor, scheduler, asked_workers)
-    _drop_stale_summary(out, previous, meta | {"resume": again})
-    write_atomic(out / "evaluation.json", json.dumps(meta | {"resume": again}, indent=2, sort_keys=True) + "\n")
-    write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
-    log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
-        f"{len(summative_jobs)} summative comparisons -> {out}")
-    outcomes = []
-    for wave in sorted({j.wave for j in train_jobs}):  # a stage after the runs it starts from
-        jobs = [j for j in train_jobs if j.wave == wave]
-        outcomes += run_all(jobs, workers, "training" if wave == 0 else f"training, wave {wave + 1}", log,
-                            executor, scheduler, remaining, counted=(len(outcomes), len(train_jobs)))
-    outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
-    summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes}, _diagnoses(out, compiled, rows, seeds, log))
-    write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    return summary
+    # one evaluation at a time in `out` (curricdsl/locks.py); what was there is read again under the lock
+    with locks.writing(out, "curricc evaluate", hint=BUSY):
+        previous = _check_same_curriculum(out, compiled.source_hash, p.model_dump())
+        # the arguments that resume it: an interrupted evaluation's readers give them (evaluate/unfinished.py)
+        again = resume_args(path, out, preset, runs, formative, summative, reuse, executor, scheduler,
+                            asked_workers)
+        _drop_stale_summary(out, previous, meta | {"resume": again})
+        write_atomic(out / "evaluation.json",
+                     json.dumps(meta | {"resume": again}, indent=2, sort_keys=True) + "\n")
+        write_atomic(out / "curriculum.curric", path.read_text(encoding="utf-8"))
+        log(f"evaluating {path} ({preset} preset): {len(rows)} rows, {len(train_jobs)} training runs, "
+            f"{len(summative_jobs)} summative comparisons -> {out}")
+        outcomes = []
+        for wave in sorted({j.wave for j in train_jobs}):  # a stage after the runs it starts from
+            jobs = [j for j in train_jobs if j.wave == wave]
+            outcomes += run_all(jobs, workers, "training" if wave == 0 else f"training, wave {wave + 1}", log,
+                                executor, scheduler, remaining, counted=(len(outcomes), len(train_jobs)))
+        outcomes += run_all(summative_jobs, workers, "summative", log, executor, scheduler)
+        summary = summarise(out, rows, seeds, meta | {"outcomes": outcomes},
+                            _diagnoses(out, compiled, rows, seeds, log))
+        write_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+        return summary
 
 
 def _drop_stale_summary(out: Path, previous: dict | None, meta: dict) -> None:
@@ -110,7 +119,8 @@ def _check_same_curriculum(out: Path, source_hash: str, preset: dict) -> dict | 
     """A results directory belongs to one curriculum text and preset: resuming with an edited file or another
     budget would mix results. Returns the evaluation.json there, if any."""
     meta = out / "evaluation.json"
-    if not meta.exists() and out.is_dir() and any(out.iterdir()):  # the user's own files, not an evaluation's
+    # the user's own files, not an evaluation's (its lock file alone is what an evaluation killed at once leaves)
+    if not meta.exists() and out.is_dir() and any(f.name != locks.LOCK for f in out.iterdir()):
         raise UsageError(f"{out} is not empty and holds no evaluation: writing the evaluation there would replace "
                          "files of the same names", hint="name a new or empty --out (an evaluation writes "
                          "evaluation.json, summary.json, curriculum.curric, formative/, summative/ and report/)")

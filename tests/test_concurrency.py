@@ -1,0 +1,91 @@
+"""Two commands on one directory at once, and kills: a second writer is refused naming the first, a reader is
+refused while a writer writes, and a lock left by a killed command blocks nothing (curricdsl/locks.py)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.slow  # trains or evaluates: started first (conftest)
+
+TUTORIAL = str(ROOT / "curricula" / "tutorial.curric")
+
+# a command that holds the lock of a directory alone, as `evaluate` or `train` does while it writes there: an
+# flock on DIR/.curricc.lock, with who holds it written in (curricdsl/locks.py, docs/runs.md)
+HOLDER = """
+import fcntl, json, os, socket, sys, time
+os.makedirs(sys.argv[1], exist_ok=True)
+fd = os.open(os.path.join(sys.argv[1], ".curricc.lock"), os.O_RDWR | os.O_CREAT)
+fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "command": "curricc evaluate",
+                         "since": "2026-01-01 00:00:00"}).encode())
+print("held", flush=True)
+time.sleep(3600)  # killed by the test
+"""
+
+
+def _hold(directory: Path) -> subprocess.Popen:
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(directory)], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline() == "held\n"
+    return holder
+
+
+def _kill(process: subprocess.Popen) -> None:
+    process.kill()
+    process.wait()
+
+
+def test_a_second_evaluation_into_the_same_out_is_refused_naming_the_first(tmp_path, cli):
+    out = tmp_path / "out"
+    holder = _hold(out)
+    try:
+        done = cli("evaluate", TUTORIAL, "--preset", "smoke", "--out", str(out))
+    finally:
+        _kill(holder)
+    assert done.returncode == 2, done.stderr
+    assert f"{out}: in use: `curricc evaluate` (pid {holder.pid} on " in done.stderr
+    assert "hint: wait for it to end" in done.stderr and "Traceback" not in done.stderr
+    assert sorted(p.name for p in out.iterdir()) == [".curricc.lock"]  # nothing of the evaluation written
+
+
+def test_a_second_train_of_the_same_run_is_refused(tmp_path, cli):
+    run = tmp_path / "runs" / "tutorial" / "driving-drive" / "seed-0"
+    holder = _hold(run)
+    try:
+        done = cli("train", TUTORIAL, "--skill", "driving", "--generations", "2", "--population", "8",
+                   "--episodes", "2", "--runs", "1", "--resume", "--out", str(tmp_path / "runs"))
+    finally:
+        _kill(holder)
+    assert done.returncode == 2, done.stderr
+    assert f"in use: `curricc evaluate` (pid {holder.pid} on " in done.stderr
+    assert not (run / "history.jsonl").exists()  # not one generation appended beside the holder's
+
+
+@pytest.mark.parametrize("command", [("report", "--no-animation"), ("verify", "--retrain", "0")])
+def test_a_reader_is_refused_while_an_evaluation_writes(tmp_path, cli, command):
+    out = tmp_path / "out"
+    holder = _hold(out)
+    try:
+        done = cli(command[0], str(out), *command[1:])
+    finally:
+        _kill(holder)
+    assert done.returncode == 2, done.stderr
+    assert f"in use: `curricc evaluate` (pid {holder.pid} on " in done.stderr
+    assert f"then run `curricc {command[0]} {out}" in done.stderr
+    assert not (out / "report").exists()
+
+
+def test_a_lock_left_by_a_killed_command_blocks_nothing(tmp_path):
+    from curricdsl.evaluate.evaluation import evaluate
+
+    out = tmp_path / "out"
+    _kill(_hold(out))  # kill -9: its lock file stays, holding nothing
+    assert (out / ".curricc.lock").exists()
+    summary = evaluate(Path(TUTORIAL), out, preset="smoke", log=lambda *a, **k: None)
+    assert [o["status"] for o in summary["outcomes"]] == ["finished"]
