@@ -10,6 +10,10 @@ which command holds it (pid, host, since when), as the holder wrote into the loc
 The kernel releases a flock when its holder exits, however it exits (kill -9 too), so the lock file of a dead
 process blocks nothing. The file is left in place: removing it would let one process lock the old file and
 another a new one of the same name, both at once.
+
+The processes of an evaluation's pool share its lock (inherited(), passed to them as they are spawned): a
+flock is held until every process with the file open has exited, so the workers of an evaluation killed with
+kill -9, which go on writing until they notice (evaluate/threads.py), keep the next evaluation out meanwhile.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ except ImportError:  # not POSIX: no locking, as before
     fcntl = None
 
 LOCK = ".curricc.lock"
+_HELD: set[int] = set()  # the descriptors of the locks this process holds alone
 
 
 class Busy(UsageError):
@@ -51,9 +56,11 @@ def writing(directory: Path, command: str, hint: str) -> Iterator[None]:
                 raise Busy(f"{directory}: {_holder(fd)}", hint) from None
             os.ftruncate(fd, 0)
             os.pwrite(fd, (json.dumps(_me(command)) + "\n").encode(), 0)
+        _HELD.add(fd)
         yield
     finally:
-        os.close(fd)  # releases the lock
+        _HELD.discard(fd)
+        os.close(fd)  # releases the lock, unless a worker spawned meanwhile still has it
 
 
 @contextmanager
@@ -75,6 +82,24 @@ def reading(directory: Path, hint: str) -> Iterator[None]:
         yield
     finally:
         os.close(fd)
+
+
+class inherited:
+    """The locks this process holds, for a process it spawns (as an argument of the process): pickled while
+    multiprocessing spawns it, each descriptor is passed on to the child, which then holds the same lock.
+    Unpickled there, it is the tuple of the descriptors, to be kept open for as long as the child lives."""
+
+    def __init__(self):
+        self.fds = tuple(_HELD)
+
+    def __reduce__(self):
+        from multiprocessing.reduction import DupFd
+
+        return _detached, tuple(DupFd(fd) for fd in self.fds)
+
+
+def _detached(*dups) -> tuple[int, ...]:
+    return tuple(dup.detach() for dup in dups)
 
 
 def _me(command: str) -> dict:

@@ -1,11 +1,15 @@
 """Two commands on one directory at once, and kills: a second writer is refused naming the first, a reader is
-refused while a writer writes, and a lock left by a killed command blocks nothing (curricdsl/locks.py)."""
+refused while a writer writes, a lock left by a killed command blocks nothing, and the pool workers of a killed
+evaluation neither go on writing beside the next one nor outlive it for good (curricdsl/locks.py)."""
 
 from __future__ import annotations
 
+import fcntl
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -89,3 +93,81 @@ def test_a_lock_left_by_a_killed_command_blocks_nothing(tmp_path):
     assert (out / ".curricc.lock").exists()
     summary = evaluate(Path(TUTORIAL), out, preset="smoke", log=lambda *a, **k: None)
     assert [o["status"] for o in summary["outcomes"]] == ["finished"]
+
+
+# an evaluation's pool, as executor.run_all starts it, whose one worker sleeps in a job; argv[2]: "watch" to
+# give the worker the evaluation's pid (it ends once it is gone), else not
+POOL = """
+import os, sys, time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+from curricdsl import locks
+from curricdsl.evaluate.threads import start_worker
+with locks.writing(Path(sys.argv[1]), "curricc evaluate", hint=""):
+    parent = os.getpid() if sys.argv[2] == "watch" else None
+    given = (1, parent, locks.inherited()) if hasattr(locks, "inherited") else (1,)  # (1,): before the mend
+    pool = ProcessPoolExecutor(1, mp_context=get_context("spawn"), initializer=start_worker, initargs=given)
+    worker = pool.submit(os.getpid).result()
+    pool.submit(time.sleep, 120)
+    time.sleep(1)  # the worker in that job, not waiting for one (which ends it once the pool is gone)
+    print(worker, flush=True)
+    time.sleep(3600)  # killed by the test
+"""
+
+
+def _pool(directory: Path, watch: bool) -> tuple[subprocess.Popen, int]:
+    evaluation = subprocess.Popen([sys.executable, "-c", POOL, str(directory), "watch" if watch else "no"],
+                                  stdout=subprocess.PIPE, text=True)
+    return evaluation, int(evaluation.stdout.readline())
+
+
+def _alive(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "State:\tZ" not in status  # a zombie, waiting for init to reap it, has ended
+
+
+def _locked(path: Path) -> bool:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return False
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
+def test_the_workers_of_a_killed_evaluation_end(tmp_path):
+    evaluation, worker = _pool(tmp_path / "out", watch=True)
+    _kill(evaluation)
+    deadline = time.monotonic() + 10
+    while _alive(worker) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if _alive(worker):
+        os.kill(worker, signal.SIGKILL)
+        pytest.fail("the worker outlived the evaluation that started it")
+    _released(tmp_path / "out" / ".curricc.lock")  # its other threads may end a moment after its main one
+
+
+def _released(lock: Path) -> None:
+    deadline = time.monotonic() + 10
+    while _locked(lock) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _locked(lock)
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
+def test_a_worker_still_running_keeps_the_evaluation_locked(tmp_path):
+    evaluation, worker = _pool(tmp_path / "out", watch=False)
+    _kill(evaluation)
+    try:
+        assert _alive(worker)
+        assert _locked(tmp_path / "out" / ".curricc.lock")  # no next evaluation beside it
+    finally:
+        os.kill(worker, signal.SIGKILL)
+    _released(tmp_path / "out" / ".curricc.lock")

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
+from curricdsl import locks
 from curricdsl.evaluate.runs import run_job
 from curricdsl.evaluate.threads import cores, start_worker, worker_job
 from curricdsl.interrupts import spawned_ignoring_interrupts
@@ -58,9 +60,10 @@ def run_all(jobs, workers: int, label: str, log=print, executor: str = "local",
                 tick(outcomes[k], log)
         else:
             threads = max(1, default_workers() // workers)
-            # spawn: a forked numba thread pool is not safe to reuse
+            # spawn: a forked numba thread pool is not safe to reuse. The workers share the evaluation's lock and
+            # end once it is gone (evaluate/threads.py): after a kill -9, none writes beside the next evaluation
             pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=start_worker,
-                                       initargs=(threads,))
+                                       initargs=(threads, os.getpid(), locks.inherited()))
             try:
                 with spawned_ignoring_interrupts():  # the workers start with submit: no traceback if they are hit
                     futures = {pool.submit(worker_job, jobs[k]): k for k in _longest_first(jobs, remaining)}
