@@ -95,6 +95,26 @@ def test_a_lock_left_by_a_killed_command_blocks_nothing(tmp_path):
     assert [o["status"] for o in summary["outcomes"]] == ["finished"]
 
 
+def test_the_same_evaluation_again_keeps_its_summary_until_it_writes_the_new_one(tmp_path, monkeypatch):
+    """Killed while it runs, a finished evaluation asked for again with the same plan is still finished; with
+    another plan its old summary.json goes first (it is not that plan's)."""
+    from curricdsl.evaluate import evaluation
+
+    out, quiet = tmp_path / "out", (lambda *a, **k: None)
+    evaluation.evaluate(Path(TUTORIAL), out, preset="smoke", log=quiet)
+
+    def killed(*args, **kwargs):
+        raise KeyboardInterrupt  # as a kill before the first run ends
+
+    monkeypatch.setattr(evaluation, "run_all", killed)
+    with pytest.raises(KeyboardInterrupt):
+        evaluation.evaluate(Path(TUTORIAL), out, preset="smoke", log=quiet)
+    assert (out / "summary.json").exists()  # every row's `needs` compared as a list, as evaluation.json has it
+    with pytest.raises(KeyboardInterrupt):
+        evaluation.evaluate(Path(TUTORIAL), out, preset="smoke", runs=2, log=quiet)
+    assert not (out / "summary.json").exists()
+
+
 # an evaluation's pool, as executor.run_all starts it, whose one worker sleeps in a job; argv[2]: "watch" to
 # give the worker the evaluation's pid (it ends once it is gone), else not
 POOL = """

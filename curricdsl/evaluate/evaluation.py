@@ -93,7 +93,8 @@ def _drop_stale_summary(out: Path, previous: dict | None, meta: dict) -> None:
     summary = out / "summary.json"
     if previous is None or not summary.exists():
         return
-    if any(previous.get(k) != meta.get(k) for k in ("rows_planned", "resume")):
+    now = json.loads(json.dumps(meta))  # as evaluation.json holds it: a row's `needs` tuple is a list there
+    if any(previous.get(k) != now.get(k) for k in ("rows_planned", "resume")):
         summary.unlink()
 
 
