@@ -75,8 +75,12 @@ def write_report(args, directory: Path):
     output_directory(directory / "report", hint="copy the evaluation directory somewhere writable and report "
                      "the copy")  # where the figures go, -o or not: refused now, not after the work
     html = report_file(args, directory)
-    # OSError: a usage error (cli)
-    return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
+    from curricdsl import locks
+
+    # not while an evaluation writes there: the page would mix runs of before and after (curricdsl/locks.py)
+    with locks.reading(directory, hint=f"wait for it to end, then run `curricc report {directory}` again"):
+        # OSError: a usage error (cli)
+        return report(directory, html, log=log, animate=not args.no_animation, workers=workers)
 
 
 def run(args) -> int:
