@@ -50,10 +50,7 @@ def writing(directory: Path, command: str, hint: str) -> Iterator[None]:
     fd = os.open(directory / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
     try:
         if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise Busy(f"{directory}: {_holder(fd)}", hint) from None
+            _lock(fd, fcntl.LOCK_EX, directory, hint)
             os.ftruncate(fd, 0)
             os.pwrite(fd, (json.dumps(_me(command)) + "\n").encode(), 0)
         _HELD.add(fd)
@@ -75,13 +72,18 @@ def reading(directory: Path, hint: str) -> Iterator[None]:
         return
     try:
         if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise Busy(f"{directory}: {_holder(fd)}", hint) from None
+            _lock(fd, fcntl.LOCK_SH, directory, hint)
         yield
     finally:
         os.close(fd)
+
+
+def _lock(fd: int, mode: int, directory, hint: str) -> None:
+    """flock(fd, mode) without waiting; Busy, naming the holder, when another process holds it."""
+    try:
+        fcntl.flock(fd, mode | fcntl.LOCK_NB)
+    except BlockingIOError:
+        raise Busy(f"{directory}: {_holder(fd)}", hint) from None
 
 
 class inherited:
