@@ -248,7 +248,8 @@ def test_train_writes_the_run_store_the_tutorial_lists(walk):
     assert train.returncode == 0, _output(train)
     listing = next(b for b in blocks() if b.lang == "sh" and b.text.startswith("ls curricc-runs"))
     run = work / listing.text.split()[1]
-    assert sorted(p.name for p in run.iterdir()) == listing.output.split()
+    # as `ls` lists it: not the hidden lock file a train holds while it writes (curricdsl/locks.py)
+    assert sorted(p.name for p in run.iterdir() if not p.name.startswith(".")) == listing.output.split()
     status = json.loads((run / "run.json").read_text())
     assert status["status"] == "finished" and status["generations_done"] == 5
     assert status["held_out"]["episodes"] == 10 and status["held_out"]["required_pass_rate"] == 0.5

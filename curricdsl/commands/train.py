@@ -39,7 +39,7 @@ def run(args) -> int:
     from curricdsl.commands.paths import curriculum_file, output_directory
 
     source = curriculum_file(args.file)
-    output_directory(args.out)
+    output_directory(args.out, hint="choose another --out")
     from curricdsl.compiler import build
     from curricdsl.learn.curriculum import formative_line, problem, strategy_settings
 
@@ -113,9 +113,11 @@ def _train_run(prob, settings, run_dir: Path, args, r: int, runs: int) -> bool:
         result = _train_with_progress(train, prob, settings, run_dir, args, r, runs)
         report = held_out(prob, result.best, settings.seed)
         store.write_json("run.json", store.read_json("run.json") | {"held_out": report})
-    except Exception:
+    except Exception as err:
         if not interrupted():
-            raise
+            from curricdsl.files import with_file
+
+            raise with_file(err, run_dir)
         stopped = True  # a Ctrl-C that numba's dispatch turned into another error
     except KeyboardInterrupt:
         stopped = True
