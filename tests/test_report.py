@@ -102,7 +102,8 @@ def test_the_html_holds_the_results_of_every_row_of_summary_json(built):
             assert cells[3:6] == ["-", "-", "-"]
         else:
             assert cells[3] == f"{row['fitness']['min']:,.1f}"
-            assert cells[4] == f"{row['fitness']['mean']:,.1f} ± {row['fitness']['sd']:,.1f}"
+            spread = f" ± {row['fitness']['sd']:,.1f}" if row["evaluated_runs"] > 1 else ""  # none for one run
+            assert cells[4] == f"{row['fitness']['mean']:,.1f}{spread}"
             assert cells[5] == f"{row['fitness']['max']:,.1f}"
         assert cells[7] == ", ".join(f"{r['seed']}: {r['pass_rate']:.2f}" for r in row["pass_rates"])
 

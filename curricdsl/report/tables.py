@@ -12,8 +12,8 @@ from curricdsl.report.load import Evaluation, Row
 
 RESULTS_HEADER = ("row", "assessment", "runs", "min", "mean ± sd", "max", "success rate [95% CI]",
                   "held-out pass rate by seed")
-RESULTS_CAPTION = ("Min, mean ± sd and max of the final best fitness over runs; a run succeeds when its final "
-                   "best network passes its assessment on the required share of held-out episodes; 95% Wilson "
+RESULTS_CAPTION = ("Min, mean ± sd (no sd for one run) and max of the final best fitness over runs; a run succeeds "
+                   "when its final best network passes its assessment on the required share of held-out episodes; 95% Wilson "
                    "interval of the success rate; each run's held-out pass rate after its seed.")
 
 
@@ -55,7 +55,9 @@ def results_cells(row: dict) -> tuple[str, ...]:
     if f is None:
         fit = ("-", "-", "-")
     else:
-        fit = (number(f["min"]), f"{number(f['mean'])} ± {number(f['sd'])}", number(f["max"]))
+        # one run has no spread (summary.json keeps sd 0 for it): "63.9 ± 0.0" read as runs that agreed
+        spread = f" ± {number(f['sd'])}" if row.get("evaluated_runs", 0) > 1 else ""
+        fit = (number(f["min"]), f"{number(f['mean'])}{spread}", number(f["max"]))
     return (row["label"], row.get("assessment", ""), runs, *fit, success(row), passes)
 
 

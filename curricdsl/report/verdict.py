@@ -86,8 +86,8 @@ def findings_table(evaluation: Evaluation, findings) -> Table | None:
                  for f in findings if f.fault)
     if not body:
         return None
-    return Table(("diagnosis", "row", "what was found"), body, "The faults the formative diagnoses found; each "
-                 "links to its evidence and the revision it suggests.")
+    return Table(("diagnosis", "row", "what was found"), body, "The faults the diagnoses found (of the formative "
+                 "rows and the hierarchy); each links to its evidence and the revision it suggests.")
 
 
 def blocks(evaluation: Evaluation, findings, paper: Paper | None, replay_error: str = "") -> list:
