@@ -13,6 +13,15 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def tutorial_variant(tmp_path: Path, old: str, new: str, name: str = "variant.curric") -> Path:
+    """A copy of curricula/tutorial.curric in tmp_path with its first `old` replaced by `new`."""
+    text = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
 def _numba_cache_dir() -> str:
     """A numba cache directory keyed by the hash of the hand-written kernel sources.
 

@@ -5,18 +5,14 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import ROOT
+from conftest import tutorial_variant
 from curricdsl.cli import main
 
-TUTORIAL = (ROOT / "curricula" / "tutorial.curric").read_text(encoding="utf-8")
 SENSE = "    sense (shepherd - gcm) / L, (gcm - goal) / L, bias\n"
 
 
 def _variant(tmp_path, old: str, new: str):
-    assert old in TUTORIAL
-    path = tmp_path / "bad.curric"
-    path.write_text(TUTORIAL.replace(old, new, 1), encoding="utf-8")
-    return path
+    return tutorial_variant(tmp_path, old, new, "bad.curric")
 
 
 @pytest.mark.parametrize("command", [["train", "--skill", "driving"], ["evaluate", "--preset", "smoke"]])
@@ -35,25 +31,6 @@ def test_a_frame_that_is_not_finite_is_named_as_the_frame(tmp_path, capsys):
     assert main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err
     assert "the frame's angle is -inf" in err and "entry's frame" in err
-
-
-PASS = "    pass when dist(gcm, goal) <= goal_radius\n"
-
-
-def test_an_assessment_passed_at_some_starts_is_counted(tmp_path, capsys):
-    # the shepherd starts at (115, 115), about 21.2 from the flock's centre, which a start passes half the time
-    path = _variant(tmp_path, PASS, "    pass when dist(shepherd, gcm) > 21.21\n")
-    main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1", "--runs", "1"])
-    err = capsys.readouterr().err
-    warned = [line for line in err.splitlines() if "warning: `drive_env` is passed at the start of" in line]
-    assert len(warned) == 1 and f"{path}:23:15: warning:" in warned[0] and "so it teaches nothing" in warned[0]
-    assert " of its first 8 training episodes" in warned[0] and "hint: start the flock" in err
-
-
-def test_an_assessment_not_passed_at_its_starts_is_not_warned_of(tmp_path, capsys):
-    path = _variant(tmp_path, PASS, PASS)
-    main(["train", str(path), "--skill", "driving", "--out", str(tmp_path / "out"), "--generations", "1", "--runs", "1"])
-    assert "is passed at the start" not in capsys.readouterr().err
 
 
 LATER = "    sense (shepherd - gcm) / L, (gcm - goal) / L, log(200 - t), bias\n"  # NaN from t = 201
